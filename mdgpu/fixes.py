@@ -74,10 +74,10 @@ class FixNVE(Fix):
     time_integrate = True
 
     def initial_integrate(self, sim):
-        sim.backend.initial_integrate(sim.state, sim.dt, self.bit)
+        sim.backend.initial_integrate(sim.state, sim.dt, 0.5 * sim.dt * sim.units.ftm2v, self.bit)
 
     def final_integrate(self, sim):
-        sim.backend.final_integrate(sim.state, sim.dt, self.bit)
+        sim.backend.final_integrate(sim.state, 0.5 * sim.dt * sim.units.ftm2v, self.bit)
 
 
 class FixNVT(Fix):
@@ -176,10 +176,10 @@ class FixNVT(Fix):
     def initial_integrate(self, sim):
         self._compute_temp_target(sim)
         self._chain_half_step(sim)
-        sim.backend.initial_integrate(sim.state, sim.dt, self.bit)
+        sim.backend.initial_integrate(sim.state, sim.dt, 0.5 * sim.dt * sim.units.ftm2v, self.bit)
 
     def final_integrate(self, sim):
-        sim.backend.final_integrate(sim.state, sim.dt, self.bit)
+        sim.backend.final_integrate(sim.state, 0.5 * sim.dt * sim.units.ftm2v, self.bit)
         self.t_current, self.tdof = group_temperature(self.host(sim), self.members(sim.state))
         self._chain_half_step(sim)
 

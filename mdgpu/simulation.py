@@ -26,6 +26,7 @@ from .fixes import FixNVE  # noqa: F401  (re-exported: Simulation users build ru
 from .groups import Groups
 from .lammps import log as lmplog
 from .state import State
+from .units import LJ
 
 
 @dataclass
@@ -79,7 +80,9 @@ class Simulation:
         self.pair = pair
         self.neighbor = NeighborSettings()
         self.thermo_settings = ThermoSettings()
-        self.dt = 0.005
+        self.units = LJ  # mdgpu.units.Units of the unit style (LAMMPS's constants)
+        self.dimension = 3
+        self.dt = self.units.dt
         self.step = 0
         # Spatial sort of atom storage, as LAMMPS's atom_modify sort default (every 1000 steps).
         self.sort_every = 1000

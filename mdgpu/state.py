@@ -18,6 +18,8 @@ class Box:
     lo: np.ndarray
     hi: np.ndarray
     periodic: tuple = (True, True, True)
+    # 2 or 3 (LAMMPS's ``dimension``): in 2-D the "volume" of thermo and pressure is the area.
+    dimension: int = 3
 
     @property
     def lengths(self) -> np.ndarray:
@@ -26,6 +28,8 @@ class Box:
     @property
     def volume(self) -> float:
         L = self.lengths
+        if self.dimension == 2:
+            return float(L[0] * L[1])
         return float(L[0] * L[1] * L[2])
 
 

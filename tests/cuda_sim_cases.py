@@ -98,7 +98,7 @@ def run_nve(backend, st, params, steps, every, check, device_decision):
     energies = [res.energy]
     ago = 0
     for step in range(1, steps + 1):
-        be.initial_integrate(st, 0.005)
+        be.initial_integrate(st, 0.005, 0.0025)
         if device_decision:
             be.neighbor_step(st, every, 0, check, 0.15)
         else:
@@ -108,7 +108,7 @@ def run_nve(backend, st, params, steps, every, check, device_decision):
                 ago = 0
         out = step % 10 == 0
         res = be.compute_forces(st, out, out)
-        be.final_integrate(st, 0.005)
+        be.final_integrate(st, 0.0025)
         if out:
             energies.append(res.energy)
     be.sync_to_host(st)

@@ -46,11 +46,12 @@ class Backend:
     def compute_forces(self, state, energy: bool, virial: bool) -> ForceResult:
         raise NotImplementedError
 
-    def initial_integrate(self, state, dt: float, bit: int = 1) -> None:
-        """Velocity-Verlet first half for atoms whose mask has ``bit`` (1 = group all)."""
+    def initial_integrate(self, state, dtv: float, dtf: float, bit: int = 1) -> None:
+        """Velocity-Verlet first half for atoms whose mask has ``bit`` (1 = group all):
+        v += dtf f / m, x += dtv v. ``dtf`` = dt/2 * ftm2v of the unit style (LAMMPS's)."""
         raise NotImplementedError
 
-    def final_integrate(self, state, dt: float, bit: int = 1) -> None:
+    def final_integrate(self, state, dtf: float, bit: int = 1) -> None:
         raise NotImplementedError
 
     def moved_too_far(self, state, half_skin: float) -> bool:

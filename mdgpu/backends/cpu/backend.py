@@ -180,26 +180,26 @@ class CPUBackend(Backend):
             lj.reduce_buffers(self.fbuf, state.f)
         return self._result(energy, virial)
 
-    def initial_integrate(self, state, dt, bit=1):
+    def initial_integrate(self, state, dtv, dtf, bit=1):
         if bit != 1:  # a group other than all (bit 0 is set on every atom)
-            integrate.nve_initial_group(state.x, state.v, state.f, state.types, state.mass, 0.5 * dt, dt,
+            integrate.nve_initial_group(state.x, state.v, state.f, state.types, state.mass, dtf, dtv,
                                         state.mask, bit)
             return
         if self.precision == "single":
             f32 = np.float32
             lj32.nve_initial32(state.x, state.v, state.f, state.types, state.mass.astype(f32),
-                               f32(0.5 * dt), f32(dt))
+                               f32(dtf), f32(dtv))
             return
-        integrate.nve_initial(state.x, state.v, state.f, state.types, state.mass, 0.5 * dt, dt)
+        integrate.nve_initial(state.x, state.v, state.f, state.types, state.mass, dtf, dtv)
 
-    def final_integrate(self, state, dt, bit=1):
+    def final_integrate(self, state, dtf, bit=1):
         if bit != 1:
-            integrate.nve_final_group(state.v, state.f, state.types, state.mass, 0.5 * dt, state.mask, bit)
+            integrate.nve_final_group(state.v, state.f, state.types, state.mass, dtf, state.mask, bit)
             return
         if self.precision == "single":
-            lj32.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(0.5 * dt))
+            lj32.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(dtf))
             return
-        integrate.nve_final(state.v, state.f, state.types, state.mass, 0.5 * dt)
+        integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
 
     def moved_too_far(self, state, half_skin):
         return integrate.count_moved(state.x, self.xhold, half_skin * half_skin) > 0

@@ -246,15 +246,15 @@ class CUDABackend(Backend):
         self._launch(self.k.kinetic_terms, blocks(self.n), self.v, self.types, self.mass, self.n, self.ke_rows)
         return 0.5 * float(self._sum_rows(self.ke_rows, 1)[0])
 
-    def initial_integrate(self, state, dt, bit=1):
+    def initial_integrate(self, state, dtv, dtf, bit=1):
         S = self.prec.store
         self._launch(self.k.initial_integrate, blocks(self.n), self.ctl, self.x, self.v, self.f, self.types,
-                     self.mass, self.mask, int(bit), self.n, S(0.5 * dt), S(dt), self.xhold,
+                     self.mass, self.mask, int(bit), self.n, S(dtf), S(dtv), self.xhold,
                      S(self.half_skin * self.half_skin))
 
-    def final_integrate(self, state, dt, bit=1):
+    def final_integrate(self, state, dtf, bit=1):
         self._launch(self.k.final_integrate, blocks(self.n), self.ctl, self.v, self.f, self.types, self.mass,
-                     self.mask, int(bit), self.n, self.prec.store(0.5 * dt))
+                     self.mask, int(bit), self.n, self.prec.store(dtf))
 
     # --- host views -------------------------------------------------------------------------
     def sync_to_host(self, state):

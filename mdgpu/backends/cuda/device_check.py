@@ -187,10 +187,10 @@ def bench_size(natoms_target, results, quick):
                     l0 = be.launches
                     t0 = time.perf_counter()
                     for step in range(1, nsteps + 1):
-                        be.initial_integrate(s, DT)
+                        be.initial_integrate(s, DT, 0.5 * DT)
                         be.neighbor_step(s, every, 0, check, 0.15)
                         be.compute_forces(s, False, False)
-                        be.final_integrate(s, DT)
+                        be.final_integrate(s, 0.5 * DT)
                     t_issue = time.perf_counter() - t0
                     sync()
                     wall = time.perf_counter() - t0

@@ -77,15 +77,15 @@ class ReferenceBackend(Backend):
         finite = bool(np.isfinite(f).all() and np.isfinite(x).all())
         return ForceResult(etot if energy else None, w if virial else None, finite=finite)
 
-    def initial_integrate(self, state, dt, bit=1):
+    def initial_integrate(self, state, dtv, dtf, bit=1):
         sel = state.in_group(bit)
-        dtfm = 0.5 * dt / state.per_atom_mass()[sel]
+        dtfm = dtf / state.per_atom_mass()[sel]
         state.v[sel] += dtfm[:, None] * state.f[sel]
-        state.x[sel] += dt * state.v[sel]
+        state.x[sel] += dtv * state.v[sel]
 
-    def final_integrate(self, state, dt, bit=1):
+    def final_integrate(self, state, dtf, bit=1):
         sel = state.in_group(bit)
-        dtfm = 0.5 * dt / state.per_atom_mass()[sel]
+        dtfm = dtf / state.per_atom_mass()[sel]
         state.v[sel] += dtfm[:, None] * state.f[sel]
 
     def closest_pair(self, state):

@@ -5,6 +5,7 @@ import math
 
 
 from ...errors import MdgpuError, NotSupportedError  # noqa: F401
+from ...parse import check_args, finite, integer, number, type_bounds, yesno  # noqa: F401
 
 # Commands of LAMMPS that mdgpu knows by name but does not model.
 LAMMPS_COMMANDS = set("""
@@ -28,50 +29,6 @@ nve/noforce viscous efield gravity heat indent msd press/berendsen deposit evapo
 THERMO_UNSUPPORTED_PREFIX = ("c_", "f_")
 
 
-def _float(word, what):
-    try:
-        v = float(word)
-    except ValueError:
-        raise MdgpuError(f"expected a number for {what}, got {word!r}") from None
-    if math.isnan(v):
-        raise MdgpuError(f"{what} must be a number, got {word!r}")
-    return v
-
-
-def _finite(word, what):
-    v = _float(word, what)
-    if math.isinf(v):
-        raise MdgpuError(f"{what} must be finite, got {word!r}")
-    return v
-
-
-def _int(word, what):
-    try:
-        return int(word)
-    except ValueError:
-        pass
-    raise MdgpuError(f"expected an integer for {what}, got {word!r}")
-
-
-def _yesno(word, what):
-    if word in ("yes", "no"):
-        return word == "yes"
-    raise MdgpuError(f"expected yes or no for {what}, got {word!r}")
-
-
-def type_bounds(word: str, ntypes: int):
-    """LAMMPS type ranges: ``3``, ``*``, ``2*``, ``*3``, ``1*3``; returns inclusive (lo, hi)."""
-    if "*" in word:
-        left, _, right = word.partition("*")
-        lo = _int(left, "type range") if left else 1
-        hi = _int(right, "type range") if right else ntypes
-    else:
-        lo = hi = _int(word, "atom type")
-    if lo < 1 or hi > ntypes or lo > hi:
-        raise MdgpuError(f"atom type {word} is out of range 1-{ntypes}")
-    return lo, hi
-
-
-def _check_args(args, n, usage):
-    if len(args) < n:
-        raise MdgpuError(f"missing arguments (usage: {usage})")
+# The parsers live in mdgpu.parse (style classes use them too); the old names stay here.
+_float, _finite, _int, _yesno = number, finite, integer, yesno
+_check_args = check_args
