@@ -1,6 +1,7 @@
 """mdgpu: Lennard-Jones molecular dynamics from LAMMPS input scripts on numba backends."""
 from .errors import InputError, MdgpuError
 from .simulation import Simulation
+from .lammps import script as _lammps_frontend  # noqa: F401  (registers Simulation.from_lammps)
 
 __version__ = "0.1.0"
 __all__ = ["Simulation", "MdgpuError", "InputError", "__version__"]

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import MdgpuError
-from .lammps.log import Output
+from .textout import Output
 
 
 @dataclass
@@ -238,7 +238,7 @@ class Interactive:
         sim.backend.sync_to_host(st)
         arrays = {k: getattr(st, k).copy() for k in ("x", "v", "f", "types", "ids", "image", "mask")}
         objects = copy.deepcopy({"fixes": sim.fixes, "pair": sim.pair, "dt": sim.dt,
-                                 "lammps_ids": sim._lammps_ids, "next_sort": sim._next_sort,
+                                 "order_tracker": sim.order_tracker, "next_sort": sim._next_sort,
                                  "parked": getattr(self, "_parked", []), "applied": self._applied_upto})
         return _Checkpoint(sim.step, arrays, objects, sum(a.nbytes for a in arrays.values()))
 
@@ -258,7 +258,7 @@ class Interactive:
             setattr(st, k, a.copy())
         obj = copy.deepcopy(ck.objects)
         sim.fixes, sim.pair, sim.dt = obj["fixes"], obj["pair"], obj["dt"]
-        sim._lammps_ids, sim._next_sort = obj["lammps_ids"], obj["next_sort"]
+        sim.order_tracker, sim._next_sort = obj["order_tracker"], obj["next_sort"]
         self._parked = obj["parked"]
         self._applied_upto = min(obj["applied"], ck.step - 1)
         sim.step = ck.step
@@ -305,7 +305,8 @@ class Interactive:
         sim.neighbor = copy.deepcopy(src.neighbor)
         sim.thermo_settings = copy.deepcopy(src.thermo_settings)
         sim.dt, sim.step, sim.sort_every = src.dt, src.step, src.sort_every
-        sim._lammps_ids, sim._next_sort = copy.deepcopy(src._lammps_ids), src._next_sort
+        sim.order_tracker, sim._next_sort = copy.deepcopy(src.order_tracker), src._next_sort
+        sim.reporter = copy.deepcopy(src.reporter)
         sim.progress = False
         return sim
 

@@ -13,19 +13,17 @@ Set-up before the first step wraps atoms, builds lists, computes forces, runs th
 """
 from __future__ import annotations
 
-import math
-import os
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import thermo as th
 from .errors import MdgpuError
 from .fixes import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
-from .lammps import log as lmplog
+from .reporting import OrderTracker, Reporter
 from .state import State
+from .textout import Output
 from .units import LJ
 
 
@@ -41,9 +39,16 @@ class NeighborSettings:
 
 @dataclass
 class ThermoSettings:
+    """Output every N steps (0: first and last step of a run) and what the reporter prints."""
+
     every: int = 0
-    keywords: tuple = lmplog.ONE
+    keywords: tuple = ("step", "temp", "epair", "emol", "etotal", "press")
     norm: bool = True
+
+
+# Front ends that build a Simulation from an input file register here by name (the LAMMPS
+# layer registers "lammps" when mdgpu is imported), so the engine never imports them.
+FRONTENDS: dict = {}
 
 
 class ThermoTable(dict):
@@ -74,7 +79,7 @@ class Simulation:
     Units are LAMMPS ``lj`` units throughout (sigma, epsilon, tau, m).
     """
 
-    def __init__(self, state: State, backend, pair=None, output=None):
+    def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None):
         self.state = state
         self.backend = backend
         self.pair = pair
@@ -87,7 +92,10 @@ class Simulation:
         # Spatial sort of atom storage, as LAMMPS's atom_modify sort default (every 1000 steps).
         self.sort_every = 1000
         self._next_sort = 0
-        self._lammps_ids = None
+        # Who prints output steps and in which order random streams visit atoms: set by the
+        # front end (the LAMMPS layer installs its log format and LAMMPS's storage order).
+        self.reporter = reporter or Reporter()
+        self.order_tracker = order_tracker or OrderTracker()
         self.fixes: list = []
         self.dumps: list = []
         self.groups = Groups()
@@ -96,7 +104,7 @@ class Simulation:
         self._run_start = 0
         self._loop_t0 = None
         self.begin_step = self.end_step = 0
-        self.output = output or lmplog.Output()
+        self.output = output or Output()
         self.thermo = ThermoTable()
         # Progress bar (tqdm): None = when printing to a screen and the run has >= 1000 steps.
         self.progress = None
@@ -114,8 +122,9 @@ class Simulation:
         ``skip_runs``: execute set-up commands but take 0 steps in every ``run``.
         ``progress``: tqdm bar during runs (None: when ``screen`` and >= 1000 steps).
         """
-        from .lammps.script import run_script
-        return run_script(path, variables=variables, backend=backend, precision=precision,
+        if "lammps" not in FRONTENDS:
+            raise MdgpuError("the LAMMPS front end is not loaded (import mdgpu)")
+        return FRONTENDS["lammps"](path, variables=variables, backend=backend, precision=precision,
                           threads=threads, screen=screen, log=log, skip_runs=skip_runs, progress=progress)
 
     @property
@@ -174,45 +183,12 @@ class Simulation:
             raise MdgpuError(f"step {step}: a force or position is not finite; the system blew up "
                              "(timestep too large or atoms too close)")
 
-    # --- thermo -------------------------------------------------------------------------
-    def _needs_virial(self) -> bool:
-        kw = self.thermo_settings.keywords
-        return any(k in ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy") or k.startswith("v_")
-                   for k in kw)
-
-    def _needs_energy(self) -> bool:
-        kw = self.thermo_settings.keywords
-        return any(k in ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve") or k.startswith("v_")
-                   for k in kw)
-
-    def thermo_keyword(self, name, result=None):
-        """Value of a thermo keyword now, normalised as thermo prints it (``norm``)."""
-        return ThermoContext(self, result if result is not None else self._last_result).value(name)
-
-    def _thermo_values(self, result):
-        ctx = ThermoContext(self, result)
-        self._thermo_ctx = ctx  # v_ variables evaluated now see this step's keywords
-        try:
-            out = {k: ctx.value(k) for k in self.thermo_settings.keywords}
-        finally:
-            self._thermo_ctx = None
-        for k in ("pe", "etotal", "epair", "press", "econserve"):
-            if k in out and not math.isfinite(out[k]):
-                raise MdgpuError(f"step {self.step}: {k} is not finite ({out[k]}); the system blew up "
-                                 "(timestep too large or atoms overlapping)")
-        return out
+    # --- output steps -------------------------------------------------------------------
+    def _needs(self):
+        return self.reporter.needs(self)
 
     def _print_thermo(self, result, header=False):
-        kw = self.thermo_settings.keywords
-        if header:
-            self.output.print(lmplog.thermo_header(kw))
-        self._last_result = result
-        values = self._thermo_values(result)
-        self.last = values
-        self._last_output = (self.step, time.perf_counter())
-        self.output.print(lmplog.thermo_row(kw, [values[k] for k in kw]))
-        for k in kw:
-            self._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
+        self.reporter.row(self, result, header)
 
     # --- the run -----------------------------------------------------------------------
     def _thermo_due(self, step, last_step):
@@ -236,7 +212,7 @@ class Simulation:
             # Sorted at every run's set-up and then every sort_every steps at a build, as
             # LAMMPS does; LAMMPS's own storage order is tracked alongside (see lammps_order).
             if self.sort_every > 0 and (setup or self.step >= self._next_sort):
-                self._track_lammps_sort()
+                self.order_tracker.on_sort(self)
                 self.backend.sort_atoms(self.state)
                 self._next_sort = (self.step // self.sort_every + 1) * self.sort_every
             self.backend.build_neighbors(self.state)
@@ -244,42 +220,14 @@ class Simulation:
             raise MdgpuError(f"step {self.step}: {exc}") from None
         self._ago = 0
 
-    # --- LAMMPS's storage order -------------------------------------------------------
-    def lammps_order(self) -> np.ndarray:
-        """Storage indices of the atoms in the order LAMMPS (one process) would store them.
+    # --- order of per-atom random streams -------------------------------------------------
+    def stream_order(self) -> np.ndarray:
+        """Storage indices in the order per-atom random streams (fix langevin, velocity loop
+        local) visit atoms: the front end's order tracker decides (LAMMPS's storage order
+        when a LAMMPS script drives the run)."""
+        return self.order_tracker.order(self)
 
-        Atoms enter in creation order and LAMMPS reorders them by its sort bins (half the
-        list cutoff) at every run's set-up and every 1000 steps. Anything that consumes a
-        random stream per atom in storage order (fix langevin, velocity loop local) walks
-        atoms in this order, so the streams land on the same atoms as in LAMMPS."""
-        st = self.state
-        ids = self._lammps_ids
-        if ids is None or len(ids) != st.natoms:
-            known = set(ids.tolist()) if ids is not None else set()
-            new = np.sort(np.array([i for i in st.ids.tolist() if i not in known], dtype=np.int64))
-            ids = new if ids is None else np.concatenate([ids[np.isin(ids, st.ids)], new])
-            self._lammps_ids = ids
-        where = np.empty(int(st.ids.max()) + 1 if st.natoms else 0, dtype=np.int64)
-        where[st.ids] = np.arange(st.natoms)
-        return where[ids]
-
-    def _track_lammps_sort(self):
-        st = self.state
-        if st.natoms == 0:
-            return
-        order = self.lammps_order()
-        binsize = 0.5 * (self.tables.cut_max + self.neighbor.skin)
-        if binsize <= 0.0:
-            return
-        lo, L = st.box.lo, st.box.lengths
-        nbin = np.maximum((L * (1.0 / binsize)).astype(np.int64), 1)
-        if int(np.prod(nbin)) == 1:
-            return
-        bininv = nbin / L
-        x = st.wrapped()[0][order]  # LAMMPS sorts wrapped atoms; the state itself is left alone
-        idx = np.clip(((x - lo) * bininv).astype(np.int64), 0, nbin - 1)
-        ibin = (idx[:, 2] * nbin[1] + idx[:, 1]) * nbin[0] + idx[:, 0]
-        self._lammps_ids = st.ids[order[np.argsort(ibin, kind="stable")]]
+    lammps_order = stream_order  # the name the LAMMPS layer used before the tracker existed
 
     def setup(self):
         """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
@@ -290,7 +238,7 @@ class Simulation:
         self.backend.attach(st, self.tables, self.neighbor.skin)
         self._rebuild(setup=True)
         self._check_overlaps()
-        need_e, need_v = self._needs_energy(), self._needs_virial()
+        need_e, need_v = self._needs()
         result = self.backend.compute_forces(st, need_e, need_v)
         self._check_finite(result, self.step)
         if any(hasattr(f, "setup") for f in self.fixes):
@@ -318,16 +266,13 @@ class Simulation:
         if self.end_step < last_step:
             raise MdgpuError(f"run stop {self.end_step} is before the last step of the run ({last_step})")
         if not any(f.time_integrate for f in self.fixes):
-            self.output.print("WARNING: No fixes with time integration, atoms won't move")
+            self.reporter.warning(self, "No fixes with time integration, atoms won't move")
         st = self.state
         self.stats = RunStats(timers={"Pair": 0.0, "Neigh": 0.0, "Comm": 0.0, "Output": 0.0, "Modify": 0.0})
         self._run_rows = {}
         self._run_start = self.step
         self._loop_t0 = None
-        self.output.print("Setting up Verlet run ...")
-        self.output.print(f"  Unit style    : lj\n  Current step  : {self.step}\n  Time step     : {self.dt:g}")
-        self.output.print(f"  mdgpu backend : {self.backend.name} ({self.backend.nthreads} threads), "
-                          f"{self.backend.precision} precision")
+        self.reporter.run_start(self)
         result = self.setup()
         self.stats.force_evals += 1
         self.stats.energy_evals += 1
@@ -339,7 +284,7 @@ class Simulation:
         pc = time.perf_counter
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
-        e_needed, v_needed = self._needs_energy(), self._needs_virial()
+        e_needed, v_needed = self._needs()
         post_force = [f for f in self.fixes if hasattr(f, "post_force")]
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
         nb = self.neighbor
@@ -398,16 +343,12 @@ class Simulation:
         run_table = {k: np.asarray(v) for k, v in self._run_rows.items()}
         self.thermo_runs.append(run_table)
         self._append_thermo(run_table)
-        summary = lmplog.run_summary(
+        summary = dict(
             loop_time=loop_time, nsteps=nsteps, natoms=st.natoms, nthreads=self.backend.nthreads,
             dt=self.dt, timers=timers, cpu_fraction=min(cpu_frac, 1.0), nghost=self.backend.ghost_count(),
             nneigh=self.backend.neighbor_count(), builds=self.stats.builds, dangerous=self.stats.dangerous,
             dist_check=self.neighbor.check)
-        self.output.print(summary if post else summary.splitlines()[0])
-        self.output.print(f"mdgpu computed forces on {self.stats.force_evals} steps, energy/virial on "
-                          f"{self.stats.energy_evals} of them (thermo output steps only); finiteness of "
-                          f"forces and positions checked on every step; no per-atom energy or virial")
-        self.output.print("")
+        self.reporter.run_end(self, {"summary": summary, "post": post})
         self.output.flush()
         self.loop_time = loop_time
         return self
@@ -441,100 +382,3 @@ class Simulation:
         for d in self.dumps:
             d.close()
         self.output.close()
-
-
-class ThermoContext:
-    """Thermo keywords of one output step, computed on demand and normalised as printed."""
-
-    PRESSURE_INDEX = {"pxx": (0, 0, 0), "pyy": (1, 1, 1), "pzz": (2, 2, 2),
-                      "pxy": (3, 0, 1), "pxz": (4, 0, 2), "pyz": (5, 1, 2)}
-
-    def __init__(self, sim, result):
-        self.sim = sim
-        self.result = result
-        self.cache = {}
-
-    def _raw(self, k):
-        sim, st = self.sim, self.sim.state
-        n = st.natoms
-        vol = st.box.volume
-        if k == "step":
-            return sim.step
-        if k == "atoms":
-            return n
-        if k == "elapsed":
-            return sim.step - sim._run_start
-        if k == "time":
-            return sim.step * sim.dt
-        if k == "dt":
-            return sim.dt
-        if k == "cpu":
-            return time.perf_counter() - sim._loop_t0 if sim._loop_t0 else 0.0
-        if k in ("tpcpu", "spcpu"):
-            step0, t_last = getattr(sim, "_last_output", (sim.step, time.perf_counter()))
-            wall = time.perf_counter() - t_last
-            if sim.step == step0 or wall <= 0.0:
-                return 0.0
-            return (sim.step - step0) * (sim.dt if k == "tpcpu" else 1.0) / wall
-        if k == "temp":
-            return th.temperature(st) if n else 0.0
-        if k == "ke":
-            return 0.5 * self.value("temp") * th.temperature_dof(st)
-        if k in ("pe", "epair"):
-            e = self._energy()
-            return e + sim.tables.etail / vol
-        if k == "evdwl":
-            return self._energy()
-        if k == "emol":
-            return 0.0
-        if k == "ecouple":
-            return sum(f.ecouple() for f in sim.fixes)
-        if k == "etotal":
-            return self._raw("pe") + self._raw("ke")
-        if k == "econserve":
-            return self._raw("etotal") + self._raw("ecouple")
-        if k == "enthalpy":
-            return self._raw("etotal") + self._raw("press") * vol
-        if k == "vol":
-            return vol
-        if k == "density":
-            return float(st.per_atom_mass().sum()) / vol
-        if k in ("lx", "ly", "lz"):
-            return float(st.box.lengths["xyz".index(k[1])])
-        if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
-            d = "xyz".index(k[0])
-            return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
-        if k == "press":
-            w = self._virial()
-            return th.pressure(self.value("temp"), th.temperature_dof(st), float(w[:3].sum()), vol, sim.tables.ptail)
-        if k in self.PRESSURE_INDEX:
-            w = self._virial()
-            idx = self.PRESSURE_INDEX[k]
-            m = st.per_atom_mass()
-            kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum())
-            tail = sim.tables.ptail / vol if idx[0] < 3 else 0.0
-            return (kin + float(w[idx[0]]) + tail) / vol
-        if k.startswith("v_"):
-            if sim.variables is None:
-                raise MdgpuError(f"thermo keyword {k}: no variables are defined")
-            return sim.variables.evaluate_formula(k)
-        raise MdgpuError(f"unknown thermo keyword {k}")
-
-    def _energy(self):
-        if self.result is None or self.result.energy is None:
-            raise MdgpuError(f"energy was not computed on step {self.sim.step}")
-        return self.result.energy
-
-    def _virial(self):
-        if self.result is None or self.result.virial is None:
-            raise MdgpuError(f"the virial was not computed on step {self.sim.step}")
-        return self.result.virial
-
-    def value(self, k):
-        if k not in self.cache:
-            v = self._raw(k)
-            n = self.sim.state.natoms
-            if self.sim.thermo_settings.norm and n > 0 and k in lmplog.EXTENSIVE:
-                v = v / n
-            self.cache[k] = v
-        return self.cache[k]

@@ -44,6 +44,7 @@ def test_cpu_equals_reference(case):
 
 def test_cpu_tracks_reference_over_nve_steps():
     import mdgpu
+    from mdgpu.lammps.thermo_output import LammpsThermo
     from mdgpu.simulation import FixNVE, Simulation
     rng = np.random.default_rng(7)
     x = np.mod(fcc((3, 3, 3), 1.6796, 0.05, rng), 3 * 1.6796)
@@ -51,7 +52,7 @@ def test_cpu_tracks_reference_over_nve_steps():
     for name in ("reference", "cpu"):
         st = make_state([3 * 1.6796] * 3, x, np.ones(len(x), dtype=int), 1)
         st.v = np.random.default_rng(3).normal(0, 1.0, x.shape)
-        sim = Simulation(st, make_backend(name), pair=lj_params(1, shift=True))
+        sim = Simulation(st, make_backend(name), pair=lj_params(1, shift=True), reporter=LammpsThermo())
         sim.neighbor.every, sim.neighbor.check = 1, True
         sim.fixes.append(FixNVE("1"))
         sim.thermo_settings.every = 10
@@ -67,6 +68,7 @@ def test_cpu_tracks_reference_over_nve_steps():
 
 def test_velocity_verlet_energy_error_is_second_order():
     """Halving dt cuts the total-energy fluctuation about fourfold (shifted LJ, same time span)."""
+    from mdgpu.lammps.thermo_output import LammpsThermo
     from mdgpu.simulation import FixNVE, Simulation
     rng = np.random.default_rng(11)
     x = np.mod(fcc((3, 3, 3), 1.6796, 0.03, rng), 3 * 1.6796)
@@ -74,7 +76,7 @@ def test_velocity_verlet_energy_error_is_second_order():
     for dt, steps in ((0.004, 100), (0.002, 200)):
         st = make_state([3 * 1.6796] * 3, x, np.ones(len(x), dtype=int), 1)
         st.v = np.random.default_rng(5).normal(0, 0.7, x.shape)
-        sim = Simulation(st, make_backend("cpu"), pair=lj_params(1, shift=True))
+        sim = Simulation(st, make_backend("cpu"), pair=lj_params(1, shift=True), reporter=LammpsThermo())
         sim.dt = dt
         sim.fixes.append(FixNVE("1"))
         sim.thermo_settings.every = 1

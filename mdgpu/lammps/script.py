@@ -10,8 +10,10 @@ import os
 
 from ..backends import make_backend
 from ..errors import InputError, MdgpuError
-from ..simulation import Simulation, ThermoContext
+from ..simulation import FRONTENDS, Simulation
 from . import log as lmplog
+from .storage_order import LammpsStorageOrder
+from .thermo_output import LammpsThermo, ThermoContext
 from .commands import LAMMPS_COMMANDS, Commands
 from .reader import logical_lines, split_words, strip_comment, substitute
 from .variables import Variables
@@ -42,6 +44,8 @@ class ScriptRunner:
 
     def _attach(self, sim):
         self.sim = sim
+        sim.reporter = LammpsThermo()
+        sim.order_tracker = LammpsStorageOrder()
         sim.variables = self.vars
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
 
@@ -228,3 +232,6 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     output.flush()
     runner.sim.script_runner = runner
     return runner.sim
+
+
+FRONTENDS["lammps"] = run_script

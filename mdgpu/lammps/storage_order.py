@@ -1,0 +1,49 @@
+"""LAMMPS's atom storage order, tracked beside mdgpu's own (one process, no MPI).
+
+Atoms enter LAMMPS in creation order and are reordered by its sort bins (half the list
+cutoff) at every run's set-up and every 1000 steps. Anything that consumes a random stream
+per atom in storage order (fix langevin, velocity loop local) walks atoms in this order, so
+the streams land on the same atoms as in LAMMPS. Installed on the Simulation as its
+``order_tracker`` by the script runner.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..reporting import OrderTracker
+
+
+class LammpsStorageOrder(OrderTracker):
+    def __init__(self):
+        self.ids = None  # atom ids in LAMMPS's storage order
+
+    def order(self, sim) -> np.ndarray:
+        """Storage indices of the atoms in the order LAMMPS would store them."""
+        st = sim.state
+        ids = self.ids
+        if ids is None or len(ids) != st.natoms:
+            known = set(ids.tolist()) if ids is not None else set()
+            new = np.sort(np.array([i for i in st.ids.tolist() if i not in known], dtype=np.int64))
+            ids = new if ids is None else np.concatenate([ids[np.isin(ids, st.ids)], new])
+            self.ids = ids
+        where = np.empty(int(st.ids.max()) + 1 if st.natoms else 0, dtype=np.int64)
+        where[st.ids] = np.arange(st.natoms)
+        return where[ids]
+
+    def on_sort(self, sim) -> None:
+        st = sim.state
+        if st.natoms == 0:
+            return
+        order = self.order(sim)
+        binsize = 0.5 * (sim.tables.cut_max + sim.neighbor.skin)
+        if binsize <= 0.0:
+            return
+        lo, L = st.box.lo, st.box.lengths
+        nbin = np.maximum((L * (1.0 / binsize)).astype(np.int64), 1)
+        if int(np.prod(nbin)) == 1:
+            return
+        bininv = nbin / L
+        x = st.wrapped()[0][order]  # LAMMPS sorts wrapped atoms; the state itself is left alone
+        idx = np.clip(((x - lo) * bininv).astype(np.int64), 0, nbin - 1)
+        ibin = (idx[:, 2] * nbin[1] + idx[:, 1]) * nbin[0] + idx[:, 0]
+        self.ids = st.ids[order[np.argsort(ibin, kind="stable")]]

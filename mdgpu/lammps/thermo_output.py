@@ -1,0 +1,172 @@
+"""LAMMPS's thermo output: keywords evaluated on output steps, rows and the run's log block.
+
+:class:`LammpsThermo` is the Simulation's reporter when a LAMMPS script drives it: it says
+which quantities the printed keywords need (energy, virial), evaluates the keywords with
+LAMMPS's normalisation (``thermo_modify norm``), prints header and rows in LAMMPS's layout
+and the block LAMMPS prints around a run.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+from .. import thermo as th
+from ..errors import MdgpuError
+from ..reporting import Reporter
+from . import log as lmplog
+
+VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
+ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
+
+
+class LammpsThermo(Reporter):
+    """Thermo rows and run messages in LAMMPS's log format (settings: ``sim.thermo_settings``)."""
+
+    def needs(self, sim):
+        kw = sim.thermo_settings.keywords
+        energy = any(k in ENERGY_KEYWORDS or k.startswith("v_") for k in kw)
+        virial = any(k in VIRIAL_KEYWORDS or k.startswith("v_") for k in kw)
+        return energy, virial
+
+    def run_start(self, sim):
+        out = sim.output
+        out.print("Setting up Verlet run ...")
+        out.print(f"  Unit style    : {sim.units.name}\n  Current step  : {sim.step}\n  Time step     : {sim.dt:g}")
+        out.print(f"  mdgpu backend : {sim.backend.name} ({sim.backend.nthreads} threads), "
+                  f"{sim.backend.precision} precision")
+
+    def values(self, sim, result):
+        ctx = ThermoContext(sim, result)
+        sim._thermo_ctx = ctx  # v_ variables evaluated now see this step's keywords
+        try:
+            out = {k: ctx.value(k) for k in sim.thermo_settings.keywords}
+        finally:
+            sim._thermo_ctx = None
+        for k in ("pe", "etotal", "epair", "press", "econserve"):
+            if k in out and not math.isfinite(out[k]):
+                raise MdgpuError(f"step {sim.step}: {k} is not finite ({out[k]}); the system blew up "
+                                 "(timestep too large or atoms overlapping)")
+        return out
+
+    def row(self, sim, result, header=False):
+        kw = sim.thermo_settings.keywords
+        if header:
+            sim.output.print(lmplog.thermo_header(kw))
+        sim._last_result = result
+        values = self.values(sim, result)
+        sim.last = values
+        sim._last_output = (sim.step, time.perf_counter())
+        sim.output.print(lmplog.thermo_row(kw, [values[k] for k in kw]))
+        for k in kw:
+            sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
+
+    def run_end(self, sim, info):
+        summary = lmplog.run_summary(**info["summary"])
+        sim.output.print(summary if info["post"] else summary.splitlines()[0])
+        stats = sim.stats
+        sim.output.print(f"mdgpu computed forces on {stats.force_evals} steps, energy/virial on "
+                         f"{stats.energy_evals} of them (thermo output steps only); finiteness of "
+                         f"forces and positions checked on every step; no per-atom energy or virial")
+        sim.output.print("")
+
+
+def thermo_keyword(sim, name, result=None):
+    """Value of a thermo keyword now, normalised as thermo prints it (``norm``)."""
+    return ThermoContext(sim, result if result is not None else sim._last_result).value(name)
+
+
+class ThermoContext:
+    """Thermo keywords of one output step, computed on demand and normalised as printed."""
+
+    PRESSURE_INDEX = {"pxx": (0, 0, 0), "pyy": (1, 1, 1), "pzz": (2, 2, 2),
+                      "pxy": (3, 0, 1), "pxz": (4, 0, 2), "pyz": (5, 1, 2)}
+
+    def __init__(self, sim, result):
+        self.sim = sim
+        self.result = result
+        self.cache = {}
+
+    def _raw(self, k):
+        sim, st = self.sim, self.sim.state
+        n = st.natoms
+        vol = st.box.volume
+        if k == "step":
+            return sim.step
+        if k == "atoms":
+            return n
+        if k == "elapsed":
+            return sim.step - sim._run_start
+        if k == "time":
+            return sim.step * sim.dt
+        if k == "dt":
+            return sim.dt
+        if k == "cpu":
+            return time.perf_counter() - sim._loop_t0 if sim._loop_t0 else 0.0
+        if k in ("tpcpu", "spcpu"):
+            step0, t_last = getattr(sim, "_last_output", (sim.step, time.perf_counter()))
+            wall = time.perf_counter() - t_last
+            if sim.step == step0 or wall <= 0.0:
+                return 0.0
+            return (sim.step - step0) * (sim.dt if k == "tpcpu" else 1.0) / wall
+        if k == "temp":
+            return th.temperature(st) if n else 0.0
+        if k == "ke":
+            return 0.5 * self.value("temp") * th.temperature_dof(st)
+        if k in ("pe", "epair"):
+            e = self._energy()
+            return e + sim.tables.etail / vol
+        if k == "evdwl":
+            return self._energy()
+        if k == "emol":
+            return 0.0
+        if k == "ecouple":
+            return sum(f.ecouple() for f in sim.fixes)
+        if k == "etotal":
+            return self._raw("pe") + self._raw("ke")
+        if k == "econserve":
+            return self._raw("etotal") + self._raw("ecouple")
+        if k == "enthalpy":
+            return self._raw("etotal") + self._raw("press") * vol
+        if k == "vol":
+            return vol
+        if k == "density":
+            return float(st.per_atom_mass().sum()) / vol
+        if k in ("lx", "ly", "lz"):
+            return float(st.box.lengths["xyz".index(k[1])])
+        if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
+            d = "xyz".index(k[0])
+            return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
+        if k == "press":
+            w = self._virial()
+            return th.pressure(self.value("temp"), th.temperature_dof(st), float(w[:3].sum()), vol, sim.tables.ptail)
+        if k in self.PRESSURE_INDEX:
+            w = self._virial()
+            idx = self.PRESSURE_INDEX[k]
+            m = st.per_atom_mass()
+            kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum())
+            tail = sim.tables.ptail / vol if idx[0] < 3 else 0.0
+            return (kin + float(w[idx[0]]) + tail) / vol
+        if k.startswith("v_"):
+            if sim.variables is None:
+                raise MdgpuError(f"thermo keyword {k}: no variables are defined")
+            return sim.variables.evaluate_formula(k)
+        raise MdgpuError(f"unknown thermo keyword {k}")
+
+    def _energy(self):
+        if self.result is None or self.result.energy is None:
+            raise MdgpuError(f"energy was not computed on step {self.sim.step}")
+        return self.result.energy
+
+    def _virial(self):
+        if self.result is None or self.result.virial is None:
+            raise MdgpuError(f"the virial was not computed on step {self.sim.step}")
+        return self.result.virial
+
+    def value(self, k):
+        if k not in self.cache:
+            v = self._raw(k)
+            n = self.sim.state.natoms
+            if self.sim.thermo_settings.norm and n > 0 and k in lmplog.EXTENSIVE:
+                v = v / n
+            self.cache[k] = v
+        return self.cache[k]
