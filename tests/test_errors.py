@@ -70,7 +70,7 @@ ERRORS = [
     ("velocity all create 1.0 5 bias yes\n", "velocity", "velocity keyword bias is not supported by mdgpu"),
     ("dump 1 all xyz 10 out.xyz\n", "dump", "dump style xyz is not supported by mdgpu"),
     ("run -5\n", "run", "number of steps must not be negative, got -5"),
-    ("run 10 every 5 NULL\n", "run", "run keyword every is not supported by mdgpu"),
+    ("run 10 every 0 NULL\n", "run", "run every must be a positive integer, got 0"),
     ("create_box 1 box\n", "create_box", "the simulation box is already defined"),
     ("units real\n", "units", "units must come before the simulation box is defined"),
     ("region r2 prism 0 1 0 1 0 1 0 0 0\n", "region", "region style prism is not supported by mdgpu (block, sphere, cylinder)"),
@@ -92,9 +92,10 @@ def test_before_box_errors(tmp_path):
         ("atom_style full\n", "atom_style", "atom_style full is not supported by mdgpu (only atomic)"),
         ("boundary p p f\n", "boundary", "boundary f is not supported by mdgpu (only periodic p p p)"),
         ("dimension 2\n", "dimension", "dimension 2 is not supported by mdgpu (only 3)"),
-        ("region box block 0 1 0 1 0 1\n", "region", "region uses lattice units but no lattice is defined "
-                                                      "(use units box or a lattice command)"),
-        ("lattice hcp 0.8\n", "lattice", "lattice style hcp is not supported by mdgpu (sc, bcc, fcc, none)"),
+        ("lattice sq 0.8\n", "lattice", "lattice style sq is incompatible with a 3-d simulation"),
+        ("lattice hcp2 0.8\n", "lattice", "unknown lattice style hcp2"),
+        ("lattice fcc 0.8 triclinic/general\n", "lattice",
+         "lattice keyword triclinic/general is not supported by mdgpu"),
         ("mass 1 1.0\n", "mass", "the simulation box is not defined yet (create_box comes first)"),
     ]:
         path = write(tmp_path, text)

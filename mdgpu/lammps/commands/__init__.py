@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from ...errors import MdgpuError, NotSupportedError
 from ...simulation import Simulation
+from ..lattice import Lattice
 from ..region import Region
 from .atoms import AtomCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
@@ -26,7 +27,7 @@ class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionComm
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
         self.sim = sim
         self.vars = variables
-        self.lattice = None
+        self.lattice = Lattice("none", 1.0)  # LAMMPS's default lattice
         self.regions: dict[str, Region] = {}
         self.skip_runs = skip_runs
         self.protect = tuple(protect)

@@ -14,27 +14,16 @@ from .common import _check_args, _finite, _int
 
 class GeometryCommands:
     def cmd_lattice(self, args):
-        _check_args(args, 2, "lattice sc|bcc|fcc|none DENSITY")
-        style = args[0]
-        value = _finite(args[1], "lattice density")
-        origin = (0.0, 0.0, 0.0)
-        k = 2
-        while k < len(args):
-            if args[k] == "origin":
-                _check_args(args[k:], 4, "origin X Y Z")
-                origin = tuple(_finite(a, "lattice origin") for a in args[k + 1:k + 4])
-                k += 4
-            elif args[k] in ("orient", "spacing", "a1", "a2", "a3", "basis", "triclinic/general"):
-                raise NotSupportedError(f"lattice keyword {args[k]} is not supported by mdgpu")
-            else:
-                raise MdgpuError(f"unknown lattice keyword {args[k]}")
-        self.lattice = Lattice(style, value, origin)
-        a = self.lattice.a
-        self.out.print(f"Lattice spacing in x,y,z = {a:.8g} {a:.8g} {a:.8g}")
+        lj = getattr(self.sim.units, "name", "lj") == "lj"
+        self.lattice = Lattice.from_args(args, dimension=self.sim.dimension, lj=lj)
+        if self.lattice.style != "none":  # LAMMPS prints nothing for style none
+            s = self.lattice.spacing
+            self.out.print(f"Lattice spacing in x,y,z = {s[0]:.8g} {s[1]:.8g} {s[2]:.8g}")
 
     def _lattice_scale(self, what):
+        """The spacings ``units lattice`` multiplies by; LAMMPS's default lattice is none 1.0."""
         if self.lattice is None:
-            raise MdgpuError(f"{what} uses lattice units but no lattice is defined (use units box or a lattice command)")
+            self.lattice = Lattice("none", 1.0)
         return self.lattice.spacing
 
     def _region_options(self, args):
@@ -223,7 +212,7 @@ class GeometryCommands:
             self.out.print("Created 1 atoms")
             return
         if self.lattice is None or self.lattice.style == "none":
-            raise MdgpuError("create_atoms on a lattice needs a lattice command (sc, bcc or fcc)")
+            raise MdgpuError("cannot create atoms with an undefined lattice (lattice none)")
         nb = len(self.lattice.basis)
         for m in basis_types:
             if not 1 <= m <= nb:
@@ -231,7 +220,7 @@ class GeometryCommands:
         pos, bidx = self.lattice.points_in(box.lo, box.hi)
         # Points exactly on an upper periodic face duplicate the lower face: LAMMPS shrinks
         # the accepted interval by a relative 1e-6 of the box length at both ends.
-        eps = box.lengths * 1.0e-6
+        eps = np.where(np.asarray(box.periodic, dtype=bool), box.lengths * 1.0e-6, 0.0)
         lo = box.lo - eps
         hi = box.hi - 2.0 * eps
         keep = np.all((pos >= lo) & (pos < hi), axis=1)
