@@ -17,11 +17,12 @@ from .geometry import GeometryCommands
 from .interactions import InteractionCommands
 from .output import OutputCommands
 from .run import RunCommands
+from .set_atoms import SetCommands
 from .settings import SettingsCommands
 
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
-               OutputCommands, RunCommands, DataCommands):
+               OutputCommands, RunCommands, DataCommands, SetCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
