@@ -12,6 +12,7 @@ from ..region import Region
 from .atoms import AtomCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
 from .data import DataCommands
+from .delete import DeleteCommands
 from .fixes import FixCommands
 from .geometry import GeometryCommands
 from .interactions import InteractionCommands
@@ -22,7 +23,8 @@ from .settings import SettingsCommands
 
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
-               OutputCommands, RunCommands, DataCommands, SetCommands):
+               OutputCommands, RunCommands, DataCommands, SetCommands,
+               DeleteCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
