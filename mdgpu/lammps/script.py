@@ -13,7 +13,7 @@ from ..errors import InputError, MdgpuError
 from ..simulation import Simulation, ThermoContext
 from . import log as lmplog
 from .commands import LAMMPS_COMMANDS, Commands
-from .reader import logical_lines, split_words, strip_comment, substitute
+from .reader import Line, logical_lines, split_words, strip_comment, substitute
 from .variables import Variables
 
 FLOW = ("include", "jump", "label", "next", "log", "clear", "quit")
@@ -44,6 +44,8 @@ class ScriptRunner:
         self.sim = sim
         sim.variables = self.vars
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
+        # run every M "cmd" ...: the commands go through execute(), located at the run line
+        self.commands.run_script_line = lambda text: self.execute(Line(self._line.file, self._line.number, text))
 
     def _thermo_keyword(self, name):
         sim = self.sim
@@ -96,6 +98,7 @@ class ScriptRunner:
             self.frames = []
 
     def execute(self, line):
+        self._line = line
         raw = strip_comment(line.text).strip()
         self.sim.output.echo(line.text.rstrip())
         if not raw:

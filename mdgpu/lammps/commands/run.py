@@ -16,21 +16,31 @@ class RunCommands:
         self.sim.step = n
 
     def cmd_run(self, args):
-        _check_args(args, 1, "run N [upto] [start N] [stop N] [pre yes|no] [post yes|no]")
+        _check_args(args, 1, "run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmd ...]")
         self._need_box()
         n = _int(args[0], "number of steps")
-        if n < 0:
-            raise MdgpuError(f"number of steps must not be negative, got {n}")
         k = 1
         upto = False
         start = stop = None
         post = True
+        every, commands = 0, []
         while k < len(args):
             key = args[k]
             if key == "upto":
                 upto = True
                 k += 1
                 continue
+            if key == "every":
+                # every M takes all remaining words as commands (NULL alone: none)
+                if k + 2 >= len(args):
+                    raise MdgpuError("missing values for run keyword every (every M cmd ... | every M NULL)")
+                every = _int(args[k + 1], "run every")
+                if every <= 0:
+                    raise MdgpuError(f"run every must be a positive integer, got {every}")
+                commands = args[k + 2:]
+                if commands == ["NULL"]:
+                    commands = []
+                break
             if key in ("pre", "post", "start", "stop"):
                 if k + 1 >= len(args):
                     raise MdgpuError(f"missing value for run keyword {key}")
@@ -44,13 +54,33 @@ class RunCommands:
                     stop = _int(args[k + 1], "stop step")
                 k += 2
                 continue
-            if key == "every":
-                raise NotSupportedError("run keyword every is not supported by mdgpu")
             raise MdgpuError(f"unknown run keyword {key}")
         if upto:
             n = n - self.sim.step
             if n < 0:
                 raise MdgpuError("run upto a step before the current one")
+        elif n < 0:
+            raise MdgpuError(f"number of steps must not be negative, got {n}")
+        if start is not None and start < 0 or stop is not None and stop < 0:
+            raise MdgpuError("run start and stop must not be negative")
         if self.skip_runs:
             n = 0
-        self.sim.run(n, start=start, stop=stop, post=post)
+        if not every:
+            self.sim.run(n, start=start, stop=stop, post=post)
+            return
+        if stop is not None and stop < self.sim.step + n:
+            raise MdgpuError(f"run stop {stop} is before the last step of the run ({self.sim.step + n})")
+        # LAMMPS: chunks of M steps (at least one run, also for N = 0), each its own run with
+        # start/stop defaulting to the chunk's ends; the commands run after every chunk.
+        left, first = n, True
+        while left > 0 or first:
+            chunk = min(left, every)
+            self.sim.run(chunk, start=start, stop=stop, post=post or left <= chunk)
+            for text in commands:
+                self.run_script_line(text)
+            left -= chunk
+            first = False
+
+    def run_script_line(self, text):
+        """Execute one input line (set by the script runner; run every's commands)."""
+        raise MdgpuError("run every needs the script runner to execute its commands")
