@@ -126,7 +126,11 @@ class DeleteCommands:
             newid[new_order] = np.arange(1, len(new_order) + 1)
             st.ids = newid[st.ids]
             new_order = newid[new_order]
-        self.sim._lammps_ids = new_order
+        tracker = getattr(self.sim, "order_tracker", None)
+        if hasattr(tracker, "ids"):  # main's LammpsStorageOrder (mdgpu/lammps/storage_order.py)
+            tracker.ids = new_order
+        else:
+            self.sim._lammps_ids = new_order
         self.out.print(f"Deleted {before - st.natoms} atoms, new total = {st.natoms}")
 
     def _overlap(self, args, st, order):
