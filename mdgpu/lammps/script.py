@@ -15,7 +15,7 @@ from . import log as lmplog
 from .storage_order import LammpsStorageOrder
 from .thermo_output import LammpsThermo, ThermoContext
 from .commands import LAMMPS_COMMANDS, Commands
-from .reader import logical_lines, split_words, strip_comment, substitute
+from .reader import Line, logical_lines, split_words, strip_comment, substitute
 from .variables import Variables
 
 FLOW = ("include", "jump", "label", "next", "log", "clear", "quit")
@@ -48,6 +48,8 @@ class ScriptRunner:
         sim.order_tracker = LammpsStorageOrder()
         sim.variables = self.vars
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
+        # run every M "cmd" ...: the commands go through execute(), located at the run line
+        self.commands.run_script_line = lambda text: self.execute(Line(self._line.file, self._line.number, text))
 
     def _thermo_keyword(self, name):
         sim = self.sim
@@ -100,6 +102,7 @@ class ScriptRunner:
             self.frames = []
 
     def execute(self, line):
+        self._line = line
         raw = strip_comment(line.text).strip()
         self.sim.output.echo(line.text.rstrip())
         if not raw:

@@ -7,26 +7,30 @@ from __future__ import annotations
 
 from ...errors import MdgpuError, NotSupportedError
 from ...simulation import Simulation
+from ..lattice import Lattice
 from ..region import Region
 from .atoms import AtomCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
 from .data import DataCommands
+from .delete import DeleteCommands
 from .fixes import FixCommands
 from .geometry import GeometryCommands
 from .interactions import InteractionCommands
 from .output import OutputCommands
 from .run import RunCommands
+from .set_atoms import SetCommands
 from .settings import SettingsCommands
 
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
-               OutputCommands, RunCommands, DataCommands):
+               OutputCommands, RunCommands, DataCommands, SetCommands,
+               DeleteCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
         self.sim = sim
         self.vars = variables
-        self.lattice = None
+        self.lattice = Lattice("none", 1.0)  # LAMMPS's default lattice
         self.regions: dict[str, Region] = {}
         self.skip_runs = skip_runs
         self.protect = tuple(protect)
