@@ -143,7 +143,7 @@ class AtomCommands:
             seed = _int(args[3], "random seed")
             o = self._velocity_options(args[4:], style)
             velocity_create(st, t, seed, dist=o["dist"], loop=o["loop"], mom=o["mom"], rot=o["rot"], sel=sel,
-                            storage_order=self.sim.lammps_order())
+                            storage_order=self.sim.stream_order())
         elif style == "set":
             _check_args(args, 5, "velocity GROUP set VX VY VZ")
             values = [None if w == "NULL" else _finite(w, "velocity") for w in args[2:5]]

@@ -4,7 +4,7 @@ LAMMPS removes an atom by moving its last stored atom into the hole, and ``compr
 (the default for atomic systems) renumbers IDs 1..N in that storage order; ``overlap``
 visits atoms in storage order and deletes atom I of a close pair only if its partner J was
 not deleted before (J stored here) or, for J a periodic image, by the IDs' order. All of this
-follows LAMMPS's storage order (Simulation.lammps_order), which is kept up to date here.
+follows LAMMPS's storage order (Simulation.stream_order, LammpsStorageOrder), which is kept up to date here.
 """
 from __future__ import annotations
 
@@ -103,7 +103,7 @@ class DeleteCommands:
         if len(args) < need:
             raise MdgpuError(f"missing arguments for delete_atoms {style}")
         self.sim.backend.sync_to_host(st)
-        order = self.sim.lammps_order()  # storage indices in LAMMPS's order
+        order = self.sim.stream_order()  # storage indices in LAMMPS's order
         if style == "group":
             bit = self._group(args[1])
             compress = self._delete_options(args[2:])
@@ -126,11 +126,7 @@ class DeleteCommands:
             newid[new_order] = np.arange(1, len(new_order) + 1)
             st.ids = newid[st.ids]
             new_order = newid[new_order]
-        tracker = getattr(self.sim, "order_tracker", None)
-        if hasattr(tracker, "ids"):  # main's LammpsStorageOrder (mdgpu/lammps/storage_order.py)
-            tracker.ids = new_order
-        else:
-            self.sim._lammps_ids = new_order
+        self.sim.order_tracker.ids = new_order  # LammpsStorageOrder (mdgpu/lammps/storage_order.py)
         self.out.print(f"Deleted {before - st.natoms} atoms, new total = {st.natoms}")
 
     def _overlap(self, args, st, order):

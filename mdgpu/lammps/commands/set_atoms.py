@@ -4,7 +4,7 @@ All keywords are parsed before any is applied and the atoms are selected once, a
 parsing (as LAMMPS); each keyword then acts on the selection in turn. Random keywords draw
 as LAMMPS: ``type/fraction`` from a RanPark reseeded by each atom's coordinates (the same
 atoms whatever the storage order), ``type/ratio`` and ``type/subset`` from RanMars's
-``select_subset`` over the selected atoms in LAMMPS's storage order (Simulation.lammps_order).
+``select_subset`` over the selected atoms in LAMMPS's storage order (Simulation.stream_order).
 """
 from __future__ import annotations
 
@@ -198,7 +198,7 @@ class SetCommands:
             return apply
 
         def apply(sel):
-            order = self.sim.lammps_order()
+            order = self.sim.stream_order()
             eligible = order[sel[order]]  # selected atoms in LAMMPS's storage order
             n = len(eligible)
             target = int(fraction * n) if key == "type/ratio" else nsubset
