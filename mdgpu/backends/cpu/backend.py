@@ -8,7 +8,7 @@ import numpy as np
 
 from ...errors import MdgpuError
 from ..base import Backend, ForceResult
-from . import cells, ghosts, integrate, lj, lj32, neighbors
+from . import cells, ghosts, integrate, neighbors, pair_kernels
 
 
 class Buffers:
@@ -32,8 +32,8 @@ class CPUBackend(Backend):
 
     def __init__(self, precision="double", threads=None):
         super().__init__(precision, threads)
-        # double: lj.py kernels (LAMMPS's numbers digit for digit). mixed / single: lj32.py
-        # (float32 pair math; single also float32 positions, force buffers, integration).
+        # double: LAMMPS's numbers digit for digit. mixed / single: float32 pair math; single
+        # also float32 positions, force buffers, integration (pair_kernels.py).
         self.pair_dtype = np.float64 if precision == "double" else np.float32
         self.acc_dtype = np.float32 if precision == "single" else np.float64
         self._max_threads = int(threads) if threads is not None else numba.config.NUMBA_NUM_THREADS
@@ -60,11 +60,14 @@ class CPUBackend(Backend):
         self.cutneighsq = np.ascontiguousarray(cutneigh * cutneigh)
         self.cutneigh_max = tables.cut_max + skin
         self._count = None
-        if self.precision != "double":
-            f32 = np.float32
-            self.t32 = {k: np.ascontiguousarray(getattr(tables, k), dtype=f32)
-                        for k in ("lj1", "lj2", "lj3", "lj4", "cutsq", "offset")}
-            self.consts32 = (f32(0.0), f32(1.0), self.acc_dtype(0.0))
+        # The style's drivers (compiled or loaded from numba's cache on first use) and its
+        # tables in the pair dtype.
+        P = self.pair_dtype
+        self.coeff = np.ascontiguousarray(tables.coeff, dtype=P)
+        self.cutsq = np.ascontiguousarray(tables.cutsq, dtype=P)
+        self.p11 = tuple(tables.params(self.coeff, 1, 1))
+        self.drivers = {ev: pair_kernels.kernels(tables.evaluate, tables.params, self.precision, ev)
+                        for ev in (False, True)}
         # First guess at the row length: 1.5x the expected half-list count at this density.
         rho = state.natoms / state.box.volume if state.natoms else 0.0
         guess = 1.5 * 0.5 * rho * 4.0 / 3.0 * math.pi * min(self.cutneigh_max, 1e4) ** 3
@@ -122,7 +125,7 @@ class CPUBackend(Backend):
         self._nbr, self._nbro, self._count, self.stride = neighbors.build_half_list(
             self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b)
         nchunk = max(1, self.nthreads)
-        self.bounds = lj.balanced_bounds(self._count, nchunk)
+        self.bounds = pair_kernels.balanced_bounds(self._count, nchunk)
         self.fbuf = b.get("fbuf", (nchunk, n, 3), self.acc_dtype)
         self.acc = np.zeros((nchunk, 8))
         self.tmp = b.get("tmp", (nchunk, 3, self.stride), self.pair_dtype)
@@ -132,53 +135,28 @@ class CPUBackend(Backend):
         self.xhold[:] = state.x
 
     def compute_forces(self, state, energy, virial):
-        if self.precision != "double":
-            return self._compute_forces32(state, energy, virial)
-        t = self.tables
-        ghosts.update_positions(state.x, self.xall, self.src, self.img, state.box.lengths)
-        if state.ntypes == 1:
-            # One type: scalar coefficients and the vectorised kernel.
-            kernel = lj.lj_one_type_energy_virial if (energy or virial) else lj.lj_one_type_forces
-            kernel(self.xall, self._nbro, state.natoms, self._nbr, self._count, self.stride, self.bounds,
-                   t.lj1[1, 1], t.lj2[1, 1], t.lj3[1, 1], t.lj4[1, 1], t.cutsq[1, 1], t.offset[1, 1],
-                   self.fbuf, self.tmp, self.acc)
-        else:
-            kernel = lj.lj_half_energy_virial if (energy or virial) else lj.lj_half_forces
-            kernel(self.xall, self.types_all, self._nbro, state.natoms, self._nbr, self._count, self.stride,
-                   self.bounds, t.lj1, t.lj2, t.lj3, t.lj4, t.cutsq, t.offset, self.fbuf, self.acc)
-        lj.reduce_buffers(self.fbuf, state.f)
-        return self._result(energy, virial)
-
-    def _result(self, energy, virial):
-        e = float(self.acc[:, 0].sum()) if energy else None
-        w = self.acc[:, 1:7].sum(axis=0) if virial else None
-        return ForceResult(e, w, finite=bool(np.isfinite(self.acc[:, 7]).all()))
-
-    def _compute_forces32(self, state, energy, virial):
-        t = self.t32
-        zero, one, azero = self.consts32
         L = state.box.lengths
         if self.precision == "single":
-            lj32.update_positions32(state.x, self.xall32, self.src, self.img, L)
+            ghosts.update_positions32(state.x, self.xall32, self.src, self.img, L)
             xk = self.xall32
         else:
             ghosts.update_positions(state.x, self.xall, self.src, self.img, L)
             xk = self.xall
+        one_type, multi_type = self.drivers[bool(energy or virial)]
         if state.ntypes == 1:
-            kernel = lj32.lj32_one_type_energy_virial if (energy or virial) else lj32.lj32_one_type_forces
-            kernel(xk, self._nbro, state.natoms, self._nbr, self._count, self.stride, self.bounds,
-                   t["lj1"][1, 1], t["lj2"][1, 1], t["lj3"][1, 1], t["lj4"][1, 1], t["cutsq"][1, 1],
-                   t["offset"][1, 1], zero, one, azero, self.fbuf, self.tmp, self.acc)
+            # One type: a scalar cutoff and the vectorised loop.
+            one_type(xk, self._nbro, state.natoms, self._nbr, self._count, self.stride, self.bounds,
+                     self.p11, self.cutsq[1, 1], self.fbuf, self.tmp, self.acc)
         else:
-            kernel = lj32.lj32_half_energy_virial if (energy or virial) else lj32.lj32_half_forces
-            kernel(xk, self.types_all, self._nbro, state.natoms, self._nbr, self._count, self.stride,
-                   self.bounds, t["lj1"], t["lj2"], t["lj3"], t["lj4"], t["cutsq"], t["offset"],
-                   zero, one, azero, self.fbuf, self.acc)
+            multi_type(xk, self.types_all, self._nbro, state.natoms, self._nbr, self._count, self.stride,
+                       self.bounds, self.coeff, self.cutsq, self.fbuf, self.acc)
         if self.precision == "single":
-            lj32.reduce_buffers32(self.fbuf, state.f)
+            pair_kernels.reduce_buffers32(self.fbuf, state.f)
         else:
-            lj.reduce_buffers(self.fbuf, state.f)
-        return self._result(energy, virial)
+            pair_kernels.reduce_buffers(self.fbuf, state.f)
+        e = float(self.acc[:, 0].sum()) if energy else None
+        w = self.acc[:, 1:7].sum(axis=0) if virial else None
+        return ForceResult(e, w, finite=bool(np.isfinite(self.acc[:, 7]).all()))
 
     def initial_integrate(self, state, dtv, dtf, bit=1):
         if bit != 1:  # a group other than all (bit 0 is set on every atom)
@@ -187,7 +165,7 @@ class CPUBackend(Backend):
             return
         if self.precision == "single":
             f32 = np.float32
-            lj32.nve_initial32(state.x, state.v, state.f, state.types, state.mass.astype(f32),
+            integrate.nve_initial32(state.x, state.v, state.f, state.types, state.mass.astype(f32),
                                f32(dtf), f32(dtv))
             return
         integrate.nve_initial(state.x, state.v, state.f, state.types, state.mass, dtf, dtv)
@@ -197,7 +175,7 @@ class CPUBackend(Backend):
             integrate.nve_final_group(state.v, state.f, state.types, state.mass, dtf, state.mask, bit)
             return
         if self.precision == "single":
-            lj32.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(dtf))
+            integrate.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(dtf))
             return
         integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
 

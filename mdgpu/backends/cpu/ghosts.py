@@ -88,3 +88,19 @@ def update_positions(x, xall, src, img, L):
         xall[n + g, 0] = x[s, 0] + img[g, 0] * L[0]
         xall[n + g, 1] = x[s, 1] + img[g, 1] * L[1]
         xall[n + g, 2] = x[s, 2] + img[g, 2] * L[2]
+
+
+@njit(parallel=True, cache=True)
+def update_positions32(x, xall32, src, img, L):
+    """single: the kernel's float32 copy of locals and ghosts (ghost = x[src] + img * L,
+    formed in float64 and rounded once)."""
+    n = x.shape[0]
+    for i in prange(n):
+        xall32[i, 0] = np.float32(x[i, 0])
+        xall32[i, 1] = np.float32(x[i, 1])
+        xall32[i, 2] = np.float32(x[i, 2])
+    for g in prange(src.shape[0]):
+        s = src[g]
+        xall32[n + g, 0] = np.float32(x[s, 0] + img[g, 0] * L[0])
+        xall32[n + g, 1] = np.float32(x[s, 1] + img[g, 1] * L[1])
+        xall32[n + g, 2] = np.float32(x[s, 2] + img[g, 2] * L[2])

@@ -1,5 +1,6 @@
 """Velocity Verlet (``fix nve``) half steps and the neighbour-list displacement check.
 Layout: x, v, f (n, 3) float64; types int32, 1-based into per-type mass."""
+import numpy as np
 from numba import njit, prange
 
 
@@ -58,3 +59,23 @@ def nve_final_group(v, f, types, mass, dtf, mask, bit):
             v[i, 0] += dtfm * f[i, 0]
             v[i, 1] += dtfm * f[i, 1]
             v[i, 2] += dtfm * f[i, 2]
+
+
+@njit(parallel=True, cache=True)
+def nve_initial32(x, v, f, types, mass32, dtf, dtv):
+    """single: velocity Verlet first half in float32; x and v keep float32 values (stored
+    in the State's float64 arrays, so every value is exactly a float32 number)."""
+    for i in prange(x.shape[0]):
+        dtfm = dtf / mass32[types[i]]
+        for d in range(3):
+            vi = np.float32(v[i, d]) + dtfm * np.float32(f[i, d])
+            v[i, d] = vi
+            x[i, d] = np.float32(x[i, d]) + dtv * vi
+
+
+@njit(parallel=True, cache=True)
+def nve_final32(v, f, types, mass32, dtf):
+    for i in prange(v.shape[0]):
+        dtfm = dtf / mass32[types[i]]
+        for d in range(3):
+            v[i, d] = np.float32(v[i, d]) + dtfm * np.float32(f[i, d])

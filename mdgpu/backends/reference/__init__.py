@@ -13,15 +13,12 @@ import numpy as np
 from ..base import Backend, ForceResult
 
 
-def lj_pair_terms(rsq, ti, tj, tables):
-    """Per pair: f/r (force over distance) and energy, zero beyond the pair cutoff."""
+def pair_terms(rsq, ti, tj, tables):
+    """Per pair: f/r (force over distance) and energy from the style's evaluator, zero beyond
+    the pair cutoff (the evaluator sees 1 there, so nothing outside can overflow)."""
     inside = rsq < tables.cutsq[ti, tj]
-    r2inv = np.where(inside, 1.0 / np.where(inside, rsq, 1.0), 0.0)
-    r6inv = r2inv * r2inv * r2inv
-    forcelj = r6inv * (tables.lj1[ti, tj] * r6inv - tables.lj2[ti, tj])
-    fpair = np.where(inside, forcelj * r2inv, 0.0)
-    e = np.where(inside, r6inv * (tables.lj3[ti, tj] * r6inv - tables.lj4[ti, tj]) - tables.offset[ti, tj], 0.0)
-    return fpair, e
+    fpair, e = tables.evaluate(np.where(inside, rsq, 1.0), tables.params(tables.coeff, ti, tj), 1.0)
+    return np.where(inside, fpair, 0.0), np.where(inside, e, 0.0)
 
 
 def image_shifts(L, cut, periodic):
@@ -58,7 +55,7 @@ class ReferenceBackend(Backend):
                     continue
                 d = x[i] - (x[js] + s)
                 rsq = (d * d).sum(axis=1)
-                fpair, e = lj_pair_terms(rsq, types[i], types[js], t)
+                fpair, e = pair_terms(rsq, types[i], types[js], t)
                 weight = np.where(js == i, 0.5, 1.0)
                 fpair = fpair * weight
                 fij = d * fpair[:, None]

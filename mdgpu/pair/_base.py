@@ -1,0 +1,235 @@
+"""What every pair style shares: LAMMPS's pair_style / pair_coeff / pair_modify handling,
+mixing of unset I,J pairs, and the dense tables the backends' drivers read.
+
+A style subclass names its per-pair coefficients (``coeff_names``: the pair_coeff values
+after I J, before the optional cutoff), validates them (``check``), mixes an unset pair
+(``mix_pair``), turns mixed coefficients into kernel columns (``kernel_columns``) and, if it
+has one, a tail correction. Its module holds the per-pair evaluator
+``evaluate(rsq, p, one) -> (f/r, energy)`` and ``params(coeff, ti, tj) -> p`` as plain
+functions: arithmetic only, so the same code runs on numpy arrays, in numba and in numba.cuda.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..errors import MdgpuError
+from ..parse import check_args, finite, type_bounds, yesno
+
+MIX_RULES = ("geometric", "arithmetic", "sixthpower")
+
+
+def mix_energy(eps1, eps2, sig1, sig2, rule):
+    """LAMMPS's Pair::mix_energy."""
+    if rule == "sixthpower":
+        return 2.0 * math.sqrt(eps1 * eps2) * sig1**3.0 * sig2**3.0 / (sig1**6.0 + sig2**6.0)
+    return math.sqrt(eps1 * eps2)
+
+
+def mix_distance(sig1, sig2, rule):
+    """LAMMPS's Pair::mix_distance."""
+    if rule == "geometric":
+        return math.sqrt(sig1 * sig2)
+    if rule == "arithmetic":
+        return 0.5 * (sig1 + sig2)
+    return (0.5 * (sig1**6.0 + sig2**6.0)) ** (1.0 / 6.0)
+
+
+@dataclass
+class PairTables:
+    """Dense tables, 1-based types, for the backends' pair drivers.
+
+    coeff: (ntypes+1, ntypes+1, ncoeff) float64, the style's kernel columns per type pair;
+    cutsq, cut: (ntypes+1, ntypes+1) float64 (distance^2, distance); cut_max: largest cut.
+    etail, ptail: tail corrections (energy, virial), divided by the volume at use.
+    evaluate, params: the style's per-pair evaluator and coefficient loader (module-level).
+    """
+
+    coeff: np.ndarray
+    cutsq: np.ndarray
+    cut: np.ndarray
+    cut_max: float
+    etail: float
+    ptail: float
+    evaluate: Callable
+    params: Callable
+    style: str = ""
+
+
+class PairStyle:
+    """Per-pair coefficients as the user set them, for one LAMMPS pair style."""
+
+    style = ""  # set by @pair_style
+    coeff_names: tuple = ()
+    #: module-level evaluator and coefficient loader of the style (see module docstring)
+    evaluate: Callable = None
+    params: Callable = None
+
+    def __init__(self, ntypes: int | None = None, cut_global: float | None = None):
+        self.ntypes = None
+        self.cut_global = None
+        self.mix = "geometric"
+        self.shift = False
+        self.tail = False
+        if cut_global is not None:
+            self.set_global_cut(cut_global)
+        if ntypes is not None:
+            self.allocate(ntypes)
+
+    # --- LAMMPS commands -----------------------------------------------------------------
+    def usage(self):
+        return f"pair_style {self.style} RC"
+
+    def settings(self, args):
+        """pair_style arguments: the global cutoff (the same style again resets set pairs' cutoffs)."""
+        check_args(args, 1, self.usage())
+        if len(args) > 1:
+            raise MdgpuError(f"pair_style {self.style} takes one argument, the global cutoff")
+        rc = finite(args[0], "cutoff")
+        if rc <= 0.0:
+            raise MdgpuError(f"cutoff must be positive, got {args[0]}")
+        self.set_global_cut(rc)
+
+    def set_global_cut(self, rc):
+        if rc <= 0.0:
+            raise MdgpuError(f"cutoff must be positive, got {rc}")
+        self.cut_global = rc
+        if self.ntypes is not None:
+            self.cut[self.setflag] = rc
+
+    def allocate(self, ntypes):
+        """Per-pair arrays once the type count is known (LAMMPS allocates at the first pair_coeff)."""
+        self.ntypes = ntypes
+        n = ntypes + 1
+        self.values = {name: np.zeros((n, n)) for name in self.coeff_names}
+        for name, arr in self.values.items():
+            setattr(self, name, arr)
+        self.cut = np.zeros((n, n))
+        self.setflag = np.zeros((n, n), dtype=bool)
+
+    def coeff_usage(self):
+        return f"pair_coeff I J {' '.join(c.upper() for c in self.coeff_names)} [RC]"
+
+    def coeff(self, args):
+        """pair_coeff arguments: I J, the style's coefficients, an optional cutoff."""
+        nc = len(self.coeff_names)
+        check_args(args, 2 + nc, self.coeff_usage())
+        if len(args) > 3 + nc:
+            raise MdgpuError(f"too many arguments (usage: {self.coeff_usage()})")
+        ilo, ihi = type_bounds(args[0], self.ntypes)
+        jlo, jhi = type_bounds(args[1], self.ntypes)
+        vals = [finite(w, name) for w, name in zip(args[2:], self.coeff_names + ("cutoff",))]
+        count = 0
+        for i in range(ilo, ihi + 1):
+            for j in range(max(jlo, i), jhi + 1):
+                self.set(i, j, *vals)
+                count += 1
+        if count == 0:
+            raise MdgpuError("no type pair i <= j in these ranges (write the smaller type first)")
+
+    def data_coeff(self, i, j, vals, where):
+        """A line of a data file's Pair Coeffs / PairIJ Coeffs section."""
+        nc = len(self.coeff_names)
+        if len(vals) not in (nc, nc + 1):
+            raise MdgpuError(f"{where}: {self.style} pair coefficients are {' '.join(self.coeff_names)} [cutoff]")
+        self.set(i, j, *vals)
+
+    def modify(self, key, val):
+        """One pair_modify keyword; shift and tail act only in styles with an offset / tail."""
+        if key == "shift":
+            self.shift = yesno(val, key)
+        elif key == "tail":
+            self.tail = yesno(val, key)
+        elif key == "mix":
+            if val not in MIX_RULES:
+                raise MdgpuError(f"expected geometric, arithmetic or sixthpower, got {val!r}")
+            self.mix = val
+        else:
+            raise MdgpuError(f"unknown pair_modify keyword {key}")
+
+    # --- coefficients ----------------------------------------------------------------------
+    def set(self, i: int, j: int, *vals) -> None:
+        """Set the coefficients of type pair (i, j), i <= j, both 1-based; a value after the
+        style's coefficients (or a keyword ``cut``) is the pair's cutoff."""
+        nc = len(self.coeff_names)
+        coeffs, rest = vals[:nc], vals[nc:]
+        if len(coeffs) != nc or len(rest) > 1:
+            raise MdgpuError(f"{self.style} takes {nc} coefficients and an optional cutoff")
+        self.check(*coeffs)
+        rc = self.cut_global if not rest or rest[0] is None else rest[0]
+        if rc <= 0.0:
+            raise MdgpuError(f"cutoff must be positive, got {rc}")
+        for name, v in zip(self.coeff_names, coeffs):
+            self.values[name][i, j] = v
+        self.cut[i, j] = rc
+        self.setflag[i, j] = True
+
+    def check(self, *coeffs):
+        """Refuse coefficient values the style cannot use (MdgpuError)."""
+
+    def mix_pair(self, i, j, mixed):
+        """Coefficients (tuple in coeff_names order) and cutoff of an unset pair i < j from the
+        like pairs; ``mixed[name]`` holds the like-pair values."""
+        raise NotImplementedError
+
+    def mixed(self):
+        """({name: (n, n) array}, cut (n, n)): every pair set or mixed, symmetric."""
+        n = self.ntypes + 1
+        for i in range(1, n):
+            # As in LAMMPS, mixing needs every like pair: a set cross term does not excuse i-i.
+            if not self.setflag[i, i]:
+                raise MdgpuError(f"pair coefficients are not set for type pair {i} {i}")
+        out = {name: np.zeros((n, n)) for name in self.coeff_names}
+        cut = np.zeros((n, n))
+        for i in range(1, n):
+            for j in range(i, n):
+                if self.setflag[i, j]:
+                    vals = tuple(self.values[name][i, j] for name in self.coeff_names)
+                    c = self.cut[i, j]
+                else:
+                    vals, c = self.mix_pair(i, j, self.values)
+                for name, v in zip(self.coeff_names, vals):
+                    out[name][i, j] = out[name][j, i] = v
+                cut[i, j] = cut[j, i] = c
+        return out, cut
+
+    def kernel_columns(self, m, cut):
+        """The kernel's coefficient columns, a list of (n, n) arrays, from mixed values."""
+        raise NotImplementedError
+
+    def tail_correction(self, m, cut, counts):
+        """(etail, ptail) of a homogeneous fluid; 0 for styles without one."""
+        return 0.0, 0.0
+
+    def tables(self, type_counts: np.ndarray | None = None) -> PairTables:
+        """Mix unset pairs and build kernel tables. ``type_counts[t]``: atoms of type t (for tail)."""
+        if self.ntypes is None:
+            raise MdgpuError("pair coefficients are not set (pair_coeff)")
+        m, cut = self.mixed()
+        n = self.ntypes + 1
+        coeff = np.ascontiguousarray(np.stack(self.kernel_columns(m, cut), axis=-1))
+        etail = ptail = 0.0
+        if self.tail:
+            counts = np.zeros(n) if type_counts is None else np.asarray(type_counts, dtype=float)
+            etail, ptail = self.tail_correction(m, cut, counts)
+        mod = type(self)
+        return PairTables(coeff=coeff, cutsq=cut * cut, cut=cut,
+                          cut_max=float(cut[1:, 1:].max()) if n > 1 else 0.0, etail=etail, ptail=ptail,
+                          evaluate=mod.evaluate, params=mod.params, style=self.style)
+
+    def data_lines(self):
+        """(section title, rows) for write_data: Pair Coeffs when the like pairs carry
+        everything (no cross terms, the global cutoff), else PairIJ Coeffs, mixed."""
+        nt = self.ntypes
+        cross = any(self.setflag[i, j] for i in range(1, nt + 1) for j in range(i + 1, nt + 1))
+        own_cut = any(self.cut[t, t] != self.cut_global for t in range(1, nt + 1))
+        if cross or own_cut:
+            m, cut = self.mixed()
+            rows = [((i, j), [m[name][i, j] for name in self.coeff_names] + [cut[i, j]])
+                    for i in range(1, nt + 1) for j in range(i, nt + 1)]
+            return f"PairIJ Coeffs # {self.style}", rows
+        rows = [((t,), [self.values[name][t, t] for name in self.coeff_names]) for t in range(1, nt + 1)]
+        return f"Pair Coeffs # {self.style}", rows
