@@ -2,10 +2,10 @@
 virial frozen from the old code (tests/data/make_frozen_forces.py, commit 9ed9208), bit for bit
 in double (cpu and reference), to 1e-6 relative in mixed and single.
 
-One known exception: the virial of the cpu one-type (vectorised) loop in double differs from
-the old kernel's in the last bit of one component (4.8e-16 relative): LLVM reassociates that
-loop's reductions (FASTMATH reassoc) slightly differently for the new code. Its forces and
-energy are bit for bit; the virial is held to 2 ulp-scale (1e-15 relative) there."""
+One known exception: the energy and virial sums of the cpu one-type (vectorised) loop in
+double differ from the old kernel's in the last bit (up to 4.8e-16 relative): LLVM
+reassociates that loop's reductions (FASTMATH reassoc) slightly differently for the new
+code. Its forces are bit for bit; its energy and virial are held to 1e-15 relative."""
 import json
 import os
 
@@ -46,10 +46,11 @@ def test_frozen_forces(m, backend, precision):
     f0, e0, w0 = DATA[key + "/f"], float(DATA[key + "/energy"]), DATA[key + "/virial"]
     if precision == "double":
         np.testing.assert_array_equal(f, f0)
-        assert e == e0
         if backend == "cpu" and m["ntypes"] == 1:
+            assert abs(e - e0) <= 1e-15 * abs(e0)
             np.testing.assert_allclose(w, w0, rtol=1e-15, atol=0)
         else:
+            assert e == e0
             np.testing.assert_array_equal(w, w0)
     else:
         np.testing.assert_allclose(f, f0, rtol=0, atol=1e-6 * np.abs(f0).max())
