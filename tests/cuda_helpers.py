@@ -71,8 +71,8 @@ def pair_term_sums(st, params, skin=0.3):
                 inside = rsq < t.cutsq[ti, tj]
                 r = np.sqrt(np.where(inside, rsq, 1.0))
                 r6 = np.where(inside, r ** -6.0, 0.0)
-                fterm = (t.lj1[ti, tj] * r6 * r6 + t.lj2[ti, tj] * r6) / r
-                eterm = t.lj3[ti, tj] * r6 * r6 + t.lj4[ti, tj] * r6
+                fterm = (t.coeff[ti, tj, 0] * r6 * r6 + t.coeff[ti, tj, 1] * r6) / r
+                eterm = t.coeff[ti, tj, 2] * r6 * r6 + t.coeff[ti, tj, 3] * r6
                 F += fterm.sum(axis=1)
                 Fpos += (14.0 * fterm / r).sum(axis=1)
                 E += 0.5 * eterm.sum()

@@ -3,7 +3,7 @@ cuda backend tests (cuda_helpers.py): states from positions, LJ parameter sets, 
 and one backend's forces, energy and virial on a copy of a state."""
 import numpy as np
 
-from mdgpu.potentials import LJParameters
+from mdgpu.pair.lj_cut import LJCut
 from mdgpu.state import Box, State
 
 
@@ -17,7 +17,7 @@ def make_state(L, positions, types, ntypes, masses=None):
 
 
 def lj_params(ntypes, rc=2.5, mix="geometric", shift=False, per_pair_cut=False):
-    p = LJParameters(ntypes, rc)
+    p = LJCut(ntypes, rc)
     p.mix, p.shift = mix, shift
     for t in range(1, ntypes + 1):
         p.set(t, t, 1.0 - 0.2 * (t - 1), 1.0 + 0.1 * (t - 1), rc - 0.3 * (t - 1) if per_pair_cut else None)

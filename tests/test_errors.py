@@ -56,7 +56,7 @@ ERRORS = [
     ("fix 2 all bogus\n", "fix", "unknown fix style bogus"),
     ("fix 2 mobile nve\n", "fix", "could not find group ID mobile"),
     ("compute 1 all pe\n", "compute", "command compute is not supported by mdgpu"),
-    ("pair_style lj/cut/coul/long 2.5\n", "pair_style", "pair_style lj/cut/coul/long is not supported by mdgpu (only lj/cut)"),
+    ("pair_style lj/cut/coul/long 2.5\n", "pair_style", "pair_style lj/cut/coul/long is not supported by mdgpu (supported: lj/cut, lj/smooth/linear, soft)"),
     ("pair_coeff 2 2 1.0 1.0\n", "pair_coeff", "atom type 2 is out of range 1-1"),
     ("pair_coeff 1 1 1.0 abc\n", "pair_coeff", "expected a number for sigma, got 'abc'"),
     ("pair_coeff 1 1 1.0 nan\n", "pair_coeff", "sigma must be a number, got 'nan'"),

@@ -206,19 +206,9 @@ def write_data_file(path, state, step, pair=None):
         if state.mass_set[t]:
             out.append(f"{t} {_num(state.mass[t])}")
     if pair is not None and all(pair.setflag[t, t] for t in range(1, state.ntypes + 1)):
-        nt = state.ntypes
-        cross = any(pair.setflag[i, j] for i in range(1, nt + 1) for j in range(i + 1, nt + 1))
-        own_cut = any(pair.cut[t, t] != pair.cut_global for t in range(1, nt + 1))
-        if cross or own_cut:  # "Pair Coeffs" cannot carry cross terms or per-pair cutoffs
-            out += ["", "PairIJ Coeffs # lj/cut", ""]
-            tab = pair.tables()
-            for i in range(1, state.ntypes + 1):
-                for j in range(i, state.ntypes + 1):
-                    out.append(f"{i} {j} {_num(tab.epsilon[i, j])} {_num(tab.sigma[i, j])} {_num(tab.cut[i, j])}")
-        else:
-            out += ["", "Pair Coeffs # lj/cut", ""]
-            for t in range(1, state.ntypes + 1):
-                out.append(f"{t} {_num(pair.epsilon[t, t])} {_num(pair.sigma[t, t])}")
+        title, rows = pair.data_lines()
+        out += ["", title, ""]
+        out += [" ".join([str(k) for k in key] + [_num(v) for v in vals]) for key, vals in rows]
     order = np.argsort(state.ids, kind="stable")
     # Atoms drift out of the box between neighbour builds; the file holds them wrapped, as
     # LAMMPS's write_data does, without disturbing the running state.

@@ -97,8 +97,10 @@ class CUDABackend(Backend):
         self.shifts = cuda.to_device(g.shift_table(S))
         cutneigh = np.where(tables.cut > 0, tables.cut + skin, 0.0)
         self.cutneighsq = cuda.to_device(np.ascontiguousarray(cutneigh * cutneigh, dtype=S))
-        self.coef = tuple(cuda.to_device(np.ascontiguousarray(a, dtype=P)) for a in
-                          (tables.lj1, tables.lj2, tables.lj3, tables.lj4, tables.cutsq, tables.offset))
+        # The style's coefficient table as one array, and its cutoffs, in the pair dtype.
+        self.coef = (cuda.to_device(np.ascontiguousarray(tables.coeff, dtype=P)),
+                     cuda.to_device(np.ascontiguousarray(tables.cutsq, dtype=P)))
+        self.k.set_pair(tables.evaluate, tables.params)
         self.ctl = cuda.to_device(C.new_control())
         self.cell_of = cuda.device_array(nn, dtype=np.int32)
         self.xhold = cuda.to_device(np.zeros((3, nn), dtype=S))
@@ -220,11 +222,11 @@ class CUDABackend(Backend):
         cells = (self.cell_of, c.cell_start, c.cell_atoms,
                  ncx, ncy, ncz, rx, ry, rz, px, py, pz, self.grid.smax)
         if self.force_path == "list":
-            kern = k.lj_list_ev if ev else k.lj_list
+            kern = k.pair_list_ev if ev else k.pair_list
             self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.nbr, self.count, self.stride, self.grid.bits,
                          self.shifts, *self.coef, *cells, self.f, self.evatom)
         else:
-            kern = k.lj_cells_ev if ev else k.lj_cells
+            kern = k.pair_cells_ev if ev else k.pair_cells
             self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.shifts, *self.coef, *cells, self.f, self.evatom)
         if not ev:
             # No read-back on force-only steps: finiteness is reported on the next energy step

@@ -28,9 +28,11 @@ import time
 import numpy as np
 
 DT = 0.005
+# in.lj's pair_style and pair_coeff lines
+BENCH_PAIR = ("lj/cut", ["2.5"], ["1", "1", "1.0", "1.0", "2.5"])
 
 
-def lj_state(ncell, seed=87287):
+def fcc_state(ncell, seed=87287):
     from ...state import Box, State
     a = (4.0 / 0.8442) ** (1.0 / 3.0)
     basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
@@ -47,10 +49,14 @@ def lj_state(ncell, seed=87287):
     return st
 
 
-def lj_params():
-    from ...potentials import LJParameters
-    p = LJParameters(1, 2.5)
-    p.set(1, 1, 1.0, 1.0)
+def bench_pair():
+    """in.lj's pair style, from the style registry (this benchmark script states in.lj's input;
+    the backend's kernels themselves name no style)."""
+    from ... import styles
+    name, args, coeff = BENCH_PAIR
+    p = styles.lookup("pair", name)(1)
+    p.settings(args)
+    p.coeff(coeff)
     return p
 
 
@@ -102,8 +108,8 @@ def correctness(results):
     from .. import make_backend
     from .backend import CUDABackend
     from .cell_list import VARIANTS
-    st = lj_state(10)  # 4000 atoms
-    params = lj_params()
+    st = fcc_state(10)  # 4000 atoms
+    params = bench_pair()
 
     def evaluate(be):
         s = copy_state(st)
@@ -138,9 +144,9 @@ def bench_size(natoms_target, results, quick):
     from .backend import CUDABackend
     from .cell_list import VARIANTS
     ncell = int(round((natoms_target / 4) ** (1 / 3)))
-    st = lj_state(ncell)
+    st = fcc_state(ncell)
     n = st.natoms
-    params = lj_params()
+    params = bench_pair()
     out = {"natoms": n}
     print(f"size {n} atoms", flush=True)
     # Cell build per sort variant (double storage; the sort is dtype-free).

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import bucket_sort, cell_index, control, counting_sort, fill, integrate, list_to_array, lj_forces
-from . import neighbor_list, radix_sort, reduce, reorder, scan
+from . import bucket_sort, cell_index, control, counting_sort, fill, integrate, list_to_array
+from . import neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
 
 i32, i64 = types.int32, types.int64
 
@@ -31,10 +31,10 @@ def _signatures(prec):
     S1, S2, P2, A2 = arr(S), arr(S, 2), arr(P, 2), arr(A, 2)
     ctl = (I1, i64)
     grid9 = (i64,) * 9  # ncx ncy ncz rx ry rz px py pz
-    tables = (P2,) * 6  # lj1 lj2 lj3 lj4 cutsq offset
+    tables = (arr(P, 3), P2)  # coeff (T+1, T+1, ncoeff), cutsq
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
-    lj_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
-    lj_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
+    pair_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
+    pair_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     return {
         "fill_int": [(*ctl, I1, i64, i64)],
         "decide": [(I1, i64, i64, i64, i64)],
@@ -56,10 +56,10 @@ def _signatures(prec):
         "scatter_back": [(*ctl, i64, S2, S2, I2, I1, L1, I1, I1, S2, S2, I2, I1, L1, I1, I1, I1)],
         "build_full_list": [(*ctl, S2, I1, I1, i64, I1, I1, *grid9, i64, i64, S2, S2, i64, I2, I1)],
         "closest_pair": [(S2, I1, I1, i64, I1, I1, *grid9, i64, S2, S2, S1, I1)],
-        "lj_list": [lj_list],
-        "lj_list_ev": [lj_list],
-        "lj_cells": [lj_cells],
-        "lj_cells_ev": [lj_cells],
+        "pair_list": [pair_list],
+        "pair_list_ev": [pair_list],
+        "pair_cells": [pair_cells],
+        "pair_cells_ev": [pair_cells],
         "initial_integrate": [(I1, S2, S2, A2, I1, S1, I1, i64, i64, S, S, S2, S)],
         "final_integrate": [(I1, S2, A2, I1, S1, I1, i64, i64, S)],
         "save_positions": [(*ctl, S2, i64, S2)],
@@ -68,8 +68,12 @@ def _signatures(prec):
     }
 
 
-def pyfuncs(prec) -> dict:
-    """name -> python function for this precision (shared kernels are the same object)."""
+PAIR_KERNELS = ("pair_list", "pair_list_ev", "pair_cells", "pair_cells_ev")
+
+
+def pyfuncs(prec, pair=None) -> dict:
+    """name -> python function for this precision (shared kernels are the same object); the
+    pair kernels only with ``pair`` = (evaluate, params) of a style."""
     f = {
         "fill_int": fill.fill_int,
         "decide": control.decide,
@@ -93,13 +97,16 @@ def pyfuncs(prec) -> dict:
         "closest_pair": neighbor_list.closest_pair,
         "sum_rows": reduce.make_reduce_kernel(prec),
     }
-    f.update(lj_forces.make_lj_kernels(prec))
+    if pair is not None:
+        f.update(pair_kernels.make_pair_kernels(prec, *pair))
     f.update(integrate.make_integrate_kernels(prec))
     return f
 
 
-def signatures(prec) -> dict:
-    return _signatures(prec)
+def signatures(prec, pair=True) -> dict:
+    """name -> signatures; without the pair kernels when ``pair`` is false."""
+    sigs = _signatures(prec)
+    return sigs if pair else {k: v for k, v in sigs.items() if k not in PAIR_KERNELS}
 
 
 _JIT = {}
@@ -113,6 +120,10 @@ class Kernels:
         self.prec = prec
         self._funcs = pyfuncs(prec)
         self.launches = 0
+
+    def set_pair(self, evaluate, params):
+        """Make the pair kernels those of this style's evaluator (at attach)."""
+        self._funcs.update(pair_kernels.make_pair_kernels(self.prec, evaluate, params))
 
     def __getattr__(self, name):
         funcs = self.__dict__.get("_funcs")

@@ -30,14 +30,12 @@ class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionComm
         self.regions: dict[str, Region] = {}
         self.skip_runs = skip_runs
         self.protect = tuple(protect)
-        self.pending_pair_cut = None  # pair_style given before the box exists
 
     def _box_created(self):
         """Called once the box exists: apply settings that needed the type count."""
-        if self.pending_pair_cut is not None:
-            from ...potentials import LJParameters
-            self.sim.pair = LJParameters(self.sim.state.ntypes, self.pending_pair_cut)
-            self.pending_pair_cut = None
+        pair = self.sim.pair
+        if pair is not None and pair.ntypes is None:
+            pair.allocate(self.sim.state.ntypes)  # a pair_style given before the box
 
     # --- helpers shared by the mixins ---------------------------------------------------
     @property

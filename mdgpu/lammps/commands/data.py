@@ -42,11 +42,9 @@ class DataCommands:
         self._box_created()
         if d.pair_coeffs:
             if self.sim.pair is None:
-                raise MdgpuError("the data file has pair coefficients: set pair_style lj/cut before read_data")
+                raise MdgpuError("the data file has pair coefficients: set pair_style before read_data")
             for i, j, vals in d.pair_coeffs:
-                if len(vals) not in (2, 3):
-                    raise MdgpuError(f"{args[0]}: lj/cut pair coefficients are epsilon sigma [cutoff]")
-                self.sim.pair.set(i, j, *vals)
+                self.sim.pair.data_coeff(i, j, vals, args[0])
 
     def cmd_write_data(self, args):
         _check_args(args, 1, "write_data FILE [nocoeff]")

@@ -1,33 +1,31 @@
 """Pair style, coefficients, mixing, neighbour settings."""
 from __future__ import annotations
 
+from ... import styles
 from ...errors import MdgpuError, NotSupportedError
-from ...potentials import LJParameters
-from .common import _check_args, _finite, _int, _yesno, type_bounds
+from .common import _check_args, _finite, _int, _yesno
 
 
 class InteractionCommands:
     def cmd_pair_style(self, args):
-        _check_args(args, 1, "pair_style lj/cut RC")
-        st = self.sim.state
-        if args[0] != "lj/cut":
-            raise NotSupportedError(f"pair_style {args[0]} is not supported by mdgpu (only lj/cut)")
-        _check_args(args, 2, "pair_style lj/cut RC")
-        if len(args) > 2:
-            raise MdgpuError("pair_style lj/cut takes one argument, the global cutoff")
-        rc = _finite(args[1], "cutoff")
-        if rc <= 0.0:
-            raise MdgpuError(f"cutoff must be positive, got {args[1]}")
+        _check_args(args, 1, "pair_style STYLE ARGS")
+        cls = styles.lookup("pair", args[0])
+        if cls is None:
+            raise NotSupportedError(f"pair_style {args[0]} is not supported by mdgpu "
+                                    f"(supported: {', '.join(sorted(styles.load('pair')))})")
         old = self.sim.pair
-        if st is None:
-            # Before the box (e.g. ahead of read_data): the type count is not known yet.
-            self.pending_pair_cut = rc
-        elif old is not None:
-            # Same style again: coefficients stay, every set pair takes the new global cutoff.
-            old.cut_global = rc
-            old.cut[old.setflag] = rc
-        else:
-            self.sim.pair = LJParameters(st.ntypes, rc)
+        if old is not None and type(old) is cls:
+            # Same style again: coefficients and pair_modify settings stay, every set pair
+            # takes the new global cutoff (LAMMPS's rule).
+            old.settings(args[1:])
+            return
+        pair = cls()
+        pair.settings(args[1:])
+        if self.sim.state is not None:
+            pair.allocate(self.sim.state.ntypes)
+        # Before the box (e.g. ahead of read_data) the style waits for the type count; it
+        # takes pair_modify settings meanwhile, as LAMMPS does.
+        self.sim.pair = pair
 
     def _pair(self):
         if self.sim.pair is None:
@@ -35,23 +33,10 @@ class InteractionCommands:
         return self.sim.pair
 
     def cmd_pair_coeff(self, args):
-        _check_args(args, 4, "pair_coeff I J EPSILON SIGMA [RC]")
-        st = self._need_box()
+        self._need_box()
         pair = self._pair()
-        if len(args) > 5:
-            raise MdgpuError("too many arguments (usage: pair_coeff I J EPSILON SIGMA [RC])")
-        ilo, ihi = type_bounds(args[0], st.ntypes)
-        jlo, jhi = type_bounds(args[1], st.ntypes)
-        eps = _finite(args[2], "epsilon")
-        sig = _finite(args[3], "sigma")
-        rc = _finite(args[4], "cutoff") if len(args) == 5 else None
-        count = 0
-        for i in range(ilo, ihi + 1):
-            for j in range(max(jlo, i), jhi + 1):
-                pair.set(i, j, eps, sig, rc)
-                count += 1
-        if count == 0:
-            raise MdgpuError("no type pair i <= j in these ranges (write the smaller type first)")
+        _check_args(args, 2, pair.coeff_usage())
+        pair.coeff(args)
 
     def cmd_pair_modify(self, args):
         _check_args(args, 2, "pair_modify shift|mix|tail VALUE")
@@ -59,23 +44,12 @@ class InteractionCommands:
         k = 0
         while k < len(args):
             key = args[k]
+            if key in ("pair", "special", "table", "table/disp", "tabinner", "tabinner/disp",
+                       "compute", "nofdotr", "neigh/trim"):
+                raise NotSupportedError(f"pair_modify keyword {key} is not supported by mdgpu")
             if k + 1 >= len(args):
                 raise MdgpuError(f"missing value for pair_modify keyword {key}")
-            val = args[k + 1]
-            if key == "shift":
-                pair.shift = _yesno(val, key)
-            elif key == "tail":
-                pair.tail = _yesno(val, key)
-            elif key == "mix":
-                from ...potentials.lj import MIX_RULES
-                if val not in MIX_RULES:
-                    raise MdgpuError(f"expected geometric, arithmetic or sixthpower, got {val!r}")
-                pair.mix = val
-            elif key in ("pair", "special", "table", "table/disp", "tabinner", "tabinner/disp",
-                         "compute", "nofdotr", "neigh/trim"):
-                raise NotSupportedError(f"pair_modify keyword {key} is not supported by mdgpu")
-            else:
-                raise MdgpuError(f"unknown pair_modify keyword {key}")
+            pair.modify(key, args[k + 1])
             k += 2
 
     def cmd_neighbor(self, args):

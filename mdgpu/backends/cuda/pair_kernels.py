@@ -1,4 +1,9 @@
-"""Lennard-Jones forces (issue items 7 and 8): from the full list, or straight from the cells.
+"""Pair forces from the full list, or straight from the cells, for any pair style's evaluator.
+
+``make_pair_kernels(prec, evaluate, params)`` builds the kernels of one style and precision:
+the style's ``evaluate(rsq, p, one) -> (f/r, energy)`` (a plain Python function, compiled
+here as an inlined device function) and ``params(coeff, ti, tj) -> p``; the drivers own the
+cutoff test and the sums.
 
 One thread per atom i sums the force of all its neighbours on itself (Newton off: every pair
 is computed twice, once from each end, and nothing is written to j). Energy and virial are
@@ -11,9 +16,11 @@ Precision (``precision.py``): the separation is formed in the storage precision
 pair terms computed there, and products converted to the accumulator precision before they
 are added. ONE and HALF are bound per mode as numpy scalars, so no float64 literal leaks into
 a float32 path.
-Layout: x (3, N) storage, f (3, N) accumulator, coefficient tables (T+1, T+1) pair dtype.
+Layout: x (3, N) storage, f (3, N) accumulator, coeff (T+1, T+1, ncoeff) and cutsq (T+1, T+1)
+pair dtype.
 """
 import math
+import types
 
 from numba import cuda
 
@@ -23,30 +30,43 @@ from .stencil import decompose, stencil_axis
 
 _CACHE = {}
 
+# Evaluators call np.sqrt / np.sin / ... so that they run on numpy arrays too; numba.cuda
+# does not lower those numpy ufuncs here, so on the device the name np resolves to this
+# module of the math functions (scalar libdevice calls, in the argument's precision).
+DEVICE_NP = types.ModuleType("device_np")
+for _name in ("sqrt", "sin", "cos", "exp", "log", "tanh", "fabs"):
+    setattr(DEVICE_NP, _name, getattr(math, _name))
+DEVICE_NP.abs = math.fabs
 
-def make_lj_kernels(prec):
-    """Device functions and kernels of one precision mode (cached: one compile per mode)."""
-    if prec.mode in _CACHE:
-        return _CACHE[prec.mode]
+
+def device_version(fn):
+    """The same code as ``fn`` with np bound to :data:`DEVICE_NP`, for cuda.jit."""
+    g = dict(fn.__globals__)
+    g["np"] = DEVICE_NP
+    out = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    out.__qualname__ = fn.__qualname__
+    return out
+
+
+def make_pair_kernels(prec, evaluate, params):
+    """Kernels pair_list[_ev], pair_cells[_ev] of one style and precision mode (cached)."""
+    key = (prec.mode, evaluate, params)
+    if key in _CACHE:
+        return _CACHE[key]
     P = prec.pair
     A = prec.acc
     ONE = P(1.0)
     HALF = A(0.5)
     ZERO = A(0.0)
-
-    @cuda.jit(device=True, inline=True)
-    def pair_terms(rsq, lj1, lj2, lj3, lj4, offset):
-        """f/r and the pair energy; operands all of the pair dtype."""
-        r2inv = ONE / rsq
-        r6inv = r2inv * r2inv * r2inv
-        forcelj = r6inv * (lj1 * r6inv - lj2)
-        return forcelj * r2inv, r6inv * (lj3 * r6inv - lj4) - offset
+    # inline: also lets compile_ptx type the calls without a GPU context
+    pair_eval = cuda.jit(device=True, inline=True)(device_version(evaluate))
+    pair_params = cuda.jit(device=True, inline=True)(params)
 
     def make_direct(ev):
         # inline: also lets compile_ptx type the call without a GPU context
         @cuda.jit(device=True, inline=True)
         def direct_atom(i, x, types, cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                        smax, shifts, lj1, lj2, lj3, lj4, cutsq, offset):
+                        smax, shifts, coeff, cutsq):
             """Sum over the cell stencil without a list: (fx, fy, fz, e, w0..w5) of atom i."""
             cx, cy, cz = decompose(cell_of[i], ncx, ncy)
             xi = x[0, i]
@@ -92,8 +112,7 @@ def make_lj_kernels(prec):
                             rsq = delx * delx + dely * dely + delz * delz
                             tj = types[j]
                             if rsq < cutsq[ti, tj]:
-                                fpair, ep = pair_terms(rsq, lj1[ti, tj], lj2[ti, tj], lj3[ti, tj], lj4[ti, tj],
-                                                       offset[ti, tj])
+                                fpair, ep = pair_eval(rsq, pair_params(coeff, ti, tj), ONE)
                                 fx += A(delx * fpair)
                                 fy += A(dely * fpair)
                                 fz += A(delz * fpair)
@@ -114,7 +133,7 @@ def make_lj_kernels(prec):
     def make_list_kernel(ev):
         direct_atom = direct[ev]
 
-        def lj_list(ctl, x, types, n, nbr, count, stride, bits, shifts, lj1, lj2, lj3, lj4, cutsq, offset,
+        def pair_list(ctl, x, types, n, nbr, count, stride, bits, shifts, coeff, cutsq,
                     cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz, smax,
                     f, evatom):
             i = cuda.grid(1)
@@ -125,7 +144,7 @@ def make_lj_kernels(prec):
                 # Overflowed row (the host has not grown the list yet): take the cells.
                 fx, fy, fz, e, w0, w1, w2, w3, w4, w5 = direct_atom(
                     i, x, types, cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                    smax, shifts, lj1, lj2, lj3, lj4, cutsq, offset)
+                    smax, shifts, coeff, cutsq)
             else:
                 xi = x[0, i]
                 yi = x[1, i]
@@ -152,8 +171,7 @@ def make_lj_kernels(prec):
                     rsq = delx * delx + dely * dely + delz * delz
                     tj = types[j]
                     if rsq < cutsq[ti, tj]:
-                        fpair, ep = pair_terms(rsq, lj1[ti, tj], lj2[ti, tj], lj3[ti, tj], lj4[ti, tj],
-                                               offset[ti, tj])
+                        fpair, ep = pair_eval(rsq, pair_params(coeff, ti, tj), ONE)
                         fx += A(delx * fpair)
                         fy += A(dely * fpair)
                         fz += A(delz * fpair)
@@ -180,20 +198,20 @@ def make_lj_kernels(prec):
                 evatom[5, i] = HALF * w4
                 evatom[6, i] = HALF * w5
 
-        lj_list.__name__ = "lj_list_ev" if ev else "lj_list"
-        return lj_list
+        pair_list.__name__ = "pair_list_ev" if ev else "pair_list"
+        return pair_list
 
     def make_cell_kernel(ev):
         direct_atom = direct[ev]
 
-        def lj_cells(ctl, x, types, n, shifts, lj1, lj2, lj3, lj4, cutsq, offset, cell_of, cell_start, cell_atoms,
+        def pair_cells(ctl, x, types, n, shifts, coeff, cutsq, cell_of, cell_start, cell_atoms,
                      ncx, ncy, ncz, rx, ry, rz, px, py, pz, smax, f, evatom):
             i = cuda.grid(1)
             if i >= n:
                 return
             fx, fy, fz, e, w0, w1, w2, w3, w4, w5 = direct_atom(
                 i, x, types, cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                smax, shifts, lj1, lj2, lj3, lj4, cutsq, offset)
+                smax, shifts, coeff, cutsq)
             f[0, i] = fx
             f[1, i] = fy
             f[2, i] = fz
@@ -209,12 +227,12 @@ def make_lj_kernels(prec):
                 evatom[5, i] = HALF * w4
                 evatom[6, i] = HALF * w5
 
-        lj_cells.__name__ = "lj_cells_ev" if ev else "lj_cells"
-        return lj_cells
+        pair_cells.__name__ = "pair_cells_ev" if ev else "pair_cells"
+        return pair_cells
 
     out = {
-        "lj_list": make_list_kernel(False), "lj_list_ev": make_list_kernel(True),
-        "lj_cells": make_cell_kernel(False), "lj_cells_ev": make_cell_kernel(True),
+        "pair_list": make_list_kernel(False), "pair_list_ev": make_list_kernel(True),
+        "pair_cells": make_cell_kernel(False), "pair_cells_ev": make_cell_kernel(True),
     }
-    _CACHE[prec.mode] = out
+    _CACHE[key] = out
     return out
