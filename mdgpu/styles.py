@@ -1,7 +1,7 @@
 """Registries of pair styles, fixes and computes under their LAMMPS style names.
 
 A style is one class in one module of ``mdgpu/pair``, ``mdgpu/fix`` or ``mdgpu/compute``,
-decorated with ``@pair_style("lj/cut")`` (or ``fix_style`` / ``compute_style``). The packages
+decorated with ``@pair_style("NAME")`` (or ``fix_style`` / ``compute_style``). The packages
 import all their modules on first use (:func:`load`), so adding a style is adding a file: no
 other module of the engine names it.
 """

@@ -4,7 +4,7 @@ A backend owns the numerical kernels and, for device backends, device copies of 
 The Simulation calls, per step: ``initial_integrate``, maybe ``build_neighbors``,
 ``compute_forces(energy, virial)``, ``final_integrate``; and ``sync_to_host`` before output.
 Energies are pair energies summed over atoms (not normalised); the virial is the 6-vector
-(xx, yy, zz, xy, xz, yz) of W = sum_pairs r_ij f_ij, lj units.
+(xx, yy, zz, xy, xz, yz) of W = sum_pairs r_ij f_ij, in the unit style of the run.
 """
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ class Backend:
 
     # --- set-up -------------------------------------------------------------------------
     def attach(self, state, tables, skin: float) -> None:
-        """Prepare for a run: pair tables (LJTables) and neighbour skin (distance)."""
+        """Prepare for a run: pair tables (PairTables of the pair style) and neighbour skin (distance)."""
         raise NotImplementedError
 
     # --- per step -------------------------------------------------------------------------

@@ -29,7 +29,7 @@ import numpy as np
 class Precision:
     mode: str
     store: type    # positions, velocities, masses, shift vectors, neighbour cutoffs
-    pair: type     # pair arithmetic and LJ coefficient tables
+    pair: type     # pair arithmetic and the style's coefficient table
     acc: type      # forces and per-atom energy / virial
 
     @property
