@@ -7,7 +7,8 @@ import pytest
 
 import mdgpu
 from mdgpu.backends import make_backend
-from mdgpu.backends.cpu import lj, lj32
+from mdgpu.backends.cpu import pair_kernels
+from mdgpu.styles import load
 
 from conftest import write
 
@@ -86,14 +87,15 @@ def test_precisions_track_double_nve(tmp_path):
 
 
 def _ops(kernel, args):
-    d = numba.njit(parallel=False, fastmath=lj.FASTMATH, error_model="numpy")(kernel.py_func)
+    d = numba.njit(parallel=False, fastmath=pair_kernels.FASTMATH, error_model="numpy")(kernel.py_func)
     d(*args)
     ir = "\n".join(d.inspect_llvm().values())
     return re.findall(r"= (fmul|fdiv|fadd|fsub)(?: [a-z]+)* (double|<\d+ x double>|float|<\d+ x float>)", ir)
 
 
+@pytest.mark.parametrize("style", sorted(load("pair")))
 @pytest.mark.parametrize("prec", ["mixed", "single"])
-def test_float32_kernels_have_no_double_arithmetic(prec):
+def test_float32_kernels_have_no_double_arithmetic(prec, style):
     """numba promotes float32 expressions with a float64 literal or scalar to double: the
     pair math of the float32 kernels must contain no double multiply or divide (double adds
     only where energy/virial/forces are meant to accumulate in float64)."""
@@ -108,14 +110,20 @@ def test_float32_kernels_have_no_double_arithmetic(prec):
     cnt = np.full(n, stride, np.int32)
     bounds = np.array([0, n // 2, n], np.int64)
     adt = np.float64 if prec == "mixed" else f32
-    args = (x, nbro, n, nbr, cnt, stride, bounds, f32(48), f32(24), f32(4), f32(4), f32(6.25), f32(0),
-            f32(0), f32(1), adt(0), np.zeros((2, n, 3), adt), np.zeros((2, 3, stride), f32), np.zeros((2, 8)))
-    for kernel in (lj32.lj32_one_type_forces, lj32.lj32_one_type_energy_virial):
+    cls = load("pair")[style]
+    pair = cls(1, 2.5)
+    pair.set(1, 1, *[1.0] * len(cls.coeff_names))
+    t = pair.tables()
+    p = tuple(f32(v) for v in t.params(t.coeff, 1, 1))
+    args = (x, nbro, n, nbr, cnt, stride, bounds, p, f32(6.25), np.zeros((2, n, 3), adt),
+            np.zeros((2, 3, stride), f32), np.zeros((2, 8)))
+    forces_only, with_ev = (pair_kernels.kernels(t.evaluate, t.params, prec, ev)[0] for ev in (False, True))
+    for kernel in (forces_only, with_ev):
         ops = _ops(kernel, args)
         assert ops, "no float arithmetic found: the IR pattern is stale"
         bad = [o for o in ops if o[0] in ("fmul", "fdiv") and "double" in o[1]]
         assert not bad, (kernel.__name__, bad)
-        if prec == "single" and kernel is lj32.lj32_one_type_forces:
+        if prec == "single" and kernel is forces_only and style == "lj/cut":
             # The force-only single kernel: float32 throughout, vectorised.
             assert any("x float" in o[1] for o in ops)
             assert not [o for o in ops if "x double" in o[1]]
