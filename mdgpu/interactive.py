@@ -218,7 +218,7 @@ class Interactive:
             sim.state.v *= ch.args[0]
             sim.backend.sync_from_host(sim.state)
         elif ch.kind == "thermostat":
-            from .fixes import FixNVE
+            from .fix.nve import FixNVE
             if not ch.args[0]:
                 parked = [f for f in sim.fixes if f.style in ("nvt", "langevin", "temp/rescale")]
                 sim.fixes = [f for f in sim.fixes if f not in parked]

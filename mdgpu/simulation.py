@@ -22,7 +22,7 @@ import numpy as np
 
 from . import thermo as th
 from .errors import MdgpuError
-from .fixes import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
+from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
 from .lammps import log as lmplog
 from .state import State
@@ -263,6 +263,11 @@ class Simulation:
         where[st.ids] = np.arange(st.natoms)
         return where[ids]
 
+    def stream_order(self) -> np.ndarray:
+        """Storage indices in the order per-atom random streams are drawn (fix langevin): the
+        hook fixes call, so they need not know how that order is emulated."""
+        return self.lammps_order()
+
     def _track_lammps_sort(self):
         st = self.state
         if st.natoms == 0:
@@ -293,11 +298,10 @@ class Simulation:
         need_e, need_v = self._needs_energy(), self._needs_virial()
         result = self.backend.compute_forces(st, need_e, need_v)
         self._check_finite(result, self.step)
-        if any(hasattr(f, "setup") for f in self.fixes):
-            self.backend.sync_to_host(st)
-            for fix in self.fixes:
-                if hasattr(fix, "setup"):
-                    fix.setup(self)
+        # Fixes set up through the backend's group primitives: no copy to the host first.
+        for fix in self.fixes:
+            if hasattr(fix, "setup"):
+                fix.setup(self)
         return result
 
     def run(self, nsteps: int, start: int | None = None, stop: int | None = None, post: bool = True):

@@ -23,6 +23,31 @@ class ForceResult:
     finite: bool = True
 
 
+class Values:
+    """A small array a fix keeps on the backend between steps: chain scalars, random-generator
+    state, per-type or per-id tables. ``data`` is what the backend's primitives read and write
+    (the host array itself on host backends, a device array on cuda); ``values()`` is a host
+    copy (a device-to-host transfer on cuda: call it on output steps and at set-up only).
+    Copies and pickles carry the values, not the device memory, so fixes can be checkpointed."""
+
+    def __init__(self, data, download=None):
+        self.data = data
+        self._download = download
+
+    @property
+    def on_host(self) -> bool:
+        return self._download is None
+
+    def values(self) -> np.ndarray:
+        return self.data if self._download is None else self._download(self.data)
+
+    def __deepcopy__(self, memo):
+        return Values(np.array(self.values(), copy=True))
+
+    def __getstate__(self):
+        return {"data": np.array(self.values(), copy=True), "_download": None}
+
+
 class Backend:
     name = "base"
 
@@ -86,6 +111,52 @@ class Backend:
     def sync_from_host(self, state) -> None:
         """Copy host arrays changed by host-side fixes back to the device (no-op for host
         backends). The Simulation calls it after fixes other than nve touched the state."""
+
+    # --- group primitives (fixes and computes use these, never state.x/v/f directly) ---------
+    # Every primitive acts on the atoms whose mask has ``bit``. Scalars live in a float64
+    # Values made by :meth:`scalars`; on cuda all of them stay on the device (no transfer).
+    #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
+    #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
+    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``.
+    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6}
+
+    def scalars(self, values, dtype=np.float64) -> Values:
+        """A backend-resident copy of ``values`` (uploaded once)."""
+        return Values(np.array(values, dtype=dtype))
+
+    def group_reduce(self, state, bit, quantity, sc, slot, center=-1) -> None:
+        """sc[slot:slot + width] = the group sum of ``quantity`` (see QUANTITIES); ``center``:
+        slot of the reference point (3 values) for angmom and inertia."""
+        raise NotImplementedError
+
+    def scalar_program(self, program, sc, a=0.0, b=0.0) -> None:
+        """Run ``program(s, a, b)``, a plain Python function over the float64 array ``s`` (no
+        calls except math), on ``sc``: host backends call it (jitted on cpu), cuda runs it as a
+        one-thread kernel, so per-step scalar updates never leave the device."""
+        raise NotImplementedError
+
+    def group_scale_v(self, state, bit, sc, slot) -> None:
+        """v *= sc[slot]."""
+        raise NotImplementedError
+
+    def group_add(self, state, bit, which, sc, slot) -> None:
+        """``which`` ("v" or "f") += sc[slot:slot + 3]."""
+        raise NotImplementedError
+
+    def group_set(self, state, bit, which, dim, value) -> None:
+        """Component ``dim`` of ``which`` ("v" or "f") = value."""
+        raise NotImplementedError
+
+    def group_remove_rotation(self, state, bit, sc, slot) -> None:
+        """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
+        raise NotImplementedError
+
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero) -> None:
+        """LAMMPS's fix langevin force: f += gfactor1[type] v + gfactor2[type] tsqrt (u - 0.5)
+        per component, u drawn from the RanMars state ``rng`` (Values, RanMars.vector layout)
+        3 per atom in stream order: ``slots`` (Values, int32) maps atom id -> stream slot
+        (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force."""
+        raise NotImplementedError
 
     # --- statistics ---------------------------------------------------------------------
     def neighbor_count(self) -> int:

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import MdgpuError
-from ..fixes import group_temperature
+from .. import groupmath
+from ..groupmath import group_temperature
 from ..state import State
 from . import random_park
 
@@ -21,39 +22,12 @@ def _sel(state, sel):
 
 def zero_momentum(state: State, sel=None, dims=None) -> None:
     """Subtract the centre-of-mass velocity of the selected atoms (components in ``dims``)."""
-    sel = _sel(state, sel)
-    m = state.per_atom_mass()[sel]
-    mtot = m.sum()
-    if mtot > 0.0:
-        vcm = (state.v[sel] * m[:, None]).sum(axis=0) / mtot
-        if dims is not None:
-            vcm = vcm * np.asarray(dims, dtype=float)
-        state.v[sel] -= vcm
+    groupmath.zero_momentum(state, _sel(state, sel), dims)
 
 
 def zero_rotation(state: State, sel=None) -> None:
     """Subtract the rigid rotation omega x (x - xcm) that carries the angular momentum."""
-    sel = _sel(state, sel)
-    m = state.per_atom_mass()[sel]
-    mtot = m.sum()
-    if mtot <= 0.0:
-        return
-    xu = state.unwrapped()[sel]
-    v = state.v[sel]
-    xcm = (xu * m[:, None]).sum(axis=0) / mtot
-    d = xu - xcm
-    angmom = (m[:, None] * np.cross(d, v)).sum(axis=0)
-    inertia = np.zeros((3, 3))
-    inertia[0, 0] = (m * (d[:, 1] ** 2 + d[:, 2] ** 2)).sum()
-    inertia[1, 1] = (m * (d[:, 0] ** 2 + d[:, 2] ** 2)).sum()
-    inertia[2, 2] = (m * (d[:, 0] ** 2 + d[:, 1] ** 2)).sum()
-    inertia[0, 1] = inertia[1, 0] = -(m * d[:, 0] * d[:, 1]).sum()
-    inertia[1, 2] = inertia[2, 1] = -(m * d[:, 1] * d[:, 2]).sum()
-    inertia[0, 2] = inertia[2, 0] = -(m * d[:, 0] * d[:, 2]).sum()
-    if abs(np.linalg.det(inertia)) <= 1e-300:
-        return
-    omega = np.linalg.solve(inertia, angmom)
-    state.v[sel] = v - np.cross(omega, d)
+    groupmath.zero_rotation(state, _sel(state, sel))
 
 
 def scale_to(state, sel, t_target, what="velocity"):

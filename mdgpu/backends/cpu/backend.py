@@ -8,6 +8,7 @@ import numpy as np
 
 from ...errors import MdgpuError
 from ..base import Backend, ForceResult
+from ..host_groups import HostGroupOps
 from . import cells, ghosts, integrate, lj, lj32, neighbors
 
 
@@ -27,8 +28,9 @@ class Buffers:
         return arr[:size].reshape(shape)
 
 
-class CPUBackend(Backend):
+class CPUBackend(HostGroupOps, Backend):
     name = "cpu"
+    jit_programs = True
 
     def __init__(self, precision="double", threads=None):
         super().__init__(precision, threads)

@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from ..base import Backend, ForceResult
+from ..host_groups import HostGroupOps
 
 
 def lj_pair_terms(rsq, ti, tj, tables):
@@ -31,7 +32,7 @@ def image_shifts(L, cut, periodic):
     return np.array(list(itertools.product(*ranges)), dtype=np.float64)
 
 
-class ReferenceBackend(Backend):
+class ReferenceBackend(HostGroupOps, Backend):
     name = "reference"
 
     def attach(self, state, tables, skin):

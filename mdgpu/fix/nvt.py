@@ -1,0 +1,179 @@
+"""``fix ID GROUP nvt temp TSTART TSTOP TDAMP [tchain N] [tloop N] [drag D] [mtk yes|no]``:
+Nose-Hoover chain thermostat with velocity Verlet (LAMMPS's fix nvt: chain of 3, one loop,
+no drag by default). The chain advances a half step before the first and after the second
+Verlet half step, each time scaling the group's velocities.
+
+The chain lives in a float64 scalar array on the backend (layout below) and is advanced by
+the scalar program :func:`nvt_half_step`, so on cuda a step moves nothing between host and
+device: the group's sum m v^2 is reduced into the array, the program updates the chain and
+leaves the velocity factor, and the scale kernel reads it there.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import parse
+from ..backends.base import Values
+from ..errors import MdgpuError, NotSupportedError
+from ..styles import fix_style
+from .base import Fix, group_dof, half_dtf, ramp_target
+
+# Scalar layout: constants written at set-up, then the per-step values, then the chain.
+(M, NC, DTHALF, DT4, DT8, TDRAG, TFREQ, TDOF, TFACTOR, BOLTZ,
+ TCUR, TTARGET, KETARGET, FACTOR, MVV) = range(15)
+CHAIN = 16  # eta[M], eta_dot[M + 1] (the extra element stays 0), eta_dotdot[M], eta_mass[M]
+
+
+def nvt_setup(s, t_target, unused):
+    """LAMMPS's FixNH::setup for the thermostat: current temperature, target, masses and the
+    upper chain accelerations."""
+    m = int(s[M])
+    ed, edd, em = CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
+    s[TCUR] = s[MVV] * s[TFACTOR]
+    s[TTARGET] = t_target
+    s[KETARGET] = s[TDOF] * s[BOLTZ] * t_target
+    f2 = s[TFREQ] * s[TFREQ]
+    s[em] = s[TDOF] * s[BOLTZ] * t_target / f2
+    for k in range(1, m):
+        s[em + k] = s[BOLTZ] * t_target / f2
+    for k in range(1, m):
+        s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - s[BOLTZ] * t_target) / s[em + k]
+
+
+def nvt_half_step(s, t_target, final):
+    """One chain half step (LAMMPS's nhc_temp_integrate); ``final`` = 1 after the second Verlet
+    half, where the temperature is the freshly reduced one. Leaves the velocity factor of
+    the step in s[FACTOR] (the product over the tloop sub-steps)."""
+    m = int(s[M])
+    nc = int(s[NC])
+    e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
+    boltz, tdof = s[BOLTZ], s[TDOF]
+    dthalf, dt4, dt8, tdrag = s[DTHALF], s[DT4], s[DT8], s[TDRAG]
+    if final > 0.5:
+        s[TCUR] = s[MVV] * s[TFACTOR]
+    s[TTARGET] = t_target
+    ke_target = tdof * boltz * t_target
+    s[KETARGET] = ke_target
+    f2 = s[TFREQ] * s[TFREQ]
+    # Masses follow the (possibly ramped) target so the chain keeps its frequency.
+    s[em] = tdof * boltz * t_target / f2
+    for k in range(1, m):
+        s[em + k] = boltz * t_target / f2
+    t_current = s[TCUR]
+    kecurrent = tdof * boltz * t_current
+    s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
+    ncfac = 1.0 / nc
+    total = 1.0
+    for _ in range(nc):
+        for k in range(m - 1, 0, -1):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= tdrag
+            s[ed + k] *= expfac
+        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= tdrag
+        s[ed] *= expfac
+        factor_eta = math.exp(-ncfac * dthalf * s[ed])
+        total *= factor_eta
+        t_current *= factor_eta * factor_eta
+        kecurrent = tdof * boltz * t_current
+        s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
+        for k in range(m):
+            s[e + k] += ncfac * dthalf * s[ed + k]
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= expfac
+        for k in range(1, m):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= expfac
+    s[TCUR] = t_current
+    s[FACTOR] = total
+
+
+@fix_style("nvt")
+class FixNVT(Fix):
+    time_integrate = True
+    programs = (nvt_setup, nvt_half_step)
+
+    def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, tchain=3, tloop=1, drag=0.0):
+        super().__init__(fix_id, group, bit)
+        if t_start <= 0.0 or t_stop <= 0.0:
+            raise MdgpuError("target temperatures must be positive")
+        if t_period <= 0.0:
+            raise MdgpuError("Tdamp must be positive")
+        if tchain < 1 or tloop < 1:
+            raise MdgpuError("tchain and tloop must be at least 1")
+        self.t_start, self.t_stop, self.t_period = t_start, t_stop, t_period
+        self.t_freq = 1.0 / t_period
+        self.mtchain, self.nc_tchain, self.drag = tchain, tloop, drag
+        # Host values until the first set-up puts them on the backend (eta, eta_dot persist
+        # across runs, as in LAMMPS).
+        self.sc = Values(np.zeros(CHAIN + 4 * tchain + 1))
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        usage = "fix ID GROUP nvt temp TSTART TSTOP TDAMP [tchain N] [tloop N] [drag D]"
+        parse.check_args(args, 4, usage)
+        if args[0] != "temp":
+            if args[0] in ("iso", "aniso", "tri", "x", "y", "z", "couple"):
+                raise NotSupportedError(f"fix nvt keyword {args[0]} is not supported by mdgpu (barostats)")
+            raise MdgpuError(f"fix nvt needs the temp keyword first (usage: {usage})")
+        t0, t1, damp = (parse.finite(a, "temperature or damping time") for a in args[1:4])
+        kw = parse.keywords(args[4:], {"tchain": 1, "tloop": 1, "drag": 1, "mtk": 1, "ptemp": 1, "dilate": 1,
+                                       "fixedpoint": 3, "update": 1, "disc": 0}, usage)
+        for key in ("ptemp", "dilate", "fixedpoint", "update", "disc"):
+            if key in kw:
+                raise NotSupportedError(f"fix nvt keyword {key} is not supported by mdgpu")
+        tchain = parse.integer(kw["tchain"][0], "tchain") if "tchain" in kw else 3
+        tloop = parse.integer(kw["tloop"][0], "tloop") if "tloop" in kw else 1
+        drag = parse.finite(kw["drag"][0], "drag") if "drag" in kw else 0.0
+        if "mtk" in kw:
+            parse.yesno(kw["mtk"][0], "mtk")
+        if drag < 0.0:
+            raise MdgpuError("drag must not be negative")
+        return cls(fix_id, group, bit, t0, t1, damp, tchain=tchain, tloop=tloop, drag=drag)
+
+    def setup(self, sim):
+        _, tdof, tfactor = group_dof(sim, self.bit)
+        if tdof <= 0:
+            raise MdgpuError(f"fix {self.id} nvt: group {self.group} has no degrees of freedom")
+        dt, u = sim.dt, sim.units
+        s = np.array(self.sc.values(), dtype=np.float64)
+        s[[M, NC, DTHALF, DT4, DT8, TDRAG, TFREQ, TDOF, TFACTOR, BOLTZ]] = (
+            self.mtchain, self.nc_tchain, 0.5 * dt, 0.25 * dt, 0.125 * dt,
+            1.0 - (dt * self.t_freq * self.drag / self.nc_tchain), self.t_freq, tdof, tfactor, u.boltz)
+        be = sim.backend
+        self.sc = be.scalars(s)
+        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        be.scalar_program(nvt_setup, self.sc, ramp_target(sim, self.t_start, self.t_stop))
+
+    def initial_integrate(self, sim):
+        be = sim.backend
+        be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 0.0)
+        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        be.initial_integrate(sim.state, sim.dt, half_dtf(sim), self.bit)
+
+    def final_integrate(self, sim):
+        be = sim.backend
+        be.final_integrate(sim.state, half_dtf(sim), self.bit)
+        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 1.0)
+        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+
+    def ecouple(self):
+        s = self.sc.values()
+        m = self.mtchain
+        e, ed, em = CHAIN, CHAIN + m, CHAIN + 3 * m + 1
+        kt = s[BOLTZ] * s[TTARGET]
+        energy = s[KETARGET] * s[e] + 0.5 * s[em] * s[ed] * s[ed]
+        for k in range(1, m):
+            energy += kt * s[e + k] + 0.5 * s[em + k] * s[ed + k] * s[ed + k]
+        return float(energy)
