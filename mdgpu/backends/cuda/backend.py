@@ -19,10 +19,11 @@ import numpy as np
 from numba import cuda
 
 from ...errors import MdgpuError
-from ..base import Backend, ForceResult
+from ..base import Backend, ForceResult, Values
 from . import control as C
 from .cell_list import VARIANTS, CellList
 from .grid import DeviceGrid
+from .groups import GROUP_ROWS, QUANTITY, program_kernel
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
@@ -48,6 +49,7 @@ class CUDABackend(Backend):
         self.force_path = force_path
         self.reorder_every = int(reorder_every)
         self.launches = 0
+        self._programs = {}
         self.list_growths = 0
         self.n = 0
 
@@ -119,6 +121,10 @@ class CUDABackend(Backend):
         self._host_builds = 0
         self._sort_requested = False
         self._built = False
+        self._host_ago = 0
+        self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
+        self._fran = None
+        self._rnd = None
 
     @staticmethod
     def _host_mask(state):
@@ -188,6 +194,7 @@ class CUDABackend(Backend):
         if self._sort_requested:
             reorder, self._sort_requested = 1, False
         self._launch(self.k.request_build, 1, self.ctl, reorder)
+        self._host_ago = 0
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         if self._grow_if_overflowed(self._read_control()):
             self._enqueue_list(C.ALWAYS)
@@ -198,7 +205,14 @@ class CUDABackend(Backend):
             self.build_neighbors(state)
             return True
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
-        self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
+        # With check no the schedule is known on the host (every/delay from the last build;
+        # the host never sets FORCE_BUILD): the gated build launches are enqueued only on the
+        # steps where ``decide`` opens the gate.
+        self._host_ago += 1
+        if check or (self._host_ago >= delay and self._host_ago % every == 0):
+            self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
+            if not check:
+                self._host_ago = 0
         return None
 
     def neighbor_stats(self):
@@ -255,6 +269,54 @@ class CUDABackend(Backend):
     def final_integrate(self, state, dtf, bit=1):
         self._launch(self.k.final_integrate, blocks(self.n), self.ctl, self.v, self.f, self.types, self.mass,
                      self.mask, int(bit), self.n, self.prec.store(dtf))
+
+    # --- group primitives (all on the device; see groups.py) ----------------------------------
+    def scalars(self, values, dtype=np.float64):
+        return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())
+
+    def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
+        q, width = QUANTITY[quantity]
+        nb = min(REDUCE_BLOCKS, blocks(self.n))
+        self._launch(self.k.group_partial, nb, q, width, self.x, self.v, self.image, self.L, self.types,
+                     self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
+        self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
+
+    def scalar_program(self, program, sc, a=0.0, b=0.0):
+        kern = self._programs.get(program)
+        if kern is None:
+            kern = self._programs[program] = cuda.jit(program_kernel(program))
+        kern[1, 1](sc.data, float(a), float(b))
+        self.launches += 1
+
+    def group_scale_v(self, state, bit, sc, slot):
+        self._launch(self.k.group_scale, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
+
+    def group_add(self, state, bit, which, sc, slot):
+        self._launch(self.k.group_add, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
+                     self.n, sc.data, int(slot))
+
+    def group_set(self, state, bit, which, dim, value):
+        self._launch(self.k.group_set, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
+                     self.n, int(dim), self.prec.store(value))
+
+    def group_remove_rotation(self, state, bit, sc, slot):
+        self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
+                     int(bit), self.n, sc.data, int(slot))
+
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
+        if self._rnd is None or self._rnd.shape[0] < 3 * max(nslots, 1):
+            self._rnd = cuda.device_array(3 * max(nslots, 1), dtype=np.float64)
+        if self._fran is None:
+            self._fran = cuda.device_array((3, max(self.n, 1)), dtype=np.float64)
+            self._fran_sum = cuda.device_array(3, dtype=np.float64)
+        self._launch(self.k.ranmars_draw, 1, rng.data, self._rnd, 3 * nslots)
+        self._launch(self.k.langevin_forces, blocks(self.n), self.v, self.f, self.types, self.ids, self.n,
+                     slots.data, self._rnd, gfactor1.data, gfactor2.data, float(tsqrt), self._fran)
+        if zero and nslots:
+            nb = min(REDUCE_BLOCKS, blocks(self.n))
+            self._launch(self.k.rows_partial, nb, self._fran, 3, self.n, self.group_partials)
+            self._launch(self.k.group_final, 1, self.group_partials, 3, nb, -1.0 / nslots, self._fran_sum, 0)
+            self._launch(self.k.group_add, blocks(self.n), self.f, self.mask, int(bit), self.n, self._fran_sum, 0)
 
     # --- host views -------------------------------------------------------------------------
     def sync_to_host(self, state):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import bucket_sort, cell_index, control, counting_sort, fill, integrate, list_to_array, lj_forces
+from . import bucket_sort, cell_index, control, counting_sort, fill, groups, integrate, list_to_array, lj_forces
 from . import neighbor_list, radix_sort, reduce, reorder, scan
 
 i32, i64 = types.int32, types.int64
@@ -35,7 +35,9 @@ def _signatures(prec):
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     lj_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     lj_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
+    group = groups.signatures(S, S1, S2, I1, I2, L1, i64)
     return {
+        **group,
         "fill_int": [(*ctl, I1, i64, i64)],
         "decide": [(I1, i64, i64, i64, i64)],
         "request_build": [(I1, i64)],
@@ -95,6 +97,7 @@ def pyfuncs(prec) -> dict:
     }
     f.update(lj_forces.make_lj_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
+    f.update(groups.make_group_kernels(prec))
     return f
 
 

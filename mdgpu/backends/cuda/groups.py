@@ -1,0 +1,226 @@
+"""Group primitives on the device (fixes and computes; Backend.group_* documents them).
+
+Layout as ``precision.py``: x, v, f (3, N); mask (N,) int32; ids (N,) int64; ``sc`` a
+float64 scalar array owned by a fix; ``partial`` (GROUP_ROWS, REDUCE_BLOCKS) float64.
+Precision: group sums accumulate in float64 (they feed float64 scalar programs, e.g. the
+Nose-Hoover chain) in a fixed order (grid-stride slices, then a shared-memory tree, then one
+block over the partials: same input, same bits); per-atom updates run in the storage dtype
+with the factor read from ``sc`` and rounded to it. Nothing here reads back to the host.
+"""
+import functools
+
+import numpy as np
+from numba import cuda, float64
+
+from ...random_mars import ranmars_fill
+from .precision import BLOCK
+
+GROUP_ROWS = 6
+# quantity codes of group_partial, with the number of values each sums
+Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA = range(7)
+QUANTITY = {"count": (Q_COUNT, 1), "mass": (Q_MASS, 1), "mvv": (Q_MVV, 1), "mv": (Q_MV, 3), "mx": (Q_MX, 3),
+            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6)}
+_CACHE = {}
+
+
+def _tree(sh, t, nrows):
+    h = BLOCK // 2
+    while h > 0:
+        cuda.syncthreads()
+        if t < h:
+            for r in range(nrows):
+                sh[r, t] += sh[r, t + h]
+        h //= 2
+
+
+def make_group_kernels(prec):
+    if prec.mode in _CACHE:
+        return _CACHE[prec.mode]
+    S = prec.store
+    HALF = S(0.5)
+    tree = cuda.jit(device=True)(_tree)
+
+    def group_partial(q, nrows, x, v, image, L, types, mass, mask, bit, n, sc, center, partial):
+        """Block sums of one group quantity (q: Q_*) into partial[0:nrows, block]."""
+        sh = cuda.shared.array((GROUP_ROWS, BLOCK), float64)
+        acc = cuda.local.array(GROUP_ROWS, float64)
+        t = cuda.threadIdx.x
+        for r in range(GROUP_ROWS):
+            acc[r] = 0.0
+        cx = cy = cz = 0.0
+        if center >= 0:
+            cx, cy, cz = sc[center], sc[center + 1], sc[center + 2]
+        for i in range(cuda.blockIdx.x * BLOCK + t, n, cuda.gridDim.x * BLOCK):
+            if (mask[i] & bit) == 0:
+                continue
+            m = float64(mass[types[i]])
+            vx, vy, vz = float64(v[0, i]), float64(v[1, i]), float64(v[2, i])
+            if q == Q_COUNT:
+                acc[0] += 1.0
+            elif q == Q_MASS:
+                acc[0] += m
+            elif q == Q_MVV:
+                acc[0] += m * (vx * vx + vy * vy + vz * vz)
+            elif q == Q_MV:
+                acc[0] += m * vx
+                acc[1] += m * vy
+                acc[2] += m * vz
+            else:
+                ux = float64(x[0, i]) + float64(image[0, i]) * float64(L[0])
+                uy = float64(x[1, i]) + float64(image[1, i]) * float64(L[1])
+                uz = float64(x[2, i]) + float64(image[2, i]) * float64(L[2])
+                if q == Q_MX:
+                    acc[0] += m * ux
+                    acc[1] += m * uy
+                    acc[2] += m * uz
+                else:
+                    dx, dy, dz = ux - cx, uy - cy, uz - cz
+                    if q == Q_ANGMOM:
+                        acc[0] += m * (dy * vz - dz * vy)
+                        acc[1] += m * (dz * vx - dx * vz)
+                        acc[2] += m * (dx * vy - dy * vx)
+                    else:
+                        acc[0] += m * (dy * dy + dz * dz)
+                        acc[1] += m * (dx * dx + dz * dz)
+                        acc[2] += m * (dx * dx + dy * dy)
+                        acc[3] -= m * dx * dy
+                        acc[4] -= m * dy * dz
+                        acc[5] -= m * dx * dz
+        for r in range(GROUP_ROWS):
+            sh[r, t] = acc[r]
+        tree(sh, t, nrows)
+        if t == 0:
+            for r in range(nrows):
+                partial[r, cuda.blockIdx.x] = sh[r, 0]
+
+    def group_final(partial, nrows, nb, scale, sc, slot):
+        """One block: sc[slot + r] = scale * sum of partial[r, 0:nb]."""
+        sh = cuda.shared.array((GROUP_ROWS, BLOCK), float64)
+        t = cuda.threadIdx.x
+        for r in range(nrows):
+            a = 0.0
+            for k in range(t, nb, BLOCK):
+                a += partial[r, k]
+            sh[r, t] = a
+        tree(sh, t, nrows)
+        if t == 0:
+            for r in range(nrows):
+                sc[slot + r] = scale * sh[r, 0]
+
+    def group_scale(v, mask, bit, n, sc, slot):
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            fac = S(sc[slot])
+            for d in range(3):
+                v[d, i] *= fac
+
+    def group_add(a, mask, bit, n, sc, slot):
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            for d in range(3):
+                a[d, i] += S(sc[slot + d])
+
+    def group_set(a, mask, bit, n, dim, value):
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            a[dim, i] = value
+
+    def group_remove_rotation(x, v, image, L, mask, bit, n, sc, slot):
+        """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        wx, wy, wz = S(sc[slot]), S(sc[slot + 1]), S(sc[slot + 2])
+        dx = x[0, i] + S(image[0, i]) * L[0] - S(sc[slot + 3])
+        dy = x[1, i] + S(image[1, i]) * L[1] - S(sc[slot + 4])
+        dz = x[2, i] + S(image[2, i]) * L[2] - S(sc[slot + 5])
+        v[0, i] -= wy * dz - wz * dy
+        v[1, i] -= wz * dx - wx * dz
+        v[2, i] -= wx * dy - wy * dx
+
+    def langevin_forces(v, f, types, ids, n, slots, rnd, g1, g2, tsqrt, fran):
+        """f += gfactor1 v + gfactor2 tsqrt (u - 1/2), u = rnd[3 slot + d], slot = slots[id]
+        (-1: not in the stream); the random part also goes to ``fran`` for zero yes."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        k = slots[ids[i]]
+        if k < 0:
+            for d in range(3):
+                fran[d, i] = 0.0
+            return
+        t = types[i]
+        gamma1 = S(g1[t])
+        gamma2 = S(g2[t] * tsqrt)
+        for d in range(3):
+            fr = gamma2 * (S(rnd[3 * k + d]) - HALF)
+            f[d, i] += gamma1 * v[d, i] + fr
+            fran[d, i] = fr
+
+    out = {"group_partial": group_partial, "group_final": group_final, "group_scale": group_scale,
+           "group_add": group_add, "group_set": group_set, "group_remove_rotation": group_remove_rotation,
+           "langevin_forces": langevin_forces, "ranmars_draw": ranmars_draw, "rows_partial": rows_partial}
+    _CACHE[prec.mode] = out
+    return out
+
+
+_fill_device = cuda.jit(device=True)(ranmars_fill)
+
+
+def ranmars_draw(rng, out, count):
+    """One thread advances LAMMPS's RanMars (state ``rng``, 101 float64) by ``count`` draws:
+    the stream is sequential by definition, and one thread keeps it on the device."""
+    if cuda.grid(1) == 0:
+        _fill_device(rng, out, count)
+
+
+def rows_partial(rows, nrows, n, partial):
+    """Block sums of the float64 rows (nrows <= GROUP_ROWS, N columns) into partial."""
+    sh = cuda.shared.array((GROUP_ROWS, BLOCK), float64)
+    t = cuda.threadIdx.x
+    for r in range(nrows):
+        a = 0.0
+        for k in range(cuda.blockIdx.x * BLOCK + t, n, cuda.gridDim.x * BLOCK):
+            a += rows[r, k]
+        sh[r, t] = a
+    h = BLOCK // 2
+    while h > 0:
+        cuda.syncthreads()
+        if t < h:
+            for r in range(nrows):
+                sh[r, t] += sh[r, t + h]
+        h //= 2
+    if t == 0:
+        for r in range(nrows):
+            partial[r, cuda.blockIdx.x] = sh[r, 0]
+
+
+@functools.lru_cache(maxsize=None)
+def program_kernel(program):
+    """The one-thread kernel that runs the scalar program ``program(s, a, b)`` on the device."""
+    dev = cuda.jit(device=True)(program)
+
+    def run_program(s, a, b):
+        if cuda.grid(1) == 0:
+            dev(s, a, b)
+    return run_program
+
+
+def signatures(S, S1, S2, I1, I2, L1, i64):
+    F1, F2 = cuda_types_f64()
+    return {
+        "group_partial": [(i64, i64, S2, S2, I2, S1, I1, S1, I1, i64, i64, F1, i64, F2)],
+        "group_final": [(F2, i64, i64, float64, F1, i64)],
+        "group_scale": [(S2, I1, i64, i64, F1, i64)],
+        "group_add": [(S2, I1, i64, i64, F1, i64)],
+        "group_set": [(S2, I1, i64, i64, i64, S)],
+        "group_remove_rotation": [(S2, S2, I2, S1, I1, i64, i64, F1, i64)],
+        "langevin_forces": [(S2, S2, I1, L1, i64, I1, F1, F1, F1, float64, F2)],
+        "ranmars_draw": [(F1, F1, i64)],
+        "rows_partial": [(F2, i64, i64, F2)],
+    }
+
+
+def cuda_types_f64():
+    from numba import types
+    return types.Array(float64, 1, "C"), types.Array(float64, 2, "C")
