@@ -306,3 +306,132 @@ def test_prefix_scan_equals_cumsum(n):
     out = cuda.device_array(n + 1, dtype=np.int32)
     ScanPlan(K, n + 1, launch).run(ctl_always(), C.ALWAYS, cuda.to_device(data), n, out)
     np.testing.assert_array_equal(out.copy_to_host(), np.concatenate([[0], np.cumsum(data)]))
+
+
+# --- fixes through the device group primitives -------------------------------------------------
+FIX_BASE = ("units lj\natom_style atomic\nlattice fcc 0.8442\nregion box block 0 3 0 3 0 3\n"
+            "create_box 1 box\ncreate_atoms 1 box\nmass 1 1.0\nvelocity all create 1.44 87287 loop geom\n"
+            "pair_style lj/cut 2.5\npair_coeff 1 1 1.0 1.0 2.5\nneighbor 0.3 bin\n"
+            "neigh_modify delay 0 every 20 check no\n{fix}\n"
+            "thermo_style custom step temp pe etotal press ecouple\nthermo {every}\nrun {steps}\n")
+FIXES = {
+    "nvt": "fix 1 all nvt temp 1.5 1.5 0.5",
+    "nvt_ramp_tloop": "fix 1 all nvt temp 1.5 2.0 0.3 tchain 4 tloop 2",
+    "langevin_zero": "fix 1 all nve\nfix 2 all langevin 1.5 1.5 0.5 48279 zero yes",
+    "rescale_momentum": "fix 1 all nve\nfix 2 all temp/rescale 2 1.0 1.0 0.02 0.5\n"
+                        "fix 3 all momentum 3 linear 1 1 0 angular rescale",
+}
+
+
+class Transfers:
+    """Counts host<->device copies (to_device, copy_to_host, copy_to_device) while active."""
+
+    def __init__(self, monkeypatch):
+        self.n = 0
+        arr_type = type(cuda.device_array(1))
+        for owner, name in ((cuda, "to_device"), (arr_type, "copy_to_host"), (arr_type, "copy_to_device")):
+            orig = getattr(owner, name)
+
+            def counted(*a, _orig=orig, **k):
+                self.n += 1
+                return _orig(*a, **k)
+            monkeypatch.setattr(owner, name, counted)
+
+
+@pytest.mark.parametrize("name", sorted(FIXES))
+def test_fix_thermo_equals_cpu(tmp_path, name):
+    """108 atoms, 10 steps: the cuda backend's rows equal the cpu backend's. The simulator runs
+    float64, so only summation order differs (device tree sums vs numpy): 1e-10 relative
+    bounds that after 10 steps of a chaotic liquid (observed ~1e-14)."""
+    import mdgpu
+    path = tmp_path / "in.fix"
+    path.write_text(FIX_BASE.format(fix=FIXES[name], every=5, steps=10))
+    runs = [mdgpu.Simulation.from_lammps(str(path), backend=b) for b in ("cpu", "cuda")]
+    for key in ("Temp", "TotEng", "Press", "Ecouple"):
+        np.testing.assert_allclose(runs[1].thermo[key], runs[0].thermo[key], rtol=1e-10, atol=1e-12)
+    assert runs[0].thermo["Ecouple"][-1] != 0.0 or name == "langevin_zero"
+
+
+@pytest.mark.parametrize("name", sorted(FIXES))
+def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, name):
+    """No host<->device copy on a non-output step (thermo every 10: steps 1-9, 11-14), and the
+    kernel launches of such a step: nve alone stays at 4 (integrate, decide, forces, final:
+    with check no the build launches are enqueued only on build steps)."""
+    import mdgpu
+    from mdgpu import simulation
+    path = tmp_path / "in.fix"
+    path.write_text(FIX_BASE.format(fix=FIXES[name], every=10, steps=14))
+    counter = Transfers(monkeypatch)
+    per_step = {}
+    orig = simulation.Simulation._thermo_due
+
+    def due(self, step, last_step):
+        be = self.backend
+        if step > 1 and step - 1 not in per_step:
+            per_step[step - 1] = (counter.n - self._t0, be.launches - self._l0)
+        self._t0, self._l0 = counter.n, be.launches
+        return orig(self, step, last_step)
+    monkeypatch.setattr(simulation.Simulation, "_thermo_due", due)
+    monkeypatch.setattr(simulation.Simulation, "_t0", 0, raising=False)
+    monkeypatch.setattr(simulation.Simulation, "_l0", 0, raising=False)
+    mdgpu.Simulation.from_lammps(str(path), backend="cuda").close()
+    # (transfers, launches) from one _thermo_due call to the next: the force evaluation of
+    # step s-1 to the one of step s; steps 10 (output) and 11 (after it) are excluded.
+    quiet = {s: v for s, v in per_step.items() if s not in (10, 11)}
+    assert len(quiet) >= 9
+    assert all(t == 0 for t, _ in quiet.values()), quiet
+    launches = sorted({n for _, n in quiet.values()})
+    print(name, "launches per non-output step:", launches)
+    if name == "nvt":
+        assert launches == [10]  # chain program + scale + nve + decide + forces + nve + 2 sums + program + scale
+
+
+def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
+    """in.lj-like settings (every 20 check no): a step without a build launches 4 kernels."""
+    import mdgpu
+    from mdgpu import simulation
+    path = tmp_path / "in.fix"
+    path.write_text(FIX_BASE.format(fix="fix 1 all nve", every=100, steps=6))
+    seen = []
+    orig = simulation.Simulation._thermo_due
+
+    def due(self, step, last_step):
+        seen.append(self.backend.launches)
+        return orig(self, step, last_step)
+    monkeypatch.setattr(simulation.Simulation, "_thermo_due", due)
+    mdgpu.Simulation.from_lammps(str(path), backend="cuda").close()
+    assert set(np.diff(seen)) == {4}
+
+
+def test_group_set_and_rotation_primitives_equal_host():
+    """enforce2d's component set and momentum's rotation removal on a sub-group, device against
+    the host primitives (enforce2d itself needs dimension 2)."""
+    from mdgpu.backends.cpu import CPUBackend
+    st = lj_melt(3)
+    st.mask[::3] |= 2
+    params = lj_params(1)
+    out = []
+    for be in (CPUBackend("double"), CUDABackend("double")):
+        s = copy_state(st)
+        be.attach(s, params.tables(), 0.3)
+        be.build_neighbors(s)
+        be.compute_forces(s, False, False)
+        sc = be.scalars(np.zeros(31))
+        be.group_reduce(s, 2, "mass", sc, 0)
+        be.group_reduce(s, 2, "mx", sc, 13)
+        from mdgpu.fix.momentum import momentum_xcm
+        from mdgpu.groupmath import omega_program
+        be.scalar_program(momentum_xcm, sc)
+        be.group_reduce(s, 2, "angmom", sc, 16, center=28)
+        be.group_reduce(s, 2, "inertia", sc, 19, center=28)
+        be.scalar_program(omega_program, sc, 16)
+        be.group_remove_rotation(s, 2, sc, 25)
+        be.group_set(s, 2, "v", 2, 0.0)
+        be.group_set(s, 2, "f", 2, 0.0)
+        be.sync_to_host(s)
+        o = np.argsort(s.ids)
+        out.append((s.v[o], s.f[o], sc.values()[25:28].copy()))
+    assert np.abs(out[0][2]).max() > 1e-3  # a real rotation was removed
+    for a, b in zip(out[0], out[1]):
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-13)
+    assert (out[1][0][st.mask[np.argsort(st.ids)] & 2 != 0][:, 2] == 0).all()

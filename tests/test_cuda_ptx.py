@@ -80,3 +80,17 @@ def test_mixed_mode_pair_math_is_float32(name):
     dsig = kernels.signatures(PRECISION["double"])[name][0]
     dptx = ptx_of("double", name, dsig, CCS[0])
     assert "div.rn.f64" in dptx or "rcp.rn.f64" in dptx, name
+
+
+def test_fix_scalar_programs_compile():
+    """Every scalar program a registered fix runs compiles as the one-thread device kernel."""
+    from numba import float64, types
+
+    from mdgpu import styles
+    from mdgpu.backends.cuda.groups import program_kernel
+    programs = {p for cls in styles.load("fix").values() for p in cls.programs}
+    assert len(programs) >= 5
+    sig = (types.Array(float64, 1, "C"), float64, float64)
+    for p in programs:
+        ptx = cuda.compile_ptx(program_kernel(p), sig, cc=CCS[0])[0]
+        assert ".entry" in ptx, p.__name__

@@ -38,7 +38,7 @@ def make_group_kernels(prec):
         return _CACHE[prec.mode]
     S = prec.store
     HALF = S(0.5)
-    tree = cuda.jit(device=True)(_tree)
+    tree = cuda.jit(device=True, inline=True)(_tree)
 
     def group_partial(q, nrows, x, v, image, L, types, mass, mask, bit, n, sc, center, partial):
         """Block sums of one group quantity (q: Q_*) into partial[0:nrows, block]."""
@@ -164,7 +164,8 @@ def make_group_kernels(prec):
     return out
 
 
-_fill_device = cuda.jit(device=True)(ranmars_fill)
+# inline: lets compile_ptx type the call without a GPU context (as lj_forces.py)
+_fill_device = cuda.jit(device=True, inline=True)(ranmars_fill)
 
 
 def ranmars_draw(rng, out, count):
@@ -198,7 +199,7 @@ def rows_partial(rows, nrows, n, partial):
 @functools.lru_cache(maxsize=None)
 def program_kernel(program):
     """The one-thread kernel that runs the scalar program ``program(s, a, b)`` on the device."""
-    dev = cuda.jit(device=True)(program)
+    dev = cuda.jit(device=True, inline=True)(program)
 
     def run_program(s, a, b):
         if cuda.grid(1) == 0:
