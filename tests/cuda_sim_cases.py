@@ -255,7 +255,7 @@ def test_device_kinetic_energy_and_moved_flag():
     assert be.kinetic_energy() == pytest.approx(0.5 * (st.v ** 2).sum(), rel=1e-13)
     assert not be.moved_too_far(st, 0.15)
     be.compute_forces(st, False, False)
-    be.initial_integrate(st, 0.5)  # a huge step: atoms move far
+    be.initial_integrate(st, 0.5, 0.25)  # a huge step: atoms move far
     assert be.moved_too_far(st, 0.15)
 
 
