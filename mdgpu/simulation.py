@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import MdgpuError
-from .fixes import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
+from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
 from .reporting import OrderTracker, Reporter
 from .state import State
@@ -210,7 +210,7 @@ class Simulation:
     def _rebuild(self, setup=False):
         try:
             # Sorted at every run's set-up and then every sort_every steps at a build, as
-            # LAMMPS does; LAMMPS's own storage order is tracked alongside (see lammps_order).
+            # LAMMPS does; the front end's order tracker follows (see stream_order).
             if self.sort_every > 0 and (setup or self.step >= self._next_sort):
                 self.order_tracker.on_sort(self)
                 self.backend.sort_atoms(self.state)
@@ -227,8 +227,6 @@ class Simulation:
         when a LAMMPS script drives the run)."""
         return self.order_tracker.order(self)
 
-    lammps_order = stream_order  # the name the LAMMPS layer used before the tracker existed
-
     def setup(self):
         """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
         self._check_ready()
@@ -241,11 +239,10 @@ class Simulation:
         need_e, need_v = self._needs()
         result = self.backend.compute_forces(st, need_e, need_v)
         self._check_finite(result, self.step)
-        if any(hasattr(f, "setup") for f in self.fixes):
-            self.backend.sync_to_host(st)
-            for fix in self.fixes:
-                if hasattr(fix, "setup"):
-                    fix.setup(self)
+        # Fixes set up through the backend's group primitives: no copy to the host first.
+        for fix in self.fixes:
+            if hasattr(fix, "setup"):
+                fix.setup(self)
         return result
 
     def run(self, nsteps: int, start: int | None = None, stop: int | None = None, post: bool = True):

@@ -88,7 +88,7 @@ def test_delete_atoms_matches_lammps(tmp_path, extra):
     ref, sim, o = both(tmp_path, text)
     st = sim.state
     assert np.array_equal(ref["id"], st.ids[o])
-    assert np.array_equal(ref["order"], st.ids[sim.lammps_order()])
+    assert np.array_equal(ref["order"], st.ids[sim.stream_order()])
     if "run" not in extra:  # after a run positions agree to rounding only
         assert np.array_equal(ref["x"], st.x[o])
     assert lines(tmp_path / "log.mdgpu", "Deleted") == lines(tmp_path / "log.lammps", "Deleted")
