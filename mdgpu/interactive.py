@@ -319,7 +319,7 @@ class Interactive:
         from .thermo import temperature
         self.frame = Frame(step=sim.step, x=st.wrapped()[0][order].astype(np.float32), types=st.types[order].copy(),
                            speed=np.linalg.norm(v, axis=1).astype(np.float32), box=st.box.lengths.copy(),
-                           temperature=temperature(st))
+                           temperature=temperature(st, sim.units))
         if self.on_frame is not None:
             self.on_frame(self.frame)
         return self.frame

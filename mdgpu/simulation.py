@@ -39,11 +39,13 @@ class NeighborSettings:
 
 @dataclass
 class ThermoSettings:
-    """Output every N steps (0: first and last step of a run) and what the reporter prints."""
+    """Output every N steps (0: first and last step of a run) and what the reporter prints.
+    ``norm``: extensive quantities per atom; None = the unit style's default (LAMMPS: yes in
+    lj units only)."""
 
     every: int = 0
     keywords: tuple = ("step", "temp", "epair", "emol", "etotal", "press")
-    norm: bool = True
+    norm: bool | None = None
 
 
 # Front ends that build a Simulation from an input file register here by name (the LAMMPS
@@ -76,7 +78,7 @@ class RunStats:
 class Simulation:
     """State + backend + fixes + thermo/dump writers, advanced by :meth:`run`.
 
-    Units are LAMMPS ``lj`` units throughout (sigma, epsilon, tau, m).
+    Quantities are in the unit style ``units`` (an mdgpu.units.Units; default LAMMPS lj).
     """
 
     def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None):

@@ -1,10 +1,12 @@
-"""Thermodynamic quantities as LAMMPS's ``compute temp`` and ``compute pressure`` define them
-(lj units: kB = 1, mvv2e = 1, nktv2p = 1)."""
+"""Thermodynamic quantities as LAMMPS's ``compute temp`` and ``compute pressure`` define them,
+in the simulation's unit style (``units``: an :class:`mdgpu.units.Units`, default lj where
+kB = mvv2e = nktv2p = 1)."""
 from __future__ import annotations
 
 import numpy as np
 
 from .state import State
+from .units import LJ, Units
 
 
 def temperature_dof(state: State) -> int:
@@ -12,22 +14,42 @@ def temperature_dof(state: State) -> int:
     return 3 * state.natoms - 3
 
 
-def kinetic_sum(state: State) -> float:
-    """sum m v^2 (twice the kinetic energy)."""
+def kinetic_sum(state: State, sel=None) -> float:
+    """sum m v^2 (twice the kinetic energy, mass * velocity^2 units) of the selected atoms."""
     m = state.per_atom_mass()
-    return float((m * (state.v * state.v).sum(axis=1)).sum())
+    v = state.v
+    if sel is not None:
+        m, v = m[sel], v[sel]
+    return float((m * (v * v).sum(axis=1)).sum())
 
 
-def temperature_from_mv2(mv2: float, dof: int) -> float:
-    # LAMMPS multiplies by the factor 1/dof rather than dividing.
-    return mv2 * (1.0 / dof) if dof > 0 else 0.0
+def temperature_from_mv2(mv2: float, dof: int, units: Units = LJ) -> float:
+    """T = mvv2e sum m v^2 / (dof kB), temperature units."""
+    # LAMMPS multiplies by its tfactor = mvv2e / (dof boltz) rather than dividing.
+    return mv2 * (units.mvv2e / (dof * units.boltz)) if dof > 0 else 0.0
 
 
-def temperature(state: State) -> float:
-    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state))
+def temperature(state: State, units: Units = LJ) -> float:
+    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state), units)
 
 
-def pressure(temp: float, dof: int, virial_diag_sum: float, volume: float, ptail: float = 0.0) -> float:
-    """Scalar pressure from T, dof and the trace of the pair virial W = sum r_ij f_ij."""
+def group_temperature(state: State, sel, units: Units = LJ):
+    """(T, dof) of the atoms in ``sel`` as LAMMPS's compute temp on a group (dof = 3 n - 3)."""
+    n = int(sel.sum())
+    dof = 3 * n - 3
+    if dof <= 0:
+        return 0.0, dof
+    return temperature_from_mv2(kinetic_sum(state, sel), dof, units), dof
+
+
+def kinetic_energy(temp: float, dof: int, units: Units = LJ) -> float:
+    """KE = T dof kB / 2 (energy units), in LAMMPS's operation order."""
+    return temp * (0.5 * dof * units.boltz)
+
+
+def pressure(temp: float, dof: int, virial_diag_sum: float, volume: float, ptail: float = 0.0,
+             units: Units = LJ) -> float:
+    """Scalar pressure (pressure units) from T, dof and the trace of the pair virial
+    W = sum r_ij f_ij (energy units)."""
     inv_v = 1.0 / volume
-    return (dof * temp + virial_diag_sum + 3.0 * ptail * inv_v) / 3.0 * inv_v
+    return (dof * units.boltz * temp + virial_diag_sum + 3.0 * ptail * inv_v) / 3.0 * inv_v * units.nktv2p

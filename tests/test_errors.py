@@ -88,7 +88,7 @@ def test_error_messages(tmp_path, extra, cmd, reason):
 
 def test_before_box_errors(tmp_path):
     for text, cmd, reason in [
-        ("units real\n", "units", "units real is not supported by mdgpu (only lj)"),
+        ("units foo\n", "units", "unknown units style foo"),
         ("atom_style full\n", "atom_style", "atom_style full is not supported by mdgpu (only atomic)"),
         ("boundary p p f\n", "boundary", "boundary f is not supported by mdgpu (only periodic p p p)"),
         ("dimension 2\n", "dimension", "dimension 2 is not supported by mdgpu (only 3)"),

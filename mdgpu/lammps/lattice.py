@@ -1,7 +1,8 @@
 """``lattice`` and the lattice points ``create_atoms`` fills, with LAMMPS's conventions.
 
 In ``lj`` units the lattice argument is the reduced number density rho*, and the cubic
-lattice constant is a = (nbasis / rho*)^(1/3). Style ``none`` takes the spacing itself.
+lattice constant is a = (nbasis / rho*)^(1/3); in the other unit styles the argument is the
+lattice constant itself (distance units). Style ``none`` takes the spacing itself.
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ BASIS = {
 class Lattice:
     """A cubic lattice: ``style`` in sc/bcc/fcc/none, ``a`` the spacing (distance units)."""
 
-    def __init__(self, style: str, value: float, origin=(0.0, 0.0, 0.0)):
+    def __init__(self, style: str, value: float, origin=(0.0, 0.0, 0.0), reduced: bool = True):
+        """``reduced``: ``value`` is the reduced density (lj units), else the lattice constant."""
         if style not in BASIS and style != "none":
             raise MdgpuError(f"lattice style {style} is not supported by mdgpu (sc, bcc, fcc, none)")
         if not value > 0.0 or math.isinf(value):
@@ -37,7 +39,7 @@ class Lattice:
         else:
             self.basis = np.array(BASIS[style], dtype=np.float64)
             # lj units: value is the reduced density; the cube volume holds nbasis atoms.
-            self.a = (len(self.basis) / value) ** (1.0 / 3.0)
+            self.a = (len(self.basis) / value) ** (1.0 / 3.0) if reduced else value
 
     @property
     def spacing(self) -> np.ndarray:

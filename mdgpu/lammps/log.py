@@ -62,15 +62,37 @@ def _stat_line(name, value):
     return f"{name:<11}{value:11.6g} ave {value:11.6g} max {value:11.6g} min\nHistogram: 1 0 0 0 0 0 0 0 0 0"
 
 
+def performance_line(loop_time, nsteps, natoms, dt, units=None):
+    """LAMMPS's Performance line: simulated time per day in the unit style's time (tau/day in
+    lj, fs/day in electron, ns/day elsewhere; none in si and cgs). None when nothing is printed."""
+    name = units.name if units is not None else "lj"
+    one_fs = units.femtosecond if units is not None else 1.0
+    if loop_time <= 0.0 or nsteps <= 0 or name in ("si", "cgs"):
+        return None
+    t_step = loop_time / nsteps
+    step_t = 1.0 / t_step
+    atom_steps = step_t * natoms
+    # LAMMPS switches the prefix with the magnitude (seen: katom below a million, Matom above).
+    scaled = f"{atom_steps / 1e3:.3f} katom-step/s" if atom_steps < 1e6 else f"{atom_steps / 1e6:.3f} Matom-step/s"
+    rate = f"{step_t:.3f} timesteps/s, {scaled}"
+    if name == "lj":
+        return f"Performance: {24.0 * 3600.0 / t_step * dt / one_fs:.3f} tau/day, {rate}"
+    if name == "electron":
+        hrs_fs = t_step / dt * one_fs / 3600.0
+        fs_day = 24.0 * 3600.0 / t_step * dt / one_fs
+        return f"Performance: {fs_day:.3f} fs/day, {hrs_fs:.3f} hours/fs, {rate}"
+    hrs_ns = t_step / dt * 1000000.0 * one_fs / 3600.0
+    ns_day = 24.0 * 3600.0 / t_step * dt / one_fs / 1000000.0
+    return f"Performance: {ns_day:.3f} ns/day, {hrs_ns:.3f} hours/ns, {rate}"
+
+
 def run_summary(*, loop_time, nsteps, natoms, nthreads, dt, timers, cpu_fraction, nghost,
-                nneigh, builds, dangerous, dist_check) -> str:
+                nneigh, builds, dangerous, dist_check, units=None) -> str:
     """The block LAMMPS prints after a run: loop time, performance, timing, neighbour stats."""
     lines = [f"Loop time of {loop_time:.6g} on {nthreads} procs for {nsteps} steps with {natoms} atoms", ""]
-    if loop_time > 0.0 and nsteps > 0:
-        tau_day = 86400.0 * nsteps * dt / loop_time
-        steps_s = nsteps / loop_time
-        lines.append(f"Performance: {tau_day:.3f} tau/day, {steps_s:.3f} timesteps/s, "
-                     f"{steps_s * natoms / 1e6:.3f} Matom-step/s")
+    perf = performance_line(loop_time, nsteps, natoms, dt, units)
+    if perf is not None:
+        lines.append(perf)
     lines.append(f"{100.0 * cpu_fraction:.1f}% CPU use with 1 MPI tasks x {nthreads} OpenMP threads")
     lines += ["", "MPI task timing breakdown:",
               "Section |  min time  |  avg time  |  max time  |%varavg| %total",

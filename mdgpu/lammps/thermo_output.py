@@ -61,7 +61,7 @@ class LammpsThermo(Reporter):
             sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
 
     def run_end(self, sim, info):
-        summary = lmplog.run_summary(**info["summary"])
+        summary = lmplog.run_summary(**info["summary"], units=sim.units)
         sim.output.print(summary if info["post"] else summary.splitlines()[0])
         stats = sim.stats
         sim.output.print(f"mdgpu computed forces on {stats.force_evals} steps, energy/virial on "
@@ -109,28 +109,31 @@ class ThermoContext:
                 return 0.0
             return (sim.step - step0) * (sim.dt if k == "tpcpu" else 1.0) / wall
         if k == "temp":
-            return th.temperature(st) if n else 0.0
+            return th.temperature(st, sim.units) if n else 0.0
+        # Extensive keywords are divided by the atom count as LAMMPS's thermo does it: each
+        # energy on its own, sums of them from the divided parts (same rounding).
         if k == "ke":
-            return 0.5 * self.value("temp") * th.temperature_dof(st)
+            return self._norm(th.kinetic_energy(self.value("temp"), th.temperature_dof(st), sim.units))
         if k in ("pe", "epair"):
             e = self._energy()
-            return e + sim.tables.etail / vol
+            return self._norm(e + sim.tables.etail / vol)
         if k == "evdwl":
-            return self._energy()
+            return self._norm(self._energy())
         if k == "emol":
             return 0.0
         if k == "ecouple":
-            return sum(f.ecouple() for f in sim.fixes)
+            return self._norm(sum(f.ecouple() for f in sim.fixes))
         if k == "etotal":
-            return self._raw("pe") + self._raw("ke")
+            return self.value("ke") + self.value("pe")
         if k == "econserve":
-            return self._raw("etotal") + self._raw("ecouple")
+            return self.value("etotal") + self.value("ecouple")
         if k == "enthalpy":
-            return self._raw("etotal") + self._raw("press") * vol
+            v = vol / n if self.norm else vol
+            return self.value("etotal") + self.value("press") * v / sim.units.nktv2p
         if k == "vol":
             return vol
         if k == "density":
-            return float(st.per_atom_mass().sum()) / vol
+            return sim.units.mv2d * float(st.per_atom_mass().sum()) / vol
         if k in ("lx", "ly", "lz"):
             return float(st.box.lengths["xyz".index(k[1])])
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
@@ -138,14 +141,16 @@ class ThermoContext:
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
         if k == "press":
             w = self._virial()
-            return th.pressure(self.value("temp"), th.temperature_dof(st), float(w[:3].sum()), vol, sim.tables.ptail)
+            return th.pressure(self.value("temp"), th.temperature_dof(st), float(w[:3].sum()), vol, sim.tables.ptail,
+                               sim.units)
         if k in self.PRESSURE_INDEX:
             w = self._virial()
             idx = self.PRESSURE_INDEX[k]
             m = st.per_atom_mass()
-            kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum())
-            tail = sim.tables.ptail / vol if idx[0] < 3 else 0.0
-            return (kin + float(w[idx[0]]) + tail) / vol
+            kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum()) * sim.units.mvv2e
+            inv_v = 1.0 / vol
+            tail = sim.tables.ptail * inv_v if idx[0] < 3 else 0.0
+            return (kin + (float(w[idx[0]]) + tail)) * inv_v * sim.units.nktv2p
         if k.startswith("v_"):
             if sim.variables is None:
                 raise MdgpuError(f"thermo keyword {k}: no variables are defined")
@@ -162,11 +167,17 @@ class ThermoContext:
             raise MdgpuError(f"the virial was not computed on step {self.sim.step}")
         return self.result.virial
 
+    @property
+    def norm(self):
+        """thermo_modify norm, or LAMMPS's default: yes in lj units, no in the others."""
+        ts, n = self.sim.thermo_settings, self.sim.state.natoms
+        norm = ts.norm if ts.norm is not None else self.sim.units.name == "lj"
+        return bool(norm) and n > 0
+
+    def _norm(self, v):
+        return v / self.sim.state.natoms if self.norm else v
+
     def value(self, k):
         if k not in self.cache:
-            v = self._raw(k)
-            n = self.sim.state.natoms
-            if self.sim.thermo_settings.norm and n > 0 and k in lmplog.EXTENSIVE:
-                v = v / n
-            self.cache[k] = v
+            self.cache[k] = self._raw(k)
         return self.cache[k]

@@ -3,15 +3,16 @@
 ``create``: raw triples come from RanPark (per atom id for ``loop all``, storage order for
 ``loop local``, per coordinate for ``loop geom``), are scaled by 1/sqrt(m), optionally
 stripped of linear and angular momentum, then rescaled to temperature T with the group's
-dof = 3 N - 3. Velocity units are lj (sigma/tau).
+dof = 3 N - 3, with the unit style's kB and mvv2e (velocities in distance/time units).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..errors import MdgpuError
-from ..fixes import group_temperature
 from ..state import State
+from ..thermo import group_temperature
+from ..units import LJ
 from . import random_park
 
 
@@ -56,8 +57,9 @@ def zero_rotation(state: State, sel=None) -> None:
     state.v[sel] = v - np.cross(omega, d)
 
 
-def scale_to(state, sel, t_target, what="velocity"):
-    t, dof = group_temperature(state, sel)
+def scale_to(state, sel, t_target, what="velocity", units=LJ):
+    """Rescale the selected velocities to temperature ``t_target`` (temperature units)."""
+    t, dof = group_temperature(state, sel, units)
     if dof <= 0:
         raise MdgpuError(f"cannot set a temperature with {int(sel.sum())} atom(s): no degrees of freedom "
                          "left after removing the centre-of-mass motion")
@@ -68,8 +70,8 @@ def scale_to(state, sel, t_target, what="velocity"):
 
 def velocity_create(state: State, t_target: float, seed: int, dist: str = "uniform",
                     loop: str = "all", mom: bool = True, rot: bool = False, sel=None,
-                    storage_order=None) -> None:
-    """Assign random velocities at temperature ``t_target`` to the selected atoms.
+                    storage_order=None, units=LJ) -> None:
+    """Assign random velocities at temperature ``t_target`` (temperature units) to the selected atoms.
 
     ``storage_order``: storage indices in LAMMPS's storage order (``loop local`` walks it);
     default: the order atoms are stored in ``state``."""
@@ -101,7 +103,7 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
         zero_momentum(state, sel)
     if rot:
         zero_rotation(state, sel)
-    scale_to(state, sel, t_target, what="random")
+    scale_to(state, sel, t_target, what="random", units=units)
 
 
 def velocity_set(state, sel, values, scale, sum_=False):

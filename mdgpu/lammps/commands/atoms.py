@@ -143,7 +143,7 @@ class AtomCommands:
             seed = _int(args[3], "random seed")
             o = self._velocity_options(args[4:], style)
             velocity_create(st, t, seed, dist=o["dist"], loop=o["loop"], mom=o["mom"], rot=o["rot"], sel=sel,
-                            storage_order=self.sim.lammps_order())
+                            storage_order=self.sim.lammps_order(), units=self.sim.units)
         elif style == "set":
             _check_args(args, 5, "velocity GROUP set VX VY VZ")
             values = [None if w == "NULL" else _finite(w, "velocity") for w in args[2:5]]
@@ -156,7 +156,7 @@ class AtomCommands:
             if t < 0.0:
                 raise MdgpuError(f"temperature must not be negative, got {args[2]}")
             self._velocity_options(args[3:], style)
-            scale_to(st, sel, t, what="current")
+            scale_to(st, sel, t, what="current", units=self.sim.units)
         elif style == "ramp":
             _check_args(args, 8, "velocity GROUP ramp VDIM VLO VHI DIM CLO CHI")
             if args[2] not in VDIMS:

@@ -28,7 +28,7 @@ class GeometryCommands:
                 raise NotSupportedError(f"lattice keyword {args[k]} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown lattice keyword {args[k]}")
-        self.lattice = Lattice(style, value, origin)
+        self.lattice = Lattice(style, value, origin, reduced=self.sim.units.name == "lj")
         a = self.lattice.a
         self.out.print(f"Lattice spacing in x,y,z = {a:.8g} {a:.8g} {a:.8g}")
 

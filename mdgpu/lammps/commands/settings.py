@@ -2,15 +2,24 @@
 from __future__ import annotations
 
 from ...errors import MdgpuError, NotSupportedError
+from ...units import UNITS
 from .common import _check_args, _finite
 
 
 class SettingsCommands:
     def cmd_units(self, args):
-        _check_args(args, 1, "units lj")
+        _check_args(args, 1, "units lj|real|metal|si|cgs|electron|micro|nano")
+        if len(args) != 1:
+            raise MdgpuError(f"expected 1 argument but found {len(args)}")
         self._no_box("units")
-        if args[0] != "lj":
-            raise NotSupportedError(f"units {args[0]} is not supported by mdgpu (only lj)")
+        if args[0] not in UNITS:
+            raise MdgpuError(f"unknown units style {args[0]}")
+        # As LAMMPS's units command: the style's timestep and neighbour skin replace any set
+        # before (thermo's norm default follows the style when the run starts).
+        sim = self.sim
+        sim.units = UNITS[args[0]]
+        sim.dt = sim.units.dt
+        sim.neighbor.skin = sim.units.skin
 
     def cmd_atom_style(self, args):
         _check_args(args, 1, "atom_style atomic")
