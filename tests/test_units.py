@@ -1,0 +1,218 @@
+"""Unit styles against LAMMPS (the lammps module, same process): constants, the units command,
+thermo and velocities in real/metal, and one physical system in three unit styles."""
+import os
+import re
+
+import numpy as np
+import pytest
+
+from conftest import INPUTS, lammps_by_id, lammps_run, mdgpu_run, script_error, write
+from test_lammps_agreement import _thermo_rows
+import mdgpu
+from mdgpu.units import UNITS
+
+STYLES = ["lj", "real", "metal", "si", "cgs", "electron", "micro", "nano"]
+
+# Argon in the three acceptance inputs (inputs/in.argon_*): sigma, epsilon, kB T scale.
+SIGMA = {"lj": 1.0, "real": 3.405, "metal": 3.405}
+EPS = {"lj": 1.0, "real": 0.23806736266, "metal": 0.010323576914}
+TSCALE = {"lj": 1.0, "real": 119.8, "metal": 119.8}
+
+
+def _argon(style):
+    return os.path.join(INPUTS, f"in.argon_{style}")
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_constants_and_defaults_match_lammps(tmp_path, style):
+    """Every constant of mdgpu.units against LAMMPS's after ``units STYLE``; the default skin
+    from LAMMPS's neighbour cutoff (pair cutoff 1 + skin) and the timestep mdgpu sets."""
+    log = str(tmp_path / "log.lammps")
+    lmp = lammps_run(f"""
+        units {style}
+        region b block 0 4 0 4 0 4 units box
+        create_box 1 b
+        create_atoms 1 single 1 1 1 units box
+        create_atoms 1 single 2.5 1 1 units box
+        mass 1 1.0
+        pair_style lj/cut 1.0
+        pair_coeff 1 1 0.0 0.1
+        run 0
+        """, log=log)
+    u = UNITS[style]
+    for name in ("boltz", "mvv2e", "ftm2v", "nktv2p", "mv2d", "dt", "femtosecond"):
+        assert getattr(u, name) == lmp.extract_global(name), name
+    lmp.close()
+    cutoff = re.search(r"master list distance cutoff = (\S+)", open(log).read()).group(1)
+    assert float(cutoff) == pytest.approx(1.0 + u.skin, rel=1e-12)
+    sim = mdgpu_run(tmp_path, f"units {style}\n", skip_runs=True)
+    assert sim.units is u and sim.dt == u.dt and sim.neighbor.skin == u.skin
+
+
+def test_units_resets_timestep_and_skin_as_lammps(tmp_path):
+    text = "units lj\ntimestep 3.0\nneighbor 0.7 bin\nunits metal\n"
+    lmp = lammps_run(text)
+    assert lmp.extract_global("dt") == 0.001
+    lmp.close()
+    sim = mdgpu_run(tmp_path, text, skip_runs=True)
+    assert (sim.dt, sim.neighbor.skin) == (0.001, 2.0)
+
+
+@pytest.mark.parametrize("text,line,reason", [
+    ("units foo\n", 1, "unknown units style foo"),
+    ("units real metal\n", 1, "expected 1 argument but found 2"),
+    ("units\n", 1, "expected 1 argument but found 0"),
+    ("region b block 0 1 0 1 0 1 units box\ncreate_box 1 b\nunits real\n", 3,
+     "units must come before the simulation box is defined"),
+])
+def test_units_refusals(tmp_path, text, line, reason):
+    path = write(tmp_path, text)
+    assert script_error(path) == f"{path}:{line}: units: {reason}"
+
+
+@pytest.mark.parametrize("style", ["lj", "real", "metal"])
+def test_argon_step0_matches_lammps(tmp_path, style):
+    """Step 0 of the argon inputs: positions from the lattice constant and thermo; per-atom
+    forces, positions and velocities after 10 steps (at step 0 the perfect lattice has none)."""
+    text = open(_argon(style)).read()
+    lmp = lammps_run(text.replace("run             100", "run 0"))
+    ref = {k: lmp.get_thermo(k) for k in ("pe", "ke", "temp", "press", "enthalpy", "density", "pxx", "pyz")}
+    x_ref = lammps_by_id(lmp, "x")
+    lmp.close()
+    sim = mdgpu.Simulation.from_lammps(_argon(style), backend="cpu", skip_runs=True)
+    row = sim.thermo_runs[0]
+    np.testing.assert_array_equal(sim.positions, x_ref)
+    for key, col in (("pe", "PotEng"), ("ke", "KinEng"), ("temp", "Temp"), ("press", "Press"),
+                     ("enthalpy", "Enthalpy"), ("density", "Density"), ("pxx", "Pxx"), ("pyz", "Pyz")):
+        assert row[col][0] == pytest.approx(ref[key], rel=1e-10, abs=0), key
+    text = text.replace("run             100", "run 10")
+    lmp = lammps_run(text)
+    ref = {k: lammps_by_id(lmp, k) for k in ("f", "x", "v")}
+    lmp.close()
+    sim = mdgpu_run(tmp_path, text)
+    for k, ours in (("f", sim.forces), ("x", sim.positions), ("v", sim.velocities)):
+        np.testing.assert_allclose(ours, ref[k], rtol=1e-10, atol=1e-10 * np.abs(ref[k]).max(), err_msg=k)
+
+
+@pytest.mark.parametrize("style,modify", [("lj", ""), ("real", ""), ("metal", ""),
+                                          ("real", "thermo_modify norm yes"), ("lj", "thermo_modify norm no")])
+def test_argon_thermo_rows_match_lammps_character_for_character(tmp_path, style, modify):
+    """100 steps of fix nve, printed every 10: LAMMPS's rows exactly (norm: LAMMPS's default
+    per unit style, and overridden); the lattice spacing line too."""
+    text = open(_argon(style)).read().replace("run             100", f"{modify}\nrun 100")
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, log=str(ours)).close()
+    ref, mine = open(lmp_log).read(), ours.read_text()
+    ref_rows, our_rows = _thermo_rows(ref), _thermo_rows(mine)
+    assert len(ref_rows) == 12
+    assert our_rows == ref_rows
+    spacing = [[line for line in t.splitlines() if line.startswith("Lattice spacing")] for t in (ref, mine)]
+    assert spacing[0] == spacing[1] and len(spacing[0]) == 1
+
+
+def _reduced(style):
+    sim = mdgpu.Simulation.from_lammps(_argon(style), backend="cpu")
+    u, n = sim.units, sim.state.natoms
+    t = sim.thermo
+    per_atom = 1.0 if style == "lj" else 1.0 / n  # lj prints per atom (norm yes), real/metal totals
+    eps, sig = EPS[style], SIGMA[style]
+    out = {
+        "T": t["Temp"] / TSCALE[style],
+        "pe": t["PotEng"] * per_atom / eps,
+        "ke": t["KinEng"] * per_atom / eps,
+        "etotal": t["TotEng"] * per_atom / eps,
+        "press": t["Press"] / u.nktv2p * sig ** 3 / eps,
+        "time": t["Time"] / (sim.dt / 0.005),
+        "density": t["Density"] / u.mv2d / 39.948 * sig ** 3 if style != "lj" else t["Density"],
+    }
+    return out, sim.positions / sig
+
+
+def test_three_unit_styles_give_the_same_reduced_trajectory():
+    """in.argon_lj, _real and _metal are one system: T*, P*, E*/N, time and the positions
+    after 100 steps agree to the precision the decimal conversions carry."""
+    ref, x_ref = _reduced("lj")
+    for style in ("real", "metal"):
+        red, x = _reduced(style)
+        for key in ref:
+            np.testing.assert_allclose(red[key], ref[key], rtol=1e-12, atol=1e-12 * np.abs(ref[key]).max(),
+                                       err_msg=f"{style} {key}")
+        np.testing.assert_allclose(x, x_ref, rtol=0, atol=1e-12)
+
+
+REAL_SETUP = """
+units real
+lattice fcc 5.26
+region box block 0 4 0 3 0 3
+create_box 2 box
+create_atoms 1 box basis 2 2 basis 4 2
+mass 1 39.948
+mass 2 83.798
+pair_style lj/cut 8.5
+pair_coeff * * 0.238 3.405
+"""
+
+
+@pytest.mark.parametrize("units", ["real", "metal"])
+@pytest.mark.parametrize("command", [
+    "velocity all create 300.0 4928459 loop all dist gaussian",
+    "velocity all create 85.0 4928459 loop local mom yes rot yes",
+    "velocity all create 120.0 87287 loop geom\nvelocity all scale 200.0",
+    "velocity all create 120.0 87287\nvelocity all set 0.01 NULL -0.02",
+    "velocity all create 120.0 87287\nvelocity all set 0.01 NULL -0.02 units box",
+    "velocity all create 120.0 87287\nvelocity all ramp vx 0.001 0.004 z 0.5 2.5 sum yes",
+])
+def test_velocities_in_real_and_metal_units_match_lammps(tmp_path, units, command):
+    """Temperatures with kB/mvv2e, velocity set/ramp in lattice units (spacing 5.26 Angstrom)."""
+    text = REAL_SETUP.replace("units real", f"units {units}") + command + "\n"
+    lmp = lammps_run(text)
+    v_ref = lammps_by_id(lmp, "v")
+    lmp.close()
+    sim = mdgpu_run(tmp_path, text)
+    np.testing.assert_allclose(sim.velocities, v_ref, rtol=1e-13, atol=1e-13 * np.abs(v_ref).max())
+
+
+@pytest.mark.parametrize("extra", ["pair_modify tail yes", "pair_modify shift yes"])
+def test_tail_and_shift_in_real_units_match_lammps(tmp_path, extra):
+    text = REAL_SETUP + f"{extra}\nvelocity all create 150.0 87287\n" \
+        "thermo_style custom step temp pe ke etotal press pxx enthalpy\nrun 0\n"
+    lmp = lammps_run(text)
+    ref = {k: lmp.get_thermo(k) for k in ("pe", "press", "pxx", "enthalpy", "etotal")}
+    lmp.close()
+    sim = mdgpu_run(tmp_path, text)
+    row = sim.thermo_runs[0]
+    for key, col in (("pe", "PotEng"), ("press", "Press"), ("pxx", "Pxx"), ("enthalpy", "Enthalpy"),
+                     ("etotal", "TotEng")):
+        assert row[col][0] == pytest.approx(ref[key], rel=1e-10, abs=0), key
+
+
+def _performance_labels(log_text):
+    lines = [line for line in log_text.splitlines() if line.startswith("Performance:")]
+    # the numbers and the atom-step prefix (it follows the speed) aside, the words per unit style
+    return [re.sub(r"\d+\.\d+", "#", re.sub(r" [kM]atom-step/s", " atom-step/s", line)) for line in lines]
+
+
+@pytest.mark.parametrize("style", ["lj", "real", "electron", "si", "nano"])
+def test_performance_line_per_unit_style_as_lammps(tmp_path, style):
+    text = f"""
+        units {style}
+        region b block 0 4 0 4 0 4 units box
+        create_box 1 b
+        create_atoms 1 single 1 1 1 units box
+        create_atoms 1 single 2.5 1 1 units box
+        mass 1 1.0
+        pair_style lj/cut 1.0
+        pair_coeff 1 1 0.0 0.1
+        fix 1 all nve
+        run 20
+        """
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, log=str(ours)).close()
+    ref = _performance_labels(open(lmp_log).read())
+    assert _performance_labels(ours.read_text()) == ref
+    assert len(ref) == (0 if style == "si" else 1)
+    assert "Unit style    : " + style in ours.read_text()
