@@ -177,14 +177,14 @@ def test_velocities_in_real_and_metal_units_match_lammps(tmp_path, units, comman
 @pytest.mark.parametrize("extra", ["pair_modify tail yes", "pair_modify shift yes"])
 def test_tail_and_shift_in_real_units_match_lammps(tmp_path, extra):
     text = REAL_SETUP + f"{extra}\nvelocity all create 150.0 87287\n" \
-        "thermo_style custom step temp pe ke etotal press pxx enthalpy\nrun 0\n"
+        "thermo_style custom step temp pe evdwl ke etotal press pxx enthalpy\nrun 0\n"
     lmp = lammps_run(text)
-    ref = {k: lmp.get_thermo(k) for k in ("pe", "press", "pxx", "enthalpy", "etotal")}
+    ref = {k: lmp.get_thermo(k) for k in ("pe", "evdwl", "press", "pxx", "enthalpy", "etotal")}
     lmp.close()
     sim = mdgpu_run(tmp_path, text)
     row = sim.thermo_runs[0]
-    for key, col in (("pe", "PotEng"), ("press", "Press"), ("pxx", "Pxx"), ("enthalpy", "Enthalpy"),
-                     ("etotal", "TotEng")):
+    for key, col in (("pe", "PotEng"), ("evdwl", "E_vdwl"), ("press", "Press"), ("pxx", "Pxx"),
+                     ("enthalpy", "Enthalpy"), ("etotal", "TotEng")):
         assert row[col][0] == pytest.approx(ref[key], rel=1e-10, abs=0), key
 
 

@@ -114,11 +114,9 @@ class ThermoContext:
         # energy on its own, sums of them from the divided parts (same rounding).
         if k == "ke":
             return self._norm(th.kinetic_energy(self.value("temp"), th.temperature_dof(st), sim.units))
-        if k in ("pe", "epair"):
+        if k in ("pe", "epair", "evdwl"):  # LAMMPS adds the tail energy to all three
             e = self._energy()
             return self._norm(e + sim.tables.etail / vol)
-        if k == "evdwl":
-            return self._norm(self._energy())
         if k == "emol":
             return 0.0
         if k == "ecouple":

@@ -8,7 +8,6 @@ from .common import _check_args, _finite
 
 class SettingsCommands:
     def cmd_units(self, args):
-        _check_args(args, 1, "units lj|real|metal|si|cgs|electron|micro|nano")
         if len(args) != 1:
             raise MdgpuError(f"expected 1 argument but found {len(args)}")
         self._no_box("units")
