@@ -216,3 +216,27 @@ def test_performance_line_per_unit_style_as_lammps(tmp_path, style):
     assert _performance_labels(ours.read_text()) == ref
     assert len(ref) == (0 if style == "si" else 1)
     assert "Unit style    : " + style in ours.read_text()
+
+
+def test_dump_and_write_data_in_real_units_as_lammps(tmp_path):
+    """Dumps and data files carry the style's numbers unchanged (Angstrom, Angstrom/fs): a
+    custom dump equals LAMMPS's text; write_data names the style and LAMMPS reads it back to
+    the thermo of its own file."""
+    text = open(_argon("real")).read().replace(
+        "run             100",
+        "dump 1 all custom 20 {dump} id type x y z vx vy vz\ndump_modify 1 sort id\nrun 40\nwrite_data {data}")
+    lmp_dump, our_dump = tmp_path / "lmp.dump", tmp_path / "our.dump"
+    lmp_data, our_data = tmp_path / "lmp.data", tmp_path / "our.data"
+    lammps_run(text.format(dump=lmp_dump, data=lmp_data)).close()
+    mdgpu_run(tmp_path, text.format(dump=our_dump, data=our_data)).close()
+    assert our_dump.read_text() == lmp_dump.read_text()
+    assert ", units = real" in our_data.read_text().splitlines()[0]
+    read = "units real\npair_style lj/cut 8.5125\nread_data {}\npair_coeff 1 1 0.23806736266 3.405\n" \
+        "thermo_style custom step temp pe press\nrun 0\n"
+    thermo = []
+    for path in (lmp_data, our_data):
+        lmp = lammps_run(read.format(path))
+        thermo.append([lmp.get_thermo(k) for k in ("temp", "pe", "press")])
+        lmp.close()
+    # the two 40-step trajectories differ in the last bits (force summation order)
+    assert thermo[1] == pytest.approx(thermo[0], rel=1e-12, abs=0)

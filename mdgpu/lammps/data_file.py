@@ -194,10 +194,11 @@ def _num(v) -> str:
     return repr(float(v))
 
 
-def write_data_file(path, state, step, pair=None):
-    """Write ``state`` as an atomic-style data file (atoms in id order)."""
+def write_data_file(path, state, step, pair=None, units="lj"):
+    """Write ``state`` as an atomic-style data file (atoms in id order); ``units``: the unit
+    style named in the header, as LAMMPS's."""
     box = state.box
-    out = [f"LAMMPS data file via mdgpu write_data, timestep = {step}, units = lj", "",
+    out = [f"LAMMPS data file via mdgpu write_data, timestep = {step}, units = {units}", "",
            f"{state.natoms} atoms", f"{state.ntypes} atom types", ""]
     for d, name in enumerate(("x", "y", "z")):
         out.append(f"{_num(box.lo[d])} {_num(box.hi[d])} {name}lo {name}hi")

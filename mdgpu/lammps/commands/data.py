@@ -66,4 +66,4 @@ class DataCommands:
             if os.path.exists(path) and os.path.samefile(path, p):
                 raise MdgpuError(f"data file {path} is an input file; refusing to overwrite it")
         self.sim.backend.sync_to_host(st)
-        write_data_file(path, st, self.sim.step, self.sim.pair if coeff else None)
+        write_data_file(path, st, self.sim.step, self.sim.pair if coeff else None, self.sim.units.name)
