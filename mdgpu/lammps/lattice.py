@@ -27,7 +27,8 @@ class Lattice:
         if style not in BASIS and style != "none":
             raise MdgpuError(f"lattice style {style} is not supported by mdgpu (sc, bcc, fcc, none)")
         if not value > 0.0 or math.isinf(value):
-            raise MdgpuError(f"lattice density must be a positive number, got {value}")
+            what = "density" if reduced or style == "none" else "constant"
+            raise MdgpuError(f"lattice {what} must be a positive number, got {value}")
         self.style = style
         self.origin = tuple(float(o) for o in origin)
         for o in self.origin:
