@@ -242,3 +242,52 @@ def test_dump_and_write_data_in_real_units_as_lammps(tmp_path):
         lmp.close()
     # the two 40-step trajectories differ in the last bits (force summation order)
     assert thermo[1] == pytest.approx(thermo[0], rel=1e-12, abs=0)
+
+
+# The argon system of inputs/in.argon_* in the other five styles: sigma, epsilon, mass as
+# decimals in the style's units; lattice constant, temperature, cutoff, skin and timestep
+# derived from them (repr: the exact doubles).
+OTHER = {"si": ("3.405e-10", "1.6540e-21", "6.6335e-26"), "cgs": ("3.405e-8", "1.6540e-14", "6.6335e-23"),
+         "electron": ("6.4345", "3.7938e-4", "39.948"), "micro": ("3.405e-4", "1.6540e-9", "6.6335e-14"),
+         "nano": ("0.3405", "1.6540e-3", "6.6335e-5")}
+
+
+def _argon_script(style):
+    u = UNITS[style]
+    sig, eps, m = OTHER[style]
+    s, e, mm = float(sig), float(eps), float(m)
+    tau = s * np.sqrt(mm / (e * u.ftm2v))  # x'' = ftm2v F / m
+    return open(_argon("lj")).read().replace("units           lj", f"units {style}").replace(
+        "fcc 0.8442", f"fcc {s * (4 / 0.8442) ** (1 / 3)!r}").replace(
+        "mass            1 1.0", f"mass 1 {m}").replace(
+        "create 1.2 87287", f"create {1.2 * e / u.boltz!r} 87287").replace(
+        "lj/cut 2.5", f"lj/cut {2.5 * s!r}").replace(
+        "pair_coeff      1 1 1.0 1.0", f"pair_coeff 1 1 {eps} {sig}").replace(
+        "neighbor        0.3 bin", f"neighbor {0.3 * s!r} bin").replace(
+        "timestep        0.005", f"timestep {0.005 * float(tau)!r}")
+
+
+@pytest.mark.parametrize("style", sorted(OTHER))
+def test_argon_in_the_other_styles_matches_lammps_and_lj(tmp_path, style):
+    """si, cgs, electron, micro, nano: LAMMPS's 100-step rows character for character, and
+    the reduced trajectory of in.argon_lj. electron's mvv2e * ftm2v is 1 only to ~1e-8 in
+    LAMMPS's constants, so there the reduced dynamics carry that difference."""
+    text = _argon_script(style)
+    assert f"units {style}" in text and "lj/cut 2.5\n" not in text
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    sim = mdgpu_run(tmp_path, text, log=str(ours))
+    sim.close()
+    ref_rows = _thermo_rows(open(lmp_log).read())
+    assert len(ref_rows) == 12 and _thermo_rows(ours.read_text()) == ref_rows
+    u, n = sim.units, sim.state.natoms
+    sig, eps, _ = (float(v) for v in OTHER[style])
+    t = sim.thermo
+    red = {"T": t["Temp"] * u.boltz / eps, "pe": t["PotEng"] / n / eps, "etotal": t["TotEng"] / n / eps,
+           "press": t["Press"] / u.nktv2p * sig ** 3 / eps}
+    ref, x_ref = _reduced("lj")
+    tol = 1e-8 if style == "electron" else 1e-12
+    for key in red:
+        np.testing.assert_allclose(red[key], ref[key], rtol=tol, atol=tol * np.abs(ref[key]).max(), err_msg=key)
+    np.testing.assert_allclose(sim.positions / sig, x_ref, rtol=0, atol=tol)
