@@ -164,7 +164,7 @@ def make_group_kernels(prec):
     return out
 
 
-# inline: lets compile_ptx type the call without a GPU context (as lj_forces.py)
+# inline: lets compile_ptx type the call without a GPU context (as pair_kernels.py)
 _fill_device = cuda.jit(device=True, inline=True)(ranmars_fill)
 
 
