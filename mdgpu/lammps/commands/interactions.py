@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ... import styles
+from .. import known_names
 from ...errors import MdgpuError, NotSupportedError
 from .common import _check_args, _finite, _int, _yesno
 
@@ -11,6 +12,8 @@ class InteractionCommands:
         _check_args(args, 1, "pair_style STYLE ARGS")
         cls = styles.lookup("pair", args[0])
         if cls is None:
+            if not known_names.kind_of("pair", args[0]):
+                raise MdgpuError(f"unknown pair style {args[0]}")
             raise NotSupportedError(f"pair_style {args[0]} is not supported by mdgpu "
                                     f"(supported: {', '.join(sorted(styles.load('pair')))})")
         old = self.sim.pair
