@@ -291,3 +291,34 @@ def test_argon_in_the_other_styles_matches_lammps_and_lj(tmp_path, style):
     for key in red:
         np.testing.assert_allclose(red[key], ref[key], rtol=tol, atol=tol * np.abs(ref[key]).max(), err_msg=key)
     np.testing.assert_allclose(sim.positions / sig, x_ref, rtol=0, atol=tol)
+
+
+THERMOSTATS = {
+    "nvt": "fix 1 all nvt temp {T} {T2} {damp}",
+    "langevin": "fix 1 all nve\nfix 2 all langevin {T} {T2} {damp} 48279 zero yes",
+    "temp/rescale+momentum": "fix 1 all nve\nfix 2 all temp/rescale 5 {T} {T2} {window} 0.5\n"
+                             "fix 3 all momentum 10 linear 1 1 1 angular",
+}
+
+
+@pytest.mark.parametrize("style", ["real", "metal"])
+@pytest.mark.parametrize("fix", sorted(THERMOSTATS))
+def test_thermostats_in_real_and_metal_units_match_lammps_rows(tmp_path, style, fix):
+    """The fixes carry the unit constants (kB in the NVT targets and chain masses, langevin's
+    gfactors with ftm2v and mvv2e, temp/rescale's energy): LAMMPS's printed rows exactly,
+    ecouple and econserve included, over 100 steps of a ramped target."""
+    kelvin = 119.8  # argon epsilon / kB
+    # damping of 0.1 tau in each style's time unit (tau = 2156.348 fs = 2.156348 ps)
+    damp = {"real": 215.6348090340063, "metal": 0.2156348090340063}[style]
+    text = open(_argon(style)).read()
+    text = text.replace("fix             1 all nve\n", THERMOSTATS[fix].format(
+        T=1.2 * kelvin, T2=1.5 * kelvin, damp=damp, window=0.02 * kelvin) + "\n")
+    text = text.replace("thermo_style    custom step time temp pe ke etotal enthalpy press pxx pyz vol density",
+                        "thermo_style    custom step temp pe etotal press ecouple econserve")
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, log=str(ours)).close()
+    ref_rows, our_rows = _thermo_rows(open(lmp_log).read()), _thermo_rows(ours.read_text())
+    assert len(ref_rows) == 12
+    assert our_rows == ref_rows
