@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import domain
 from .errors import MdgpuError
 from .fixes import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
@@ -44,6 +45,8 @@ class ThermoSettings:
     every: int = 0
     keywords: tuple = ("step", "temp", "epair", "emol", "etotal", "press")
     norm: bool = True
+    # Atoms lost through a fixed face: "error" | "warn" | "ignore" (LAMMPS's thermo_modify lost).
+    lost: str = "error"
 
 
 # Front ends that build a Simulation from an input file register here by name (the LAMMPS
@@ -111,6 +114,11 @@ class Simulation:
         self.thermo_runs: list[dict[str, np.ndarray]] = []
         self.last: dict[str, float] = {}
         self.stats = RunStats()
+        # (step, atom id, position) of atoms dropped through a non-periodic face, in order.
+        self.lost_atoms: list = []
+        # Atoms compute temp counts for its dof, fixed when a run is set up (as LAMMPS's
+        # dof_compute at init); None before the first run.
+        self.temp_count = None
 
     # --- Python API --------------------------------------------------------------------
     @classmethod
@@ -165,6 +173,8 @@ class Simulation:
         st = self.state
         if self.pair is None:
             raise MdgpuError("no pair style is defined (pair_style lj/cut RC)")
+        if st.box.dimension == 2 and getattr(self.pair, "tail", False):
+            raise MdgpuError("Cannot use pair tail corrections with 2d simulations")
         present = np.unique(st.types)
         for t in present:
             if not st.mass_set[t]:
@@ -207,8 +217,32 @@ class Simulation:
                 return True
         return False
 
+    def _update_domain(self):
+        """Shrink-wrap the box around the atoms and drop atoms outside a non-periodic face, as
+        LAMMPS does before its neighbour builds. Backends that keep the box on the device do
+        both there (``handles_domain``)."""
+        st = self.state
+        if all(st.box.periodic) or getattr(self.backend, "handles_domain", False):
+            return
+        st.wrap()
+        domain.reset_box(st.box, st.x)
+        lost = domain.outside(st.box, st.x)
+        if lost.any():
+            self.drop_atoms(lost)
+
+    def drop_atoms(self, lost):
+        """Remove the atoms flagged in ``lost`` (storage order), recording them as lost at this step."""
+        st = self.state
+        idx = np.flatnonzero(lost)
+        for i in idx:
+            self.lost_atoms.append((self.step, int(st.ids[i]), st.x[i].copy()))
+        if hasattr(self.order_tracker, "on_lost"):
+            self.order_tracker.on_lost(self, st.ids[idx])
+        st.remove(lost)
+
     def _rebuild(self, setup=False):
         try:
+            self._update_domain()
             # Sorted at every run's set-up and then every sort_every steps at a build, as
             # LAMMPS does; LAMMPS's own storage order is tracked alongside (see lammps_order).
             if self.sort_every > 0 and (setup or self.step >= self._next_sort):
@@ -233,6 +267,7 @@ class Simulation:
         """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
         self._check_ready()
         st = self.state
+        self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
         self.backend.attach(st, self.tables, self.neighbor.skin)

@@ -11,15 +11,61 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+# LAMMPS's boundary styles per box face: periodic, fixed, shrink-wrapped, shrink-wrapped
+# with the initial box as a minimum.
+BOUNDARY_STYLES = "pfsm"
+# Shrink-wrapped faces sit this fraction of the initial box length beyond the outermost atom
+# (LAMMPS's SMALL in domain.cpp).
+SHRINK_PAD = 1.0e-4
+
+
 @dataclass
 class Box:
-    """Orthogonal box ``[lo, hi)`` per dimension (distance units); ``periodic`` per dimension."""
+    """Orthogonal box ``[lo, hi)`` per dimension (distance units).
+
+    ``boundary``: per dimension a (lo, hi) pair of LAMMPS boundary styles p|f|s|m (default:
+    from ``periodic``); ``periodic`` follows it. In 2-D z stays periodic but holds one layer
+    of atoms: no images are made along z (``image_periodic``)."""
 
     lo: np.ndarray
     hi: np.ndarray
     periodic: tuple = (True, True, True)
     # 2 or 3 (LAMMPS's ``dimension``): in 2-D the "volume" of thermo and pressure is the area.
     dimension: int = 3
+    boundary: tuple = None
+    # Shrink-wrap padding per dimension and the 'm' minimum bounds, fixed when the box is made
+    # (LAMMPS's set_initial_box): see mdgpu.domain.
+    pad: np.ndarray = None
+    min_lo: np.ndarray = None
+    min_hi: np.ndarray = None
+
+    def __post_init__(self):
+        if self.boundary is None:
+            self.boundary = tuple(("p", "p") if p else ("f", "f") for p in self.periodic)
+        self.boundary = tuple(tuple(b) for b in self.boundary)
+        self.periodic = tuple(b[0] == "p" for b in self.boundary)
+        if self.pad is None:
+            self.pad = SHRINK_PAD * (np.asarray(self.hi, dtype=np.float64) - np.asarray(self.lo, dtype=np.float64))
+            self.min_lo = np.array(self.lo, dtype=np.float64)
+            self.min_hi = np.array(self.hi, dtype=np.float64)
+
+    @property
+    def image_periodic(self) -> tuple:
+        """Dimensions in which atoms have periodic images: not z in 2-D."""
+        return tuple(p and d < self.dimension for d, p in enumerate(self.periodic))
+
+    @property
+    def shrink_wrapped(self) -> bool:
+        return any(s in "sm" for b in self.boundary for s in b)
+
+    @property
+    def has_fixed_face(self) -> bool:
+        return any(s == "f" for b in self.boundary for s in b)
+
+    @property
+    def boundary_string(self) -> str:
+        """LAMMPS's dump header form, e.g. ``pp fs mm``."""
+        return " ".join(b[0] + b[1] for b in self.boundary)
 
     @property
     def lengths(self) -> np.ndarray:
@@ -81,6 +127,12 @@ class State:
         """Reorder atom storage (e.g. into cell order); ids travel with their atoms."""
         for name in ("x", "v", "f", "types", "ids", "image", "mask"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+
+    def remove(self, drop: np.ndarray) -> None:
+        """Delete the atoms where ``drop`` is True; the others keep their storage order."""
+        keep = ~np.asarray(drop, dtype=bool)
+        for name in ("x", "v", "f", "types", "ids", "image", "mask"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
 
     def in_group(self, bit: int) -> np.ndarray:
         return (self.mask & bit) != 0

@@ -7,9 +7,25 @@ import numpy as np
 from .state import State
 
 
-def temperature_dof(state: State) -> int:
-    """Degrees of freedom of group all: 3N minus the 3 of the centre of mass."""
-    return 3 * state.natoms - 3
+def temperature_dof(state: State, count: int | None = None) -> int:
+    """Degrees of freedom of group all: dim N minus the dim of the centre of mass (dim = 2 or 3,
+    ``state.box.dimension``). ``count``: the atom count the dof was fixed with (LAMMPS fixes
+    it when a run is set up); default the atoms now."""
+    dim = state.box.dimension
+    n = state.natoms if count is None else count
+    return dim * n - dim
+
+
+def group_temperature(state: State, sel) -> tuple[float, int]:
+    """(T, dof) of the atoms in boolean mask ``sel``, dof = dim n - dim (compute temp)."""
+    dim = state.box.dimension
+    n = int(np.count_nonzero(sel))
+    dof = dim * n - dim
+    if dof <= 0:
+        return 0.0, dof
+    m = state.per_atom_mass()[sel]
+    v = state.v[sel]
+    return temperature_from_mv2(float((m * (v * v).sum(axis=1)).sum()), dof), dof
 
 
 def kinetic_sum(state: State) -> float:
@@ -23,11 +39,13 @@ def temperature_from_mv2(mv2: float, dof: int) -> float:
     return mv2 * (1.0 / dof) if dof > 0 else 0.0
 
 
-def temperature(state: State) -> float:
-    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state))
+def temperature(state: State, count: int | None = None) -> float:
+    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state, count))
 
 
-def pressure(temp: float, dof: int, virial_diag_sum: float, volume: float, ptail: float = 0.0) -> float:
-    """Scalar pressure from T, dof and the trace of the pair virial W = sum r_ij f_ij."""
+def pressure(temp: float, dof: int, virial_diag_sum: float, volume: float, ptail: float = 0.0,
+             dimension: int = 3) -> float:
+    """Scalar pressure from T, dof and the trace of the pair virial W = sum r_ij f_ij over the
+    ``dimension`` diagonal components; ``volume`` is the area in 2-D (compute pressure)."""
     inv_v = 1.0 / volume
-    return (dof * temp + virial_diag_sum + 3.0 * ptail * inv_v) / 3.0 * inv_v
+    return (dof * temp + virial_diag_sum + dimension * ptail * inv_v) / dimension * inv_v

@@ -110,7 +110,7 @@ class TextDump(Dump):
         fp = self._open("w")
         order = self._order(state)
         box = state.box
-        bounds = " ".join("pp" if p else "ff" for p in box.periodic)
+        bounds = box.boundary_string
         head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(order)}\n",
                 f"ITEM: BOX BOUNDS {bounds}\n"]
         for d in range(3):

@@ -40,6 +40,8 @@ class LammpsStorageOrder(OrderTracker):
             return
         lo, L = st.box.lo, st.box.lengths
         nbin = np.maximum((L * (1.0 / binsize)).astype(np.int64), 1)
+        if st.box.dimension == 2:
+            nbin[2] = 1  # LAMMPS sorts 2-D systems in one layer of bins
         if int(np.prod(nbin)) == 1:
             return
         bininv = nbin / L
@@ -47,3 +49,27 @@ class LammpsStorageOrder(OrderTracker):
         idx = np.clip(((x - lo) * bininv).astype(np.int64), 0, nbin - 1)
         ibin = (idx[:, 2] * nbin[1] + idx[:, 1]) * nbin[0] + idx[:, 0]
         self.ids = st.ids[order[np.argsort(ibin, kind="stable")]]
+
+    def on_lost(self, sim, lost_ids) -> None:
+        """Atoms leaving through non-periodic faces: LAMMPS's exchange walks its storage one
+        dimension at a time and fills each leaver's slot with its last atom."""
+        st = sim.state
+        order = self.order(sim)
+        ids = st.ids[order].copy()
+        pos = st.x[order]
+        gone = np.isin(ids, lost_ids)
+        box = st.box
+        n = len(ids)
+        slot = np.arange(n)  # slot -> row of ids/pos
+        for d in range(3):
+            if box.periodic[d]:
+                continue
+            out = gone & ((pos[:, d] < box.lo[d]) | (pos[:, d] >= box.hi[d]))
+            i = 0
+            while i < n:
+                if out[slot[i]]:
+                    slot[i] = slot[n - 1]
+                    n -= 1
+                else:
+                    i += 1
+        self.ids = ids[slot[:n]]

@@ -48,10 +48,30 @@ class LammpsThermo(Reporter):
                                  "(timestep too large or atoms overlapping)")
         return out
 
+    def lost_check(self, sim):
+        """LAMMPS's check at every thermo row for atoms lost through non-periodic faces:
+        ``thermo_modify lost error`` stops, ``warn`` warns once, ``ignore`` carries on."""
+        seen = getattr(self, "_lost_seen", 0)
+        lost = sim.lost_atoms[seen:]
+        if not lost:
+            return
+        self._lost_seen = len(sim.lost_atoms)
+        current = sim.state.natoms
+        mode = sim.thermo_settings.lost
+        counts = f"Lost atoms: original {current + len(lost)} current {current}"
+        if mode == "error":
+            step, aid, x = lost[0]
+            raise MdgpuError(f"step {sim.step}: atom {aid} left the box through a non-periodic face at step "
+                             f"{step} (x = {' '.join(f'{c:.8g}' for c in x)}): {counts}")
+        if mode == "warn" and not getattr(self, "_lost_warned", False):
+            self._lost_warned = True
+            self.warning(sim, counts)
+
     def row(self, sim, result, header=False):
         kw = sim.thermo_settings.keywords
         if header:
             sim.output.print(lmplog.thermo_header(kw))
+        self.lost_check(sim)
         sim._last_result = result
         values = self.values(sim, result)
         sim.last = values
@@ -109,9 +129,9 @@ class ThermoContext:
                 return 0.0
             return (sim.step - step0) * (sim.dt if k == "tpcpu" else 1.0) / wall
         if k == "temp":
-            return th.temperature(st) if n else 0.0
+            return th.temperature(st, sim.temp_count) if n else 0.0
         if k == "ke":
-            return 0.5 * self.value("temp") * th.temperature_dof(st)
+            return 0.5 * self.value("temp") * th.temperature_dof(st, sim.temp_count)
         if k in ("pe", "epair"):
             e = self._energy()
             return e + sim.tables.etail / vol
@@ -138,10 +158,14 @@ class ThermoContext:
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
         if k == "press":
             w = self._virial()
-            return th.pressure(self.value("temp"), th.temperature_dof(st), float(w[:3].sum()), vol, sim.tables.ptail)
+            dim = st.box.dimension
+            return th.pressure(self.value("temp"), th.temperature_dof(st, sim.temp_count), float(w[:dim].sum()),
+                               vol, sim.tables.ptail, dim)
         if k in self.PRESSURE_INDEX:
             w = self._virial()
             idx = self.PRESSURE_INDEX[k]
+            if st.box.dimension == 2 and 2 in idx[1:]:
+                return 0.0  # LAMMPS reports no z components in 2-D
             m = st.per_atom_mass()
             kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum())
             tail = sim.tables.ptail / vol if idx[0] < 3 else 0.0

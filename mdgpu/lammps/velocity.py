@@ -3,14 +3,14 @@
 ``create``: raw triples come from RanPark (per atom id for ``loop all``, storage order for
 ``loop local``, per coordinate for ``loop geom``), are scaled by 1/sqrt(m), optionally
 stripped of linear and angular momentum, then rescaled to temperature T with the group's
-dof = 3 N - 3. Velocity units are lj (sigma/tau).
+dof = dim N - dim. Velocity units are lj (sigma/tau).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..errors import MdgpuError
-from ..fixes import group_temperature
+from .. import thermo as th
 from ..state import State
 from . import random_park
 
@@ -57,7 +57,7 @@ def zero_rotation(state: State, sel=None) -> None:
 
 
 def scale_to(state, sel, t_target, what="velocity"):
-    t, dof = group_temperature(state, sel)
+    t, dof = th.group_temperature(state, sel)
     if dof <= 0:
         raise MdgpuError(f"cannot set a temperature with {int(sel.sum())} atom(s): no degrees of freedom "
                          "left after removing the centre-of-mass motion")
@@ -97,6 +97,8 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
         raw = random_park.random_triples_geom(state.x, seed, gauss)
     factor = (1.0 / np.sqrt(state.per_atom_mass()))[:, None]
     state.v[sel] = (raw * factor)[sel]
+    if state.box.dimension == 2:
+        state.v[sel, 2] = 0.0  # the z numbers were drawn all the same, as LAMMPS
     if mom:
         zero_momentum(state, sel)
     if rot:

@@ -73,7 +73,7 @@ class CPUBackend(Backend):
     def _check_box(self, state):
         """Refuse a box so small against the list cutoff that the periodic images cannot be held."""
         L, cut = state.box.lengths, self.cutneigh_max
-        layers = [2.0 * math.ceil(min(cut / L[d], 1e12)) + 1 if state.box.periodic[d] else 1 for d in range(3)]
+        layers = [2.0 * math.ceil(min(cut / L[d], 1e12)) + 1 if state.box.image_periodic[d] else 1 for d in range(3)]
         if max(state.natoms, 1) * layers[0] * layers[1] * layers[2] > 2e8:
             raise MdgpuError(f"the box ({' x '.join(f'{v:.6g}' for v in L)}) is too small for the neighbour "
                              f"cutoff {cut:.6g}: each atom would need {layers[0] * layers[1] * layers[2]:.3g} "
@@ -103,7 +103,7 @@ class CPUBackend(Backend):
         L = box.lengths
         cut = self.cutneigh_max
         self._check_box(state)
-        self.src, self.img = ghosts.build_ghosts(state.x, lo, hi, cut, box.periodic)
+        self.src, self.img = ghosts.build_ghosts(state.x, lo, hi, cut, box.image_periodic)
         n = state.natoms
         ng = len(self.src)
         b = self.bufs

@@ -48,7 +48,7 @@ class ReferenceBackend(Backend):
         f = np.zeros((n, 3))
         etot = 0.0
         w = np.zeros(6)
-        shifts = image_shifts(L, t.cut_max, state.box.periodic) * L
+        shifts = image_shifts(L, t.cut_max, state.box.image_periodic) * L
         for i in range(n):
             # Pairs (i, j) with j > i in every image, plus i with its own images (each
             # self pair once: shift and -shift are the same interaction counted from both ends).
@@ -93,7 +93,7 @@ class ReferenceBackend(Backend):
         n = len(x)
         L = state.box.lengths
         best, bi, bj = np.inf, -1, -1
-        for s in image_shifts(L, self.tables.cut_max, state.box.periodic) * L:
+        for s in image_shifts(L, self.tables.cut_max, state.box.image_periodic) * L:
             for i in range(n):
                 js = np.arange(i, n) if s.any() else np.arange(i + 1, n)
                 if len(js):

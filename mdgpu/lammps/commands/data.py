@@ -6,7 +6,7 @@ import os
 import numpy as np
 
 from ...errors import MdgpuError, NotSupportedError
-from ...state import Box, State
+from ...state import State
 from ..data_file import read_data_file, write_data_file
 from .common import _check_args
 
@@ -20,7 +20,7 @@ class DataCommands:
             raise NotSupportedError(f"read_data keyword {args[1]} is not supported by mdgpu")
         d = read_data_file(args[0])
         self.protect = self.protect + (os.path.abspath(args[0]),)
-        st = State(box=Box(d.lo.copy(), d.hi.copy()), ntypes=d.ntypes)
+        st = State(box=self._new_box(d.lo, d.hi, "Read_data"), ntypes=d.ntypes)
         order = np.argsort(d.ids, kind="stable")
         st.x = d.x[order].copy()
         st.v = d.v[order].copy()

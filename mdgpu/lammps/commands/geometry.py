@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from ...errors import MdgpuError, NotSupportedError
-from ...state import Box, State
+from ...state import State
 from ..lattice import Lattice
 from ..region import BlockRegion, CylinderRegion, SphereRegion
 from .common import _check_args, _finite, _int
@@ -128,13 +128,15 @@ class GeometryCommands:
             raise MdgpuError(f"number of atom types {ntypes} is more than mdgpu supports (10000)")
         if len(args) > 2:
             raise NotSupportedError(f"create_box keyword {args[2]} is not supported by mdgpu")
+        if self.sim.dimension == 2 and getattr(self, "boundary", (("p", "p"),) * 3)[2][0] != "p":
+            raise MdgpuError("Cannot run 2d simulation with nonperiodic Z dimension")
         reg = self._region(args[1])
         lo, hi = reg.extent
         if not reg.inside or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise MdgpuError("create_box needs a finite block region with side in")
         if np.any(hi - lo <= 0.0):
             raise MdgpuError("create_box region has zero volume")
-        self.sim.state = State(box=Box(lo.copy(), hi.copy()), ntypes=ntypes)
+        self.sim.state = State(box=self._new_box(lo, hi, "Create_box region"), ntypes=ntypes)
         self._box_created()
         self.out.print(f"Created orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
                        f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})\n  1 by 1 by 1 MPI processor grid")
@@ -168,6 +170,8 @@ class GeometryCommands:
         elif style == "single":
             _check_args(args, 5, "create_atoms TYPE single X Y Z")
             single = [_finite(a, "atom coordinate") for a in args[2:5]]
+            if st.box.dimension == 2 and single[2] != 0.0:
+                raise MdgpuError("Create_atoms single for 2d simulation requires z coord = 0.0")
             k = 5
         elif style != "box":
             if style == "mesh":
@@ -231,10 +235,13 @@ class GeometryCommands:
         pos, bidx = self.lattice.points_in(box.lo, box.hi)
         # Points exactly on an upper periodic face duplicate the lower face: LAMMPS shrinks
         # the accepted interval by a relative 1e-6 of the box length at both ends.
-        eps = box.lengths * 1.0e-6
+        # Only in periodic dimensions: a non-periodic face keeps its points.
+        eps = np.where(box.periodic, box.lengths * 1.0e-6, 0.0)
         lo = box.lo - eps
         hi = box.hi - 2.0 * eps
         keep = np.all((pos >= lo) & (pos < hi), axis=1)
+        if box.dimension == 2:
+            keep &= pos[:, 2] == 0.0  # one layer of lattice cells in 2-D, at z = 0
         if region is not None:
             keep &= region.contains(pos)
         pos, bidx = pos[keep], bidx[keep]
@@ -272,6 +279,8 @@ class GeometryCommands:
             ok = False
             for _try in range(maxtry):
                 p = np.array([lo[d] + uniform(rng) * (hi[d] - lo[d]) for d in range(3)])
+                if box.dimension == 2:
+                    p[2] = 0.0  # the z number is still drawn, as LAMMPS
                 if region is not None and not region.contains(p)[0]:
                     continue
                 if odsq is not None:

@@ -43,7 +43,11 @@ class OutputCommands:
                 self.sim.thermo_settings.norm = _yesno(args[k + 1], key)
             elif key == "flush":
                 _yesno(args[k + 1], key)  # mdgpu flushes the log after every run anyway
-            elif key in ("lost", "lost/bond", "warn", "line", "format", "temp", "press", "every", "colname", "triclinic/general"):
+            elif key == "lost":
+                if args[k + 1] not in ("error", "warn", "ignore"):
+                    raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
+                self.sim.thermo_settings.lost = args[k + 1]
+            elif key in ("lost/bond", "warn", "line", "format", "temp", "press", "every", "colname", "triclinic/general"):
                 raise NotSupportedError(f"thermo_modify keyword {key} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown thermo_modify keyword {key}")

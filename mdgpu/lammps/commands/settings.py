@@ -1,7 +1,11 @@
 """Global settings: units, styles, timestep, variables, print."""
 from __future__ import annotations
 
+import numpy as np
+
+from ...domain import set_initial_box
 from ...errors import MdgpuError, NotSupportedError
+from ...state import BOUNDARY_STYLES, Box
 from .common import _check_args, _finite
 
 
@@ -19,17 +23,44 @@ class SettingsCommands:
             raise NotSupportedError(f"atom_style {args[0]} is not supported by mdgpu (only atomic)")
 
     def cmd_dimension(self, args):
-        _check_args(args, 1, "dimension 3")
-        self._no_box("dimension")
-        if args[0] != "3":
-            raise NotSupportedError(f"dimension {args[0]} is not supported by mdgpu (only 3)")
+        if len(args) != 1:
+            raise MdgpuError("Dimension command expects exactly 1 argument")
+        if self.sim.state is not None:
+            raise MdgpuError("Dimension command after simulation box is defined")
+        if args[0] not in ("2", "3"):
+            raise MdgpuError(f"Invalid dimension argument: {args[0]}")
+        self.sim.dimension = int(args[0])
 
     def cmd_boundary(self, args):
-        _check_args(args, 3, "boundary p p p")
-        self._no_box("boundary")
-        for a in args[:3]:
-            if a != "p":
-                raise NotSupportedError(f"boundary {a} is not supported by mdgpu (only periodic p p p)")
+        """``boundary X Y Z``: per dimension one style for both faces or two (lo, hi), of p f s m."""
+        if self.sim.state is not None:
+            raise MdgpuError("Boundary command after simulation box is defined")
+        if len(args) != 3:
+            raise MdgpuError(f"Illegal boundary command: expected 3 arguments but found {len(args)}")
+        faces = []
+        for word in args:
+            # As LAMMPS: the first character is the lo face, the second (if any) the hi face.
+            pair = (word[0], word[0] if len(word) == 1 else word[1])
+            for c in pair:
+                if c not in BOUNDARY_STYLES:
+                    raise MdgpuError(f"Unknown boundary keyword: {c}")
+            if (pair[0] == "p") != (pair[1] == "p"):
+                raise MdgpuError("Both sides of boundary must be periodic")
+            faces.append(pair)
+        self.boundary = tuple(faces)
+
+    def _new_box(self, lo, hi, what):
+        """The Box that create_box / read_data (``what``) make, with the script's dimension and
+        boundary and LAMMPS's 2-D rules (z periodic, z extent straddling 0)."""
+        boundary = getattr(self, "boundary", (("p", "p"),) * 3)
+        dim = self.sim.dimension
+        if dim == 2 and boundary[2][0] != "p":
+            raise MdgpuError("Cannot run 2d simulation with nonperiodic Z dimension")
+        if dim == 2 and (lo[2] >= 0.0 or hi[2] <= 0.0):
+            raise MdgpuError(f"{what} zlo/zhi for 2d simulation must straddle 0.0")
+        box = Box(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64), dimension=dim, boundary=boundary)
+        set_initial_box(box)
+        return box
 
     def cmd_newton(self, args):
         _check_args(args, 1, "newton on|off")

@@ -1,0 +1,68 @@
+"""Box boundaries as LAMMPS's Domain treats them: shrink-wrapping and atoms lost through
+fixed faces (orthogonal boxes, one process).
+
+Boundary styles per face (``Box.boundary``): ``p`` periodic (both faces), ``f`` fixed,
+``s`` shrink-wrapped (the face follows the outermost atom, padded by ``Box.pad``), ``m``
+shrink-wrapped but never inside the face's initial position. The box is reset at a run's
+set-up and at every neighbour rebuild, before atoms outside a non-periodic face are dropped
+(LAMMPS drops them in its atom exchange, which follows the reset). Distances in box units.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import MdgpuError
+from .state import SHRINK_PAD, Box
+
+
+def set_initial_box(box: Box) -> None:
+    """LAMMPS's set_initial_box when a box is made (create_box, read_data): the padding is a
+    fraction of the box lengths now, ``s`` faces move out by it, ``m`` faces record their
+    position as the minimum extent."""
+    box.lo = np.array(box.lo, dtype=np.float64)
+    box.hi = np.array(box.hi, dtype=np.float64)
+    box.pad = SHRINK_PAD * (box.hi - box.lo)
+    box.min_lo = box.lo.copy()
+    box.min_hi = box.hi.copy()
+    for d, (lo_s, hi_s) in enumerate(box.boundary):
+        if lo_s == "s":
+            box.lo[d] -= box.pad[d]
+        if hi_s == "s":
+            box.hi[d] += box.pad[d]
+
+
+def wrapped_bounds(box: Box, xmin: np.ndarray, xmax: np.ndarray):
+    """New (lo, hi) of a shrink-wrapped box from the atoms' extent per dimension (LAMMPS's
+    reset_box): s faces at extent -/+ pad, m faces no closer than their initial position;
+    other faces unchanged."""
+    lo, hi = box.lo.copy(), box.hi.copy()
+    for d, (lo_s, hi_s) in enumerate(box.boundary):
+        if box.periodic[d]:
+            continue
+        if lo_s == "s":
+            lo[d] = xmin[d] - box.pad[d]
+        elif lo_s == "m":
+            lo[d] = min(xmin[d] - box.pad[d], box.min_lo[d])
+        if hi_s == "s":
+            hi[d] = xmax[d] + box.pad[d]
+        elif hi_s == "m":
+            hi[d] = max(xmax[d] + box.pad[d], box.min_hi[d])
+        if lo[d] > hi[d]:
+            raise MdgpuError("Illegal simulation box")
+    return lo, hi
+
+
+def reset_box(box: Box, x: np.ndarray) -> None:
+    """Shrink-wrap ``box`` around positions ``x`` (N x 3); nothing for an empty system."""
+    if not box.shrink_wrapped or len(x) == 0:
+        return
+    box.lo, box.hi = wrapped_bounds(box, x.min(axis=0), x.max(axis=0))
+
+
+def outside(box: Box, x: np.ndarray) -> np.ndarray:
+    """Atoms outside ``[lo, hi)`` in a non-periodic dimension: the ones LAMMPS loses."""
+    out = np.zeros(len(x), dtype=bool)
+    for d in range(3):
+        if not box.periodic[d]:
+            out |= (x[:, d] < box.lo[d]) | (x[:, d] >= box.hi[d])
+    return out
