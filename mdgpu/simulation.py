@@ -222,9 +222,20 @@ class Simulation:
         LAMMPS does before its neighbour builds. Backends that keep the box on the device do
         both there (``handles_domain``)."""
         st = self.state
-        if all(st.box.periodic) or getattr(self.backend, "handles_domain", False):
+        if all(st.box.periodic):
             return
-        st.wrap()
+        be = self.backend
+        if getattr(be, "handles_domain", False):
+            # The device shrink-wraps at its builds; the state comes to the host only when
+            # atoms went beyond a fixed face, and goes back without them.
+            if not st.box.has_fixed_face or be.count_lost(st) == 0:
+                return
+            be.sync_to_host(st)
+            domain.reset_box(st.box, st.x)
+            self.drop_atoms(domain.outside(st.box, st.x))
+            be.attach(st, self.tables, self.neighbor.skin)
+            return
+        # Periodic dimensions are left to the backend's wrap: neither step looks at them.
         domain.reset_box(st.box, st.x)
         lost = domain.outside(st.box, st.x)
         if lost.any():
@@ -272,6 +283,8 @@ class Simulation:
         self.tables = self.pair.tables(counts)
         self.backend.attach(st, self.tables, self.neighbor.skin)
         self._rebuild(setup=True)
+        if not all(st.box.periodic):
+            self.backend.sync_to_host(st)  # the box a device backend shrink-wrapped, for the first row
         self._check_overlaps()
         need_e, need_v = self._needs()
         result = self.backend.compute_forces(st, need_e, need_v)

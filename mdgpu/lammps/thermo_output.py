@@ -61,7 +61,7 @@ class LammpsThermo(Reporter):
         counts = f"Lost atoms: original {current + len(lost)} current {current}"
         if mode == "error":
             step, aid, x = lost[0]
-            raise MdgpuError(f"step {sim.step}: atom {aid} left the box through a non-periodic face at step "
+            raise MdgpuError(f"step {sim.step}: atom {aid} left the fixed box at step "
                              f"{step} (x = {' '.join(f'{c:.8g}' for c in x)}): {counts}")
         if mode == "warn" and not getattr(self, "_lost_warned", False):
             self._lost_warned = True

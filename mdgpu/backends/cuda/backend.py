@@ -22,6 +22,7 @@ from ...errors import MdgpuError
 from ..base import Backend, ForceResult
 from . import control as C
 from .cell_list import VARIANTS, CellList
+from .box_extent import face_codes
 from .grid import DeviceGrid
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
@@ -77,7 +78,9 @@ class CUDABackend(Backend):
         self.half_skin = 0.5 * skin
         box = state.box
         self.cutneigh_max = tables.cut_max + skin
-        self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max, box.periodic)
+        # No images along z in 2-D; non-periodic dimensions keep the cells made here while
+        # the box shrink-wraps (atoms beyond them land in the edge cells: see cell_index).
+        self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max, box.image_periodic)
         if n >= g.max_atoms():
             raise MdgpuError(f"{n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
                              "with this box's image shifts")
@@ -94,6 +97,15 @@ class CUDABackend(Backend):
         self.hi = cuda.to_device(box.hi.astype(S))
         self.L = cuda.to_device(box.lengths.astype(S))
         self.size = cuda.to_device(g.size.astype(S))
+        # Shrink-wrapping happens on the device at every build (box_extent); atoms beyond a
+        # fixed face are removed on the host, so those boxes let the host decide rebuilds.
+        self.handles_domain = not all(box.periodic)
+        self.shrink = box.shrink_wrapped
+        self.decides_rebuild_on_device = not box.has_fixed_face
+        self.faces = cuda.to_device(face_codes(box.boundary))
+        self.pad = cuda.to_device(np.asarray(box.pad).astype(S))
+        self.min_lo = cuda.to_device(np.asarray(box.min_lo).astype(S))
+        self.min_hi = cuda.to_device(np.asarray(box.min_hi).astype(S))
         self.shifts = cuda.to_device(g.shift_table(S))
         cutneigh = np.where(tables.cut > 0, tables.cut + skin, 0.0)
         self.cutneighsq = cuda.to_device(np.ascontiguousarray(cutneigh * cutneigh, dtype=S))
@@ -138,6 +150,9 @@ class CUDABackend(Backend):
         list, xhold."""
         n, k, g = self.n, self.k, self.grid
         ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
+        if self.shrink:
+            self._launch(k.shrink_wrap, 1, self.ctl, gate, self.x, n, self.lo, self.hi, self.L, self.pad,
+                         self.min_lo, self.min_hi, self.faces)
         self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
                      self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of)
         self.cells.run(self.ctl, gate, self.cell_of)
@@ -200,6 +215,15 @@ class CUDABackend(Backend):
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         return None
+
+    def count_lost(self, state) -> int:
+        """Atoms now beyond a fixed face (one small read-back; called before host-driven builds)."""
+        if self.n == 0:
+            return 0
+        self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.LOST:C.LOST + 1], 0, 1)
+        self._launch(self.k.count_beyond_fixed, blocks(self.n), self.ctl, self.x, self.n, self.lo, self.hi,
+                     self.faces)
+        return int(self._read_control()[C.LOST])
 
     def neighbor_stats(self):
         h = self._read_control()
@@ -265,6 +289,9 @@ class CUDABackend(Backend):
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
             self._enqueue_build(C.ALWAYS, NEVER)
+        if self.shrink:
+            state.box.lo = self.lo.copy_to_host().astype(np.float64)
+            state.box.hi = self.hi.copy_to_host().astype(np.float64)
         state.x = np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64)
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)

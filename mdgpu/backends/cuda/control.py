@@ -16,6 +16,7 @@ NEED = 6            # largest neighbour count seen by a build (overflow when > s
 ALWAYS = 7          # constant 1: the gate of ungated calls
 FORCE_BUILD = 8     # host request: rebuild at the next decision (after growing the list)
 NONFINITE = 9       # sticky 1: some force evaluation met a non-finite position or force
+LOST = 10           # atoms beyond a fixed (f) face, counted on request (box_extent)
 NCTL = 16
 
 

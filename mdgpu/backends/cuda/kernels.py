@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import bucket_sort, cell_index, control, counting_sort, fill, integrate, list_to_array, lj_forces
+from . import box_extent, bucket_sort, cell_index, control, counting_sort, fill, integrate, list_to_array, lj_forces
 from . import neighbor_list, radix_sort, reduce, reorder, scan
 
 i32, i64 = types.int32, types.int64
@@ -64,6 +64,8 @@ def _signatures(prec):
         "final_integrate": [(I1, S2, A2, I1, S1, I1, i64, i64, S)],
         "save_positions": [(*ctl, S2, i64, S2)],
         "kinetic_terms": [(S2, I1, S1, i64, S2)],
+        "shrink_wrap": [(*ctl, S2, i64, S1, S1, S1, S1, S1, S1, I1)],
+        "count_beyond_fixed": [(I1, S2, i64, S1, S1, I1)],
         "sum_rows": [(A2, i64, i64, A2)],  # also the kinetic rows: storage == accumulator dtype
     }
 
@@ -93,6 +95,7 @@ def pyfuncs(prec) -> dict:
         "closest_pair": neighbor_list.closest_pair,
         "sum_rows": reduce.make_reduce_kernel(prec),
     }
+    f.update(box_extent.make_box_kernels(prec))
     f.update(lj_forces.make_lj_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     return f

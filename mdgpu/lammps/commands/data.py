@@ -5,6 +5,7 @@ import os
 
 import numpy as np
 
+from ...domain import reset_box
 from ...errors import MdgpuError, NotSupportedError
 from ...state import State
 from ..data_file import read_data_file, write_data_file
@@ -34,7 +35,10 @@ class DataCommands:
                 raise MdgpuError(f"{args[0]}: mass of type {t} must be positive")
             st.mass[t] = m
             st.mass_set[t] = True
+        if st.box.dimension == 2 and np.any(st.x[:, 2] != 0.0):
+            raise MdgpuError("Read_data atom z coord is non-zero for 2d simulation")
         st.wrap()  # atoms outside a periodic box are mapped in, their image flags adjusted
+        reset_box(st.box, st.x)  # LAMMPS shrink-wraps a read box at once
         self.sim.state = st
         lo, hi = st.box.lo, st.box.hi
         self.out.print(f"Reading data file ...\n  orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "

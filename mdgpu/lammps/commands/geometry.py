@@ -287,7 +287,7 @@ class GeometryCommands:
                     others = np.concatenate(placed + ([np.array(new)] if new else [])) if (placed or new) else None
                     if others is not None and len(others):
                         dd = others - p
-                        dd -= np.round(dd / L) * L
+                        dd -= np.round(dd / L) * L * np.array(box.periodic)  # minimum image where periodic
                         if ((dd * dd).sum(axis=1) < odsq).any():
                             continue
                 ok = True

@@ -1,0 +1,86 @@
+"""cuda backend under the CUDA simulator for 2-D boxes, shrink-wrapped and fixed boundaries,
+against the cpu backend (run by test_boundary.py in a subprocess with NUMBA_ENABLE_CUDASIM=1).
+Tiny systems: the simulator runs each thread as Python."""
+import os
+
+import numpy as np
+import pytest
+
+if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
+    pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
+
+import mdgpu  # noqa: E402
+
+# z extent 1 < the cutoff: images along z would add forces, so this fails if the grid made any.
+TWO_D = """
+units lj
+dimension 2
+boundary {boundary}
+region box block 0 7 0 7 -0.5 0.5 units box
+create_box 1 box
+create_atoms 1 random 30 4321 NULL overlap 1.0 maxtry 100 units box
+mass 1 1.0
+velocity all create 1.5 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff * * 1.0 1.0
+neigh_modify every 1 delay 0 check yes
+thermo_style custom step temp pe etotal press pxx pyy xlo xhi ylo yhi vol atoms
+thermo 5
+fix 1 all nve
+run 20
+"""
+
+SLAB = """
+units lj
+boundary p s m
+lattice fcc 0.8442
+region box block 0 2 0 3 0 2
+create_box 1 box
+region slab block INF INF 1 2 INF INF
+create_atoms 1 region slab
+mass 1 1.0
+velocity all create 2.5 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff * * 1.0 1.0
+thermo_style custom step temp pe etotal press ylo yhi zlo zhi vol atoms
+thermo 5
+fix 1 all nve
+run 20
+"""
+
+LOST = """
+boundary f p p
+region b block 0 10 0 10 0 10 units box
+create_box 1 b
+create_atoms 1 single 5 5 5 units box
+create_atoms 1 single 9.9 2 2 units box
+create_atoms 1 single 1 2 2 units box
+create_atoms 1 single 8.0 7 7 units box
+mass 1 1.0
+velocity all set 3.0 0 0 units box
+pair_style lj/cut 2.5
+pair_coeff 1 1 1 1
+thermo_style custom step atoms temp ke pe press
+thermo_modify lost ignore
+thermo 5
+fix 1 all nve
+run 20
+"""
+
+
+def _both(tmp_path, text):
+    path = tmp_path / "in.case"
+    path.write_text(text)
+    return [mdgpu.Simulation.from_lammps(str(path), backend=b) for b in ("cpu", "cuda")]
+
+
+@pytest.mark.parametrize("text", [TWO_D.format(boundary="p p p"), TWO_D.format(boundary="s m p"), SLAB, LOST],
+                         ids=["2d-periodic", "2d-s-m-p", "slab-p-s-m", "fixed-lost"])
+def test_cuda_equals_cpu(tmp_path, text):
+    cpu, gpu = _both(tmp_path, text)
+    assert set(gpu.thermo) == set(cpu.thermo)
+    for key in cpu.thermo:
+        np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
+    assert gpu.state.box.lo.tolist() == pytest.approx(cpu.state.box.lo.tolist(), rel=1e-13)
+    assert gpu.state.box.hi.tolist() == pytest.approx(cpu.state.box.hi.tolist(), rel=1e-13)
