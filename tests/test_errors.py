@@ -90,8 +90,8 @@ def test_before_box_errors(tmp_path):
     for text, cmd, reason in [
         ("units real\n", "units", "units real is not supported by mdgpu (only lj)"),
         ("atom_style full\n", "atom_style", "atom_style full is not supported by mdgpu (only atomic)"),
-        ("boundary p p f\n", "boundary", "boundary f is not supported by mdgpu (only periodic p p p)"),
-        ("dimension 2\n", "dimension", "dimension 2 is not supported by mdgpu (only 3)"),
+        ("boundary p ps p\n", "boundary", "Both sides of boundary must be periodic"),
+        ("dimension 4\n", "dimension", "Invalid dimension argument: 4"),
         ("region box block 0 1 0 1 0 1\n", "region", "region uses lattice units but no lattice is defined "
                                                       "(use units box or a lattice command)"),
         ("lattice hcp 0.8\n", "lattice", "lattice style hcp is not supported by mdgpu (sc, bcc, fcc, none)"),
