@@ -189,3 +189,9 @@ def test_cuda_backend_2d_and_boundaries_under_simulator():
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
     assert "4 passed" in proc.stdout
+
+
+def test_reference_backend_follows_the_shrink_wrapped_box_like_lammps(tmp_path):
+    text = GAS_2D.format(boundary="s m p").replace("run 100", "run 40")
+    ref, ours = _rows_both(tmp_path, text, backend="reference")
+    assert ours == ref

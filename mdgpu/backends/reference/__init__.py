@@ -39,6 +39,7 @@ class ReferenceBackend(Backend):
 
     def build_neighbors(self, state):
         state.wrap()  # no lists: forces are summed over all images every step
+        self.xhold = state.x.copy()
 
     def compute_forces(self, state, energy, virial):
         t = self.tables
@@ -105,4 +106,9 @@ class ReferenceBackend(Backend):
         return best, bi, bj
 
     def moved_too_far(self, state, half_skin):
-        return False
+        # Forces need no rebuilds; a box with non-periodic faces does (shrink-wrap, lost atoms),
+        # so those follow LAMMPS's displacement rule like the other backends.
+        if all(state.box.periodic) or len(self.xhold) != state.natoms:
+            return False
+        d = state.x - self.xhold
+        return bool(((d * d).sum(axis=1) > half_skin * half_skin).any())
