@@ -125,6 +125,11 @@ def _lammps_error(text):
     ("dimension 2\nregion b block 0 4 0 4 -1 1 units box\ncreate_box 1 b\ncreate_atoms 1 single 1 1 0 units box\n"
      "mass 1 1.0\npair_style lj/cut 2.5\npair_coeff 1 1 1 1\npair_modify tail yes\nrun 0\n",
      "Cannot use pair tail corrections with 2d simulations"),
+    ("dimension 2\nlattice fcc 0.8\n", "Lattice style incompatible with simulation dimension"),
+    ("dimension 2\nregion b block 0 4 0 4 -1 1 units box\ncreate_box 1 b\ncreate_atoms 1 single 1 1 0 units box\n"
+     "mass 1 1.0\nvelocity all set 1 1 1 units box\n", "Cannot set non-zero z velocity for 2d simulation"),
+    ("dimension 2\nregion b block 0 4 0 4 -1 1 units box\ncreate_box 1 b\ncreate_atoms 1 single 1 1 0 units box\n"
+     "mass 1 1.0\nvelocity all ramp vz 0 1 x 0 4 units box\n", "Velocity ramp in z for a 2d problem"),
 ])
 def test_2d_refusals_like_lammps(tmp_path, text, message):
     assert message in _lammps_error(text)
@@ -140,3 +145,12 @@ def test_read_data_2d_refusals_like_lammps(tmp_path, zlo, z, message):
     text = f"dimension 2\nread_data {data}\n"
     assert message in _lammps_error(text)
     assert script_error(write(tmp_path, text)).endswith(message)
+
+
+def test_velocity_loop_local_after_a_2d_sort_matches_lammps(tmp_path):
+    """Loop local after the set-up sort of a 2-D run walks LAMMPS's storage order."""
+    text = LIQUID.replace("velocity all create 1.2 87287 loop geom rot yes", "") + \
+        "thermo_style custom step pe\nrun 0\nvelocity all create 1.3 5511 loop local\n"
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    np.testing.assert_allclose(sim.velocities, lammps_by_id(lmp, "v"), rtol=0, atol=1e-13)

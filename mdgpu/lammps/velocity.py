@@ -108,6 +108,8 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
 
 def velocity_set(state, sel, values, scale, sum_=False):
     """values: 3 entries, None for NULL (component unchanged); ``scale``: lattice spacing or 1."""
+    if state.box.dimension == 2 and values[2] is not None and values[2] != 0.0:
+        raise MdgpuError("Cannot set non-zero z velocity for 2d simulation")
     for d, val in enumerate(values):
         if val is None:
             continue
@@ -119,6 +121,8 @@ def velocity_set(state, sel, values, scale, sum_=False):
 
 def velocity_ramp(state, sel, vdim, vlo, vhi, cdim, clo, chi, sum_=False):
     """v[vdim] = vlo + f (vhi - vlo) with f = (x[cdim] - clo) / (chi - clo) clamped to [0, 1]."""
+    if state.box.dimension == 2 and vdim == 2:
+        raise MdgpuError("Velocity ramp in z for a 2d problem")
     frac = (state.x[sel, cdim] - clo) / (chi - clo)
     frac = np.clip(frac, 0.0, 1.0)
     vel = vlo + frac * (vhi - vlo)

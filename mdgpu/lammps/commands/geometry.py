@@ -16,6 +16,8 @@ class GeometryCommands:
     def cmd_lattice(self, args):
         _check_args(args, 2, "lattice sc|bcc|fcc|none DENSITY")
         style = args[0]
+        if self.sim.dimension == 2 and style in ("sc", "bcc", "fcc"):
+            raise MdgpuError("Lattice style incompatible with simulation dimension")
         value = _finite(args[1], "lattice density")
         origin = (0.0, 0.0, 0.0)
         k = 2
