@@ -10,6 +10,7 @@ set-up and at every neighbour rebuild, before atoms outside a non-periodic face 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .errors import MdgpuError
 from .state import SHRINK_PAD, Box
@@ -56,13 +57,39 @@ def reset_box(box: Box, x: np.ndarray) -> None:
     """Shrink-wrap ``box`` around positions ``x`` (N x 3); nothing for an empty system."""
     if not box.shrink_wrapped or len(x) == 0:
         return
-    box.lo, box.hi = wrapped_bounds(box, x.min(axis=0), x.max(axis=0))
+    xmin, xmax = _extent(np.ascontiguousarray(x, dtype=np.float64))
+    box.lo, box.hi = wrapped_bounds(box, xmin, xmax)
 
 
 def outside(box: Box, x: np.ndarray) -> np.ndarray:
-    """Atoms outside ``[lo, hi)`` in a non-periodic dimension: the ones LAMMPS loses."""
-    out = np.zeros(len(x), dtype=bool)
-    for d in range(3):
-        if not box.periodic[d]:
-            out |= (x[:, d] < box.lo[d]) | (x[:, d] >= box.hi[d])
+    """Atoms outside ``[lo, hi)`` in a non-periodic dimension: the ones LAMMPS loses. After
+    :func:`reset_box` only fixed faces can have any, so only those are tested."""
+    flo = np.array([b[0] == "f" for b in box.boundary])
+    fhi = np.array([b[1] == "f" for b in box.boundary])
+    out = np.zeros(len(x), dtype=np.bool_)
+    if flo.any() or fhi.any():
+        _beyond_fixed(np.ascontiguousarray(x, dtype=np.float64), box.lo, box.hi, flo, fhi, out)
     return out
+
+
+@njit(cache=True)
+def _extent(x):
+    """Per-dimension min and max of positions (N x 3), one pass (rebuild steps only)."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for i in range(x.shape[0]):
+        for d in range(3):
+            v = x[i, d]
+            if v < lo[d]:
+                lo[d] = v
+            if v > hi[d]:
+                hi[d] = v
+    return lo, hi
+
+
+@njit(cache=True)
+def _beyond_fixed(x, lo, hi, flo, fhi, out):
+    for i in range(x.shape[0]):
+        for d in range(3):
+            if (flo[d] and x[i, d] < lo[d]) or (fhi[d] and x[i, d] >= hi[d]):
+                out[i] = True
