@@ -217,7 +217,7 @@ class Simulation:
                 return True
         return False
 
-    def _update_domain(self):
+    def _update_domain(self, setup=False):
         """Shrink-wrap the box around the atoms and drop atoms outside a non-periodic face, as
         LAMMPS does before its neighbour builds. Backends that keep the box on the device do
         both there (``handles_domain``)."""
@@ -228,6 +228,10 @@ class Simulation:
         if getattr(be, "handles_domain", False):
             # The device shrink-wraps at its builds; the state comes to the host only when
             # atoms went beyond a fixed face, and goes back without them.
+            if setup:
+                # Host positions are the device's at set-up: the host box is reset too, for
+                # the spatial sort's bins (the device computes the same bounds).
+                domain.reset_box(st.box, st.x)
             if not st.box.has_fixed_face or be.count_lost(st) == 0:
                 return
             be.sync_to_host(st)
@@ -253,7 +257,7 @@ class Simulation:
 
     def _rebuild(self, setup=False):
         try:
-            self._update_domain()
+            self._update_domain(setup)
             # Sorted at every run's set-up and then every sort_every steps at a build, as
             # LAMMPS does; LAMMPS's own storage order is tracked alongside (see lammps_order).
             if self.sort_every > 0 and (setup or self.step >= self._next_sort):
