@@ -84,3 +84,11 @@ def test_cuda_equals_cpu(tmp_path, text):
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
     assert gpu.state.box.lo.tolist() == pytest.approx(cpu.state.box.lo.tolist(), rel=1e-13)
     assert gpu.state.box.hi.tolist() == pytest.approx(cpu.state.box.hi.tolist(), rel=1e-13)
+
+
+def test_cuda_2d_forces_equal_cpu(tmp_path):
+    cpu, gpu = _both(tmp_path, TWO_D.format(boundary="p p p").replace("run 20", "run 0"))
+    scale = np.abs(cpu.forces).max()
+    assert scale > 1.0
+    assert np.abs(gpu.forces - cpu.forces).max() <= 1e-12 * scale
+    assert (gpu.forces[:, 2] == 0.0).all()

@@ -188,10 +188,21 @@ def test_cuda_backend_2d_and_boundaries_under_simulator():
                            os.path.join(HERE, "cuda_sim_boundary_cases.py")],
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "4 passed" in proc.stdout
+    assert "5 passed" in proc.stdout
 
 
 def test_reference_backend_follows_the_shrink_wrapped_box_like_lammps(tmp_path):
     text = GAS_2D.format(boundary="s m p").replace("run 100", "run 40")
     ref, ours = _rows_both(tmp_path, text, backend="reference")
     assert ours == ref
+
+
+def test_storage_order_after_losses_matches_lammps(tmp_path):
+    """LAMMPS fills a lost atom's slot with its last atom: loop local then walks that order."""
+    text = LOST.format(mode="ignore").replace("create_atoms 1 single 1 2 2 units box\n", "").replace(
+        "create_box 1 b\n", "create_box 1 b\ncreate_atoms 1 random 40 991 NULL overlap 1.2 maxtry 50 units box\n") + \
+        "velocity all create 1.3 5511 loop local\n"
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    assert sim.state.natoms == lmp.get_natoms() < 44
+    np.testing.assert_allclose(sim.velocities, lammps_by_id(lmp, "v"), rtol=0, atol=1e-13)
