@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import domain
 from .errors import MdgpuError
 from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
@@ -46,6 +47,8 @@ class ThermoSettings:
     every: int = 0
     keywords: tuple = ("step", "temp", "epair", "emol", "etotal", "press")
     norm: bool | None = None
+    # Atoms lost through a fixed face: "error" | "warn" | "ignore" (LAMMPS's thermo_modify lost).
+    lost: str = "error"
 
 
 # Front ends that build a Simulation from an input file register here by name (the LAMMPS
@@ -113,6 +116,11 @@ class Simulation:
         self.thermo_runs: list[dict[str, np.ndarray]] = []
         self.last: dict[str, float] = {}
         self.stats = RunStats()
+        # (step, atom id, position) of atoms dropped through a non-periodic face, in order.
+        self.lost_atoms: list = []
+        # Atoms compute temp counts for its dof, fixed when a run is set up (as LAMMPS's
+        # dof_compute at init); None before the first run.
+        self.temp_count = None
 
     # --- Python API --------------------------------------------------------------------
     @classmethod
@@ -167,6 +175,8 @@ class Simulation:
         st = self.state
         if self.pair is None:
             raise MdgpuError("no pair style is defined (pair_style lj/cut RC)")
+        if st.box.dimension == 2 and getattr(self.pair, "tail", False):
+            raise MdgpuError("Cannot use pair tail corrections with 2d simulations")
         present = np.unique(st.types)
         for t in present:
             if not st.mass_set[t]:
@@ -209,8 +219,47 @@ class Simulation:
                 return True
         return False
 
+    def _update_domain(self, setup=False):
+        """Shrink-wrap the box around the atoms and drop atoms outside a non-periodic face, as
+        LAMMPS does before its neighbour builds. Backends that keep the box on the device do
+        both there (``handles_domain``)."""
+        st = self.state
+        if all(st.box.periodic):
+            return
+        be = self.backend
+        if getattr(be, "handles_domain", False):
+            # The device shrink-wraps at its builds; the state comes to the host only when
+            # atoms went beyond a fixed face, and goes back without them.
+            if setup:
+                # Host positions are the device's at set-up: the host box is reset too, for
+                # the spatial sort's bins (the device computes the same bounds).
+                domain.reset_box(st.box, st.x)
+            if not st.box.has_fixed_face or be.count_lost(st) == 0:
+                return
+            be.sync_to_host(st)
+            domain.reset_box(st.box, st.x)
+            self.drop_atoms(domain.outside(st.box, st.x))
+            be.attach(st, self.tables, self.neighbor.skin)
+            return
+        # Periodic dimensions are left to the backend's wrap: neither step looks at them.
+        domain.reset_box(st.box, st.x)
+        lost = domain.outside(st.box, st.x)
+        if lost.any():
+            self.drop_atoms(lost)
+
+    def drop_atoms(self, lost):
+        """Remove the atoms flagged in ``lost`` (storage order), recording them as lost at this step."""
+        st = self.state
+        idx = np.flatnonzero(lost)
+        for i in idx:
+            self.lost_atoms.append((self.step, int(st.ids[i]), st.x[i].copy()))
+        if hasattr(self.order_tracker, "on_lost"):
+            self.order_tracker.on_lost(self, st.ids[idx])
+        st.remove(lost)
+
     def _rebuild(self, setup=False):
         try:
+            self._update_domain(setup)
             # Sorted at every run's set-up and then every sort_every steps at a build, as
             # LAMMPS does; the front end's order tracker follows (see stream_order).
             if self.sort_every > 0 and (setup or self.step >= self._next_sort):
@@ -233,10 +282,13 @@ class Simulation:
         """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
         self._check_ready()
         st = self.state
+        self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
         self.backend.attach(st, self.tables, self.neighbor.skin)
         self._rebuild(setup=True)
+        if not all(st.box.periodic):
+            self.backend.sync_to_host(st)  # the box a device backend shrink-wrapped, for the first row
         self._check_overlaps()
         need_e, need_v = self._needs()
         result = self.backend.compute_forces(st, need_e, need_v)

@@ -10,9 +10,13 @@ from .state import State
 from .units import LJ, Units
 
 
-def temperature_dof(state: State) -> int:
-    """Degrees of freedom of group all: 3N minus the 3 of the centre of mass."""
-    return 3 * state.natoms - 3
+def temperature_dof(state: State, count: int | None = None) -> int:
+    """Degrees of freedom of group all: dim N minus the dim of the centre of mass (dim = 2 or 3,
+    ``state.box.dimension``). ``count``: the atom count the dof was fixed with (LAMMPS fixes
+    it when a run is set up); default the atoms now."""
+    dim = state.box.dimension
+    n = state.natoms if count is None else count
+    return dim * n - dim
 
 
 def kinetic_sum(state: State, sel=None) -> float:
@@ -30,8 +34,8 @@ def temperature_from_mv2(mv2: float, dof: int, units: Units = LJ) -> float:
     return mv2 * (units.mvv2e / (dof * units.boltz)) if dof > 0 else 0.0
 
 
-def temperature(state: State, units: Units = LJ) -> float:
-    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state), units)
+def temperature(state: State, units: Units = LJ, count: int | None = None) -> float:
+    return temperature_from_mv2(kinetic_sum(state), temperature_dof(state, count), units)
 
 
 def kinetic_energy(temp: float, dof: int, units: Units = LJ) -> float:
@@ -40,8 +44,9 @@ def kinetic_energy(temp: float, dof: int, units: Units = LJ) -> float:
 
 
 def pressure(temp: float, dof: int, virial_diag_sum: float, volume: float, ptail: float = 0.0,
-             units: Units = LJ) -> float:
+             units: Units = LJ, dimension: int = 3) -> float:
     """Scalar pressure (pressure units) from T, dof and the trace of the pair virial
-    W = sum r_ij f_ij (energy units)."""
+    W = sum r_ij f_ij (energy units) over the ``dimension`` diagonal components; ``volume``
+    is the area in 2-D (compute pressure)."""
     inv_v = 1.0 / volume
-    return (dof * units.boltz * temp + virial_diag_sum + 3.0 * ptail * inv_v) / 3.0 * inv_v * units.nktv2p
+    return (dof * units.boltz * temp + virial_diag_sum + dimension * ptail * inv_v) / dimension * inv_v * units.nktv2p

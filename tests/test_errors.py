@@ -94,8 +94,8 @@ def test_before_box_errors(tmp_path):
     for text, cmd, reason in [
         ("units foo\n", "units", "unknown units style foo"),
         ("atom_style full\n", "atom_style", "atom_style full is not supported by mdgpu (only atomic)"),
-        ("boundary p p f\n", "boundary", "boundary f is not supported by mdgpu (only periodic p p p)"),
-        ("dimension 2\n", "dimension", "dimension 2 is not supported by mdgpu (only 3)"),
+        ("boundary p ps p\n", "boundary", "Both sides of boundary must be periodic"),
+        ("dimension 4\n", "dimension", "Invalid dimension argument: 4"),
         ("lattice sq 0.8\n", "lattice", "lattice style sq is incompatible with a 3-d simulation"),
         ("lattice hcp2 0.8\n", "lattice", "unknown lattice style hcp2"),
         ("lattice fcc 0.8 triclinic/general\n", "lattice",

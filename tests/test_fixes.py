@@ -42,6 +42,7 @@ def test_enforce2d_2d_matches_lammps(tmp_path):
     vz and fz after it, so positions and velocities follow LAMMPS."""
     text = SMALL.format(dim="dimension 2", lattice="hex 0.7", zhi=0.1,
                         fix="fix 2 all langevin 1.0 1.0 0.5 9137\nfix 3 all enforce2d") + "run 50\n"
+    text = text.replace("block 0 6 0 6 0 0.1", "block 0 6 0 6 -0.1 0.1")  # LAMMPS: z must straddle 0 in 2-D
     try:
         sim = mdgpu_run(tmp_path, text)
     except mdgpu.MdgpuError as exc:

@@ -3,7 +3,7 @@
 ``create``: raw triples come from RanPark (per atom id for ``loop all``, storage order for
 ``loop local``, per coordinate for ``loop geom``), are scaled by 1/sqrt(m), optionally
 stripped of linear and angular momentum, then rescaled to temperature T with the group's
-dof = 3 N - 3, with the unit style's kB and mvv2e (velocities in distance/time units).
+dof = dim N - dim (2-D: vz set to 0), with the unit style's kB and mvv2e (velocities in distance/time units).
 """
 from __future__ import annotations
 
@@ -73,6 +73,8 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
         raw = random_park.random_triples_geom(state.x, seed, gauss)
     factor = (1.0 / np.sqrt(state.per_atom_mass()))[:, None]
     state.v[sel] = (raw * factor)[sel]
+    if state.box.dimension == 2:
+        state.v[sel, 2] = 0.0  # the z numbers were drawn all the same, as LAMMPS
     if mom:
         zero_momentum(state, sel)
     if rot:
@@ -82,6 +84,8 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
 
 def velocity_set(state, sel, values, scale, sum_=False):
     """values: 3 entries, None for NULL (component unchanged); ``scale``: lattice spacing or 1."""
+    if state.box.dimension == 2 and values[2] is not None and values[2] != 0.0:
+        raise MdgpuError("Cannot set non-zero z velocity for 2d simulation")
     for d, val in enumerate(values):
         if val is None:
             continue
@@ -93,6 +97,8 @@ def velocity_set(state, sel, values, scale, sum_=False):
 
 def velocity_ramp(state, sel, vdim, vlo, vhi, cdim, clo, chi, sum_=False):
     """v[vdim] = vlo + f (vhi - vlo) with f = (x[cdim] - clo) / (chi - clo) clamped to [0, 1]."""
+    if state.box.dimension == 2 and vdim == 2:
+        raise MdgpuError("Velocity ramp in z for a 2d problem")
     frac = (state.x[sel, cdim] - clo) / (chi - clo)
     frac = np.clip(frac, 0.0, 1.0)
     vel = vlo + frac * (vhi - vlo)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import bucket_sort, cell_index, control, counting_sort, fill, groups, integrate, list_to_array
-from . import neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
+from . import box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
+from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
 
 i32, i64 = types.int32, types.int64
 
@@ -66,6 +66,8 @@ def _signatures(prec):
         "final_integrate": [(I1, S2, A2, I1, S1, I1, i64, i64, S)],
         "save_positions": [(*ctl, S2, i64, S2)],
         "kinetic_terms": [(S2, I1, S1, i64, S2)],
+        "shrink_wrap": [(*ctl, S2, i64, S1, S1, S1, S1, S1, S1, I1)],
+        "count_beyond_fixed": [(I1, S2, i64, S1, S1, I1)],
         "sum_rows": [(A2, i64, i64, A2)],  # also the kinetic rows: storage == accumulator dtype
     }
 
@@ -101,6 +103,7 @@ def pyfuncs(prec, pair=None) -> dict:
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
+    f.update(box_extent.make_box_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     f.update(groups.make_group_kernels(prec))
     return f

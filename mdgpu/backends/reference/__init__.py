@@ -37,6 +37,7 @@ class ReferenceBackend(HostGroupOps, Backend):
 
     def build_neighbors(self, state):
         state.wrap()  # no lists: forces are summed over all images every step
+        self.xhold = state.x.copy()
 
     def compute_forces(self, state, energy, virial):
         t = self.tables
@@ -46,7 +47,7 @@ class ReferenceBackend(HostGroupOps, Backend):
         f = np.zeros((n, 3))
         etot = 0.0
         w = np.zeros(6)
-        shifts = image_shifts(L, t.cut_max, state.box.periodic) * L
+        shifts = image_shifts(L, t.cut_max, state.box.image_periodic) * L
         for i in range(n):
             # Pairs (i, j) with j > i in every image, plus i with its own images (each
             # self pair once: shift and -shift are the same interaction counted from both ends).
@@ -91,7 +92,7 @@ class ReferenceBackend(HostGroupOps, Backend):
         n = len(x)
         L = state.box.lengths
         best, bi, bj = np.inf, -1, -1
-        for s in image_shifts(L, self.tables.cut_max, state.box.periodic) * L:
+        for s in image_shifts(L, self.tables.cut_max, state.box.image_periodic) * L:
             for i in range(n):
                 js = np.arange(i, n) if s.any() else np.arange(i + 1, n)
                 if len(js):
@@ -103,4 +104,9 @@ class ReferenceBackend(HostGroupOps, Backend):
         return best, bi, bj
 
     def moved_too_far(self, state, half_skin):
-        return False
+        # Forces need no rebuilds; a box with non-periodic faces does (shrink-wrap, lost atoms),
+        # so those follow LAMMPS's displacement rule like the other backends.
+        if all(state.box.periodic) or len(self.xhold) != state.natoms:
+            return False
+        d = state.x - self.xhold
+        return bool(((d * d).sum(axis=1) > half_skin * half_skin).any())
