@@ -68,14 +68,42 @@ run 20
 """
 
 
+# The 2-D acceptance slab in small: hex lattice, shrink-wrapped x and y, two types set by
+# region, fix langevin (which also pushes along z) followed by fix enforce2d keeping the motion
+# in the plane (its set-component primitive on the device).
+HEX_SLAB = """
+units lj
+dimension 2
+boundary s s p
+lattice hex 0.8
+region box block 0 5 0 3 -0.5 0.5
+create_box 2 box
+create_atoms 1 box
+region upper block INF INF 1.5 INF INF INF
+set region upper type 2
+mass * 1.0
+pair_style lj/cut 2.5
+pair_coeff * * 1.0 1.0
+pair_coeff 1 2 1.2 1.0
+velocity all create 0.5 87287 loop geom
+fix 1 all nve
+fix 3 all langevin 0.5 0.5 1.0 48279
+fix 2 all enforce2d
+thermo_style custom step temp pe etotal press xlo xhi ylo yhi
+thermo 5
+run 20
+"""
+
+
 def _both(tmp_path, text):
     path = tmp_path / "in.case"
     path.write_text(text)
     return [mdgpu.Simulation.from_lammps(str(path), backend=b) for b in ("cpu", "cuda")]
 
 
-@pytest.mark.parametrize("text", [TWO_D.format(boundary="p p p"), TWO_D.format(boundary="s m p"), SLAB, LOST],
-                         ids=["2d-periodic", "2d-s-m-p", "slab-p-s-m", "fixed-lost"])
+@pytest.mark.parametrize("text", [TWO_D.format(boundary="p p p"), TWO_D.format(boundary="s m p"), SLAB, LOST,
+                                  HEX_SLAB],
+                         ids=["2d-periodic", "2d-s-m-p", "slab-p-s-m", "fixed-lost", "2d-hex-slab-enforce2d"])
 def test_cuda_equals_cpu(tmp_path, text):
     cpu, gpu = _both(tmp_path, text)
     assert set(gpu.thermo) == set(cpu.thermo)
