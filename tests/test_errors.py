@@ -90,6 +90,34 @@ def test_error_messages(tmp_path, extra, cmd, reason):
     assert script_error(path) == f"{path}:{line}: {cmd}: {reason}"
 
 
+def test_a_box_too_large_for_neighbour_bins_is_refused(tmp_path):
+    """LAMMPS: "Domain too large for neighbor bins"; mdgpu says so at the run's first build."""
+    path = write(tmp_path, """
+        region box block 0 10 0 1e30 0 10 units box
+        create_box 1 box
+        create_atoms 1 single 1 1 1 units box
+        create_atoms 1 single 3 1 1 units box
+        mass 1 1.0
+        pair_style lj/cut 2.5
+        pair_coeff 1 1 1.0 1.0
+        fix 1 all nve
+        run 1
+        """)
+    assert script_error(path) == (f"{path}:10: run: step 0: domain too large for neighbor bins: the box "
+                                  "(10 x 1e+30 x 10) is too large for the neighbour cutoff 2.8")
+
+
+def test_region_too_large_for_lattice_creation_is_refused(tmp_path):
+    path = write(tmp_path, """
+        lattice fcc 0.8442
+        region box block 0 3 0 1e30 0 3
+        create_box 1 box
+        create_atoms 1 box
+        """)
+    assert script_error(path) == (f"{path}:5: create_atoms: the region spans 1.44e+32 lattice points, "
+                                  "more than mdgpu can create (1e9)")
+
+
 def test_before_box_errors(tmp_path):
     for text, cmd, reason in [
         ("units foo\n", "units", "unknown units style foo"),

@@ -227,12 +227,13 @@ class Lattice:
                             for k in (0, 1) for j in (0, 1) for i in (0, 1)], dtype=np.float64)
         lat = self.box2lattice(corners)
         # one extra cell each side: the inverse map may round either way
-        lo_i = np.floor(lat.min(axis=0)).astype(np.int64) - 1
-        hi_i = np.floor(lat.max(axis=0)).astype(np.int64) + 1
-        ncells = float(np.prod((hi_i - lo_i + 1).astype(np.float64)))
+        lo_f = np.floor(lat.min(axis=0)) - 1.0
+        hi_f = np.floor(lat.max(axis=0)) + 1.0
+        ncells = float(np.prod(hi_f - lo_f + 1.0))  # in floats: the bounds may exceed any integer
         if not ncells * len(self.basis) <= 1e9:  # also catches nan
             raise MdgpuError(f"the region spans {ncells * len(self.basis):.3g} lattice points, "
                              "more than mdgpu can create (1e9)")
+        lo_i, hi_i = lo_f.astype(np.int64), hi_f.astype(np.int64)
         ranges = [np.arange(lo_i[d], hi_i[d] + 1, dtype=np.float64) for d in range(3)]
         k, j, i = np.meshgrid(ranges[2], ranges[1], ranges[0], indexing="ij")
         cells = np.stack([i.ravel(), j.ravel(), k.ravel()], axis=1)

@@ -39,11 +39,12 @@ class LammpsStorageOrder(OrderTracker):
         if binsize <= 0.0:
             return
         lo, L = st.box.lo, st.box.lengths
-        nbin = np.maximum((L * (1.0 / binsize)).astype(np.int64), 1)
+        nbin_f = np.maximum(np.floor(L * (1.0 / binsize)), 1.0)
         if st.box.dimension == 2:
-            nbin[2] = 1  # LAMMPS sorts 2-D systems in one layer of bins
-        if int(np.prod(nbin)) == 1:
+            nbin_f[2] = 1.0  # LAMMPS sorts 2-D systems in one layer of bins
+        if not 1.0 < float(np.prod(nbin_f)) < 2.0**31:  # one bin: no reorder; too many: the build refuses
             return
+        nbin = nbin_f.astype(np.int64)
         bininv = nbin / L
         x = st.wrapped()[0][order]  # LAMMPS sorts wrapped atoms; the state itself is left alone
         idx = np.clip(((x - lo) * bininv).astype(np.int64), 0, nbin - 1)

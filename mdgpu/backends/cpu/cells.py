@@ -12,15 +12,24 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ...errors import MdgpuError
+
 SAFETY = 1.0 + 1e-9
 
 
 class Grid:
     """Cell grid for box lengths L and list cutoff ``cut`` (distance units)."""
 
+    # LAMMPS refuses more neighbour bins than a 32-bit int counts ("Domain too large for neighbor bins").
+    MAX_CELLS = 2**31 - 1
+
     def __init__(self, lo, L, cut, bins_per_cutoff=2):
         self.lo = np.asarray(lo, dtype=np.float64)
-        self.nc = np.maximum(1, np.floor(L / (cut * SAFETY / bins_per_cutoff))).astype(np.int64)
+        nc = np.maximum(1.0, np.floor(L / (cut * SAFETY / bins_per_cutoff)))
+        if not float(np.prod(nc + 2.0 * (bins_per_cutoff + 1))) <= self.MAX_CELLS:  # also catches nan
+            raise MdgpuError(f"domain too large for neighbor bins: the box ({' x '.join(f'{v:.6g}' for v in L)}) is too "
+                             f"large for the neighbour cutoff {cut:.6g}")
+        self.nc = nc.astype(np.int64)
         self.size = L / self.nc
         self.reach = np.array([math.ceil(cut * SAFETY / s) for s in self.size], dtype=np.int64)
         self.margin = self.reach + 1
