@@ -12,7 +12,7 @@ if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
 
 sys.path.insert(0, os.path.dirname(__file__))
 from cuda_helpers import (A_LJ, CASES, build_case, copy_state, cpu_forces, evaluate, fcc,  # noqa: E402
-                          float32_bounds, lj_params, make_state)
+                          float32_bounds, lj_params, make_state, random_gas)
 from numba import cuda  # noqa: E402
 
 from mdgpu.backends import make_backend  # noqa: E402
@@ -22,6 +22,7 @@ from mdgpu.backends.cuda.cell_list import VARIANTS, CellList  # noqa: E402
 from mdgpu.backends.cuda.kernels import Kernels  # noqa: E402
 from mdgpu.backends.cuda.precision import BLOCK, PRECISION  # noqa: E402
 from mdgpu.backends.cuda.scan import ScanPlan  # noqa: E402
+from mdgpu.styles import lookup  # noqa: E402
 
 K = Kernels(PRECISION["double"])
 
@@ -75,6 +76,70 @@ def test_energy_virial_only_when_requested():
     assert r.energy is None and r.virial is None and be.launches == n0 + 1  # one kernel, no reduction
     r = be.compute_forces(st, True, False)
     assert r.energy is not None and r.virial is None
+
+
+# --- the other pair styles through the same generic kernels ---------------------------------
+# Two types, one like pair with its own cutoff, the cross pair mixed (by the rule given).
+STYLE_CASES = {
+    "lj/smooth/linear": dict(rc=2.5, mix="arithmetic", rmin=0.85,
+                             pairs=[(1, 1, (1.0, 1.0), None), (2, 2, (0.7, 1.1), 2.2)]),
+    "soft": dict(rc=1.2, mix="geometric", rmin=0.3, pairs=[(1, 1, (8.0,), None), (2, 2, (3.0,), 1.05)]),
+}
+
+
+def style_case(style):
+    """A 100-atom, two-type gas (box 6 x 6.5 x 5.5, several cells per side) and the style's
+    coefficients."""
+    spec = STYLE_CASES[style]
+    rng = np.random.default_rng(sum(map(ord, style)))
+    L = np.array([6.0, 6.5, 5.5])
+    x = random_gas(rng, 100, L, rmin=spec["rmin"])
+    types = rng.integers(1, 3, len(x))
+    pair = lookup("pair", style)(2, spec["rc"])
+    pair.mix = spec["mix"]
+    for i, j, coeffs, cut in spec["pairs"]:
+        pair.set(i, j, *coeffs, cut)
+    return make_state(L, x, types, 2), pair
+
+
+@pytest.mark.parametrize("style", sorted(STYLE_CASES))
+@pytest.mark.parametrize("path", ["list", "cells"])
+def test_style_double_equals_cpu(style, path):
+    st, pair = style_case(style)
+    f0, e0, w0 = cpu_forces(st, pair)
+    f1, e1, w1 = evaluate(CUDABackend("double", force_path=path), st, pair)
+    scale = np.abs(f0).max()
+    assert scale > 0.1 and abs(e0) > 0.1  # the pairs inside the cutoffs do interact
+    assert np.abs(f1 - f0).max() <= 1e-12 * scale
+    assert e1 == pytest.approx(e0, rel=1e-12)
+    np.testing.assert_allclose(w1, w0, rtol=0, atol=1e-12 * np.abs(w0).max())
+
+
+STYLE_SCRIPTS = {
+    "lj/smooth/linear": "pair_style lj/smooth/linear 2.5\npair_coeff 1 1 1.0 1.0\npair_coeff 2 2 0.7 1.1 2.2\n"
+                        "pair_modify mix arithmetic\n",
+    "soft": "pair_style soft 1.2\npair_coeff 1 1 8.0\npair_coeff 2 2 3.0 1.05\n",
+}
+
+
+@pytest.mark.parametrize("style", sorted(STYLE_SCRIPTS))
+def test_style_thermo_equals_cpu(tmp_path, style):
+    """A 10-step run of 108 atoms, two types (the cross pair mixed): the cuda backend's thermo
+    rows equal the cpu backend's."""
+    import mdgpu
+    script = tmp_path / "in.style"
+    script.write_text("units lj\natom_style atomic\nlattice fcc 0.8442\nregion box block 0 3 0 3 0 3\n"
+                      "region left block 0 1.4 0 3 0 3\nregion right block 1.4 3 0 3 0 3\n"
+                      "create_box 2 box\ncreate_atoms 1 region left\ncreate_atoms 2 region right\n"
+                      "mass 1 1.0\nmass 2 1.5\nvelocity all create 1.44 87287 loop geom\n"
+                      + STYLE_SCRIPTS[style] +
+                      "neighbor 0.3 bin\nneigh_modify delay 0 every 2 check yes\nfix 1 all nve\nthermo 2\nrun 10\n")
+    runs = [mdgpu.Simulation.from_lammps(str(script), backend=b) for b in ("cpu", "cuda")]
+    assert runs[0].state.natoms == 108 and set(runs[0].state.types) == {1, 2}
+    assert len(runs[0].thermo["Step"]) == 6
+    for key in ("Temp", "E_pair", "TotEng", "Press"):
+        np.testing.assert_allclose(runs[1].thermo[key], runs[0].thermo[key], rtol=1e-10)
+    assert np.ptp(runs[0].thermo["E_pair"]) > 0  # the atoms did move under the style's forces
 
 
 # --- dynamics -------------------------------------------------------------------------------
