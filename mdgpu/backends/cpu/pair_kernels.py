@@ -4,8 +4,8 @@
 (HOOMD's PotentialPair<evaluator> idea): the style supplies ``evaluate(rsq, p, one) ->
 (f/r, energy)`` and ``params(coeff, ti, tj) -> p``; the drivers own the cutoff test, Newton's
 third law, energy and virial sums. About a third of list pairs lie in the skin, so the cutoff
-test must not be an unpredictable branch: the multi-type loop selects; the one-type loop is
-written with a branch (see there) that the vectoriser turns into masked lanes (only the
+test must not be an unpredictable branch: the loops select, except the one-type loop with
+energy, written as a branch (see there) that the vectoriser turns into masked lanes (only the
 scalar tail of each row, under four pairs, branches, as the pre-seam kernel's did).
 
 Threads: atoms are split into ``nchunk`` ranges of about equal pair count; each range
@@ -114,18 +114,23 @@ def kernels(evaluate, params, precision, ev):
                     dely = gy[k]
                     delz = gz[k]
                     rsq = delx * delx + dely * dely + delz * delz
-                    # Written as a branch (LLVM if-converts it when it vectorises): the
-                    # shape of the pre-seam kernel, whose bits double runs reproduce. A
-                    # select after an unconditional evaluate lets fastmath regroup the
-                    # energy sum differently (e + (inside ? ev - offset : 0) instead of
-                    # inside ? (e - offset) + ev : e) and the scalar tail's virial
-                    # products too (tests/test_pair_frozen.py holds them bit for bit).
-                    fpair = ZERO
-                    if rsq < cutsq:
-                        fp, ep = evaluate(rsq, p, ONE)
-                        fpair = fp
-                        if EV:
+                    # Each variant keeps the shape of its pre-seam kernel, whose bits
+                    # double runs reproduce (tests/test_pair_frozen.py). With energy: a
+                    # branch, which LLVM if-converts when it vectorises; a select after an
+                    # unconditional evaluate lets fastmath regroup the energy sum
+                    # (e + (inside ? ev - offset : 0) instead of inside ? (e - offset) + ev : e)
+                    # and the scalar tail's virial products differently. Forces only: a
+                    # select, so the scalar tail of a row has no skin-dependent branch.
+                    if EV:
+                        fpair = ZERO
+                        if rsq < cutsq:
+                            fp, ep = evaluate(rsq, p, ONE)
+                            fpair = fp
                             e += np.float64(ep)
+                    else:
+                        inside = rsq < cutsq
+                        fp, ep = evaluate(rsq, p, ONE)
+                        fpair = fp if inside else ZERO
                     if EV:
                         v0 += np.float64(delx * delx * fpair)
                         v1 += np.float64(dely * dely * fpair)
