@@ -3,8 +3,10 @@
 ``kernels(evaluate, params, precision, ev)`` returns the two loop drivers for one pair style
 (HOOMD's PotentialPair<evaluator> idea): the style supplies ``evaluate(rsq, p, one) ->
 (f/r, energy)`` and ``params(coeff, ti, tj) -> p``; the drivers own the cutoff test, Newton's
-third law, energy and virial sums. The cutoff test is a select, not a branch (about a third
-of list pairs lie in the skin, an unpredictable branch).
+third law, energy and virial sums. About a third of list pairs lie in the skin, so the cutoff
+test must not be an unpredictable branch: the loops select, except the one-type loop with
+energy, written as a branch (see there) that the vectoriser turns into masked lanes (only the
+scalar tail of each row, under four pairs, branches, as the pre-seam kernel's did).
 
 Threads: atoms are split into ``nchunk`` ranges of about equal pair count; each range
 accumulates into its own force buffer ``fbuf[chunk]`` (nchunk x nlocal x 3), so Newton's
@@ -112,11 +114,23 @@ def kernels(evaluate, params, precision, ev):
                     dely = gy[k]
                     delz = gz[k]
                     rsq = delx * delx + dely * dely + delz * delz
-                    inside = rsq < cutsq
-                    fp, ep = evaluate(rsq, p, ONE)
-                    fpair = fp if inside else ZERO
+                    # Each variant keeps the shape of its pre-seam kernel, whose bits
+                    # double runs reproduce (tests/test_pair_frozen.py). With energy: a
+                    # branch, which LLVM if-converts when it vectorises; a select after an
+                    # unconditional evaluate lets fastmath regroup the energy sum
+                    # (e + (inside ? ev - offset : 0) instead of inside ? (e - offset) + ev : e)
+                    # and the scalar tail's virial products differently. Forces only: a
+                    # select, so the scalar tail of a row has no skin-dependent branch.
                     if EV:
-                        e += np.float64(ep if inside else ZERO)
+                        fpair = ZERO
+                        if rsq < cutsq:
+                            fp, ep = evaluate(rsq, p, ONE)
+                            fpair = fp
+                            e += np.float64(ep)
+                    else:
+                        inside = rsq < cutsq
+                        fp, ep = evaluate(rsq, p, ONE)
+                        fpair = fp if inside else ZERO
                     if EV:
                         v0 += np.float64(delx * delx * fpair)
                         v1 += np.float64(dely * dely * fpair)
