@@ -99,3 +99,19 @@ def float32_bounds(mode, st, params):
     acc = 128 * EPS32
     return ((32 * EPS32 + acc) * F + dpos * Fpos, (32 * EPS32 + acc) * E + dpos * Epos,
             (32 * EPS32 + acc) * W + dpos * Wpos)
+
+
+class Transfers:
+    """Counts host<->device copies (to_device, copy_to_host, copy_to_device) while active."""
+
+    def __init__(self, monkeypatch):
+        self.n = 0
+        from numba import cuda
+        arr_type = type(cuda.device_array(1))
+        for owner, name in ((cuda, "to_device"), (arr_type, "copy_to_host"), (arr_type, "copy_to_device")):
+            orig = getattr(owner, name)
+
+            def counted(*a, _orig=orig, **k):
+                self.n += 1
+                return _orig(*a, **k)
+            monkeypatch.setattr(owner, name, counted)

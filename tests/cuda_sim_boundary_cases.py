@@ -120,3 +120,30 @@ def test_cuda_2d_forces_equal_cpu(tmp_path):
     assert scale > 1.0
     assert np.abs(gpu.forces - cpu.forces).max() <= 1e-12 * scale
     assert (gpu.forces[:, 2] == 0.0).all()
+
+
+def test_2d_slab_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch):
+    """The hex slab (s s p, langevin + enforce2d, a build check every step): no host<->device
+    copy on a step that prints nothing — the shrink-wrap, the set-component of enforce2d and
+    the langevin stream all stay on the device."""
+    import sys
+    from mdgpu import simulation
+    sys.path.insert(0, os.path.dirname(__file__))
+    from cuda_helpers import Transfers
+    path = tmp_path / "in.slab"
+    path.write_text(HEX_SLAB.replace("thermo 5", "thermo 10").replace("run 20", "run 14"))
+    counter = Transfers(monkeypatch)
+    per_step = {}
+    orig = simulation.Simulation._thermo_due
+
+    def due(self, step, last_step):
+        if step > 1 and step - 1 not in per_step:
+            per_step[step - 1] = counter.n - self._t0
+        self._t0 = counter.n
+        return orig(self, step, last_step)
+    monkeypatch.setattr(simulation.Simulation, "_thermo_due", due)
+    monkeypatch.setattr(simulation.Simulation, "_t0", 0, raising=False)
+    mdgpu.Simulation.from_lammps(str(path), backend="cuda").close()
+    quiet = {s: n for s, n in per_step.items() if s not in (10, 11)}
+    assert len(quiet) >= 9
+    assert all(n == 0 for n in quiet.values()), quiet

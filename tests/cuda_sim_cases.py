@@ -11,8 +11,8 @@ if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
     pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
 
 sys.path.insert(0, os.path.dirname(__file__))
-from cuda_helpers import (A_LJ, CASES, build_case, copy_state, cpu_forces, evaluate, fcc,  # noqa: E402
-                          float32_bounds, lj_params, make_state, random_gas)
+from cuda_helpers import (A_LJ, CASES, Transfers, build_case, copy_state, cpu_forces, evaluate,  # noqa: E402
+                          fcc, float32_bounds, lj_params, make_state, random_gas)
 from numba import cuda  # noqa: E402
 
 from mdgpu.backends import make_backend  # noqa: E402
@@ -386,21 +386,6 @@ FIXES = {
     "rescale_momentum": "fix 1 all nve\nfix 2 all temp/rescale 2 1.0 1.0 0.02 0.5\n"
                         "fix 3 all momentum 3 linear 1 1 0 angular rescale",
 }
-
-
-class Transfers:
-    """Counts host<->device copies (to_device, copy_to_host, copy_to_device) while active."""
-
-    def __init__(self, monkeypatch):
-        self.n = 0
-        arr_type = type(cuda.device_array(1))
-        for owner, name in ((cuda, "to_device"), (arr_type, "copy_to_host"), (arr_type, "copy_to_device")):
-            orig = getattr(owner, name)
-
-            def counted(*a, _orig=orig, **k):
-                self.n += 1
-                return _orig(*a, **k)
-            monkeypatch.setattr(owner, name, counted)
 
 
 @pytest.mark.parametrize("name", sorted(FIXES))

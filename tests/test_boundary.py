@@ -188,7 +188,7 @@ def test_cuda_backend_2d_and_boundaries_under_simulator():
                            os.path.join(HERE, "cuda_sim_boundary_cases.py")],
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "6 passed" in proc.stdout
+    assert "7 passed" in proc.stdout
 
 
 def test_reference_backend_follows_the_shrink_wrapped_box_like_lammps(tmp_path):
