@@ -36,3 +36,6 @@ class OrderTracker:
 
     def on_sort(self, sim) -> None:
         """Called before the engine reorders atom storage at a spatial sort."""
+
+    def on_lost(self, sim, lost_ids) -> None:
+        """Called before atoms with ``lost_ids`` leave through a non-periodic face."""

@@ -227,7 +227,7 @@ class Simulation:
         if all(st.box.periodic):
             return
         be = self.backend
-        if getattr(be, "handles_domain", False):
+        if be.handles_domain:
             # The device shrink-wraps at its builds; the state comes to the host only when
             # atoms went beyond a fixed face, and goes back without them.
             if setup:
@@ -253,8 +253,7 @@ class Simulation:
         idx = np.flatnonzero(lost)
         for i in idx:
             self.lost_atoms.append((self.step, int(st.ids[i]), st.x[i].copy()))
-        if hasattr(self.order_tracker, "on_lost"):
-            self.order_tracker.on_lost(self, st.ids[idx])
+        self.order_tracker.on_lost(self, st.ids[idx])
         st.remove(lost)
 
     def _rebuild(self, setup=False):

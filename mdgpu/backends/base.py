@@ -86,6 +86,15 @@ class Backend:
     def sort_atoms(self, state) -> None:
         """Reorder atom storage for locality (spatial sort); a no-op where it does not help."""
 
+    # --- optional: the box on the device ---------------------------------------------------
+    #: True when the backend shrink-wraps the box at its own builds (the cuda backend with a
+    #: non-periodic face); it then reports atoms beyond fixed faces with :meth:`count_lost`.
+    handles_domain = False
+
+    def count_lost(self, state) -> int:
+        """Atoms beyond a fixed face since the last build (backends with ``handles_domain``)."""
+        raise NotImplementedError
+
     # --- optional: neighbour decision on the device ------------------------------------------
     #: True when :meth:`neighbor_step` keeps the rebuild decision on the device (no read-back).
     decides_rebuild_on_device = False
