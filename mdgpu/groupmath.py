@@ -62,6 +62,8 @@ def group_sums(state, sel, quantity, center=None):
     """Sum over the atoms in ``sel`` of one group quantity (see Backend.group_reduce)."""
     if quantity == "count":
         return np.array([float(sel.sum())])
+    if quantity == "f":
+        return state.f[sel].sum(axis=0)
     m = state.per_atom_mass()[sel]
     if quantity == "mass":
         return np.array([float(m.sum())])

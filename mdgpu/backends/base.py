@@ -117,8 +117,8 @@ class Backend:
     # Values made by :meth:`scalars`; on cuda all of them stay on the device (no transfer).
     #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
     #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
-    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``.
-    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6}
+    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce).
+    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3}
 
     def scalars(self, values, dtype=np.float64) -> Values:
         """A backend-resident copy of ``values`` (uploaded once)."""

@@ -303,7 +303,8 @@ class CUDABackend(Backend):
     def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
         q, width = QUANTITY[quantity]
         nb = min(REDUCE_BLOCKS, blocks(self.n))
-        self._launch(self.k.group_partial, nb, q, width, self.x, self.v, self.image, self.L, self.types,
+        vec = self.f if quantity == "f" else self.v
+        self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
                      self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
         self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
 

@@ -17,9 +17,10 @@ from .precision import BLOCK
 
 GROUP_ROWS = 6
 # quantity codes of group_partial, with the number of values each sums
-Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA = range(7)
+Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA, Q_SUM = range(8)
+# Q_SUM sums the vector passed as ``v`` unweighted: the backend passes f for quantity "f".
 QUANTITY = {"count": (Q_COUNT, 1), "mass": (Q_MASS, 1), "mvv": (Q_MVV, 1), "mv": (Q_MV, 3), "mx": (Q_MX, 3),
-            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6)}
+            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6), "f": (Q_SUM, 3)}
 _CACHE = {}
 
 
@@ -65,6 +66,10 @@ def make_group_kernels(prec):
                 acc[0] += m * vx
                 acc[1] += m * vy
                 acc[2] += m * vz
+            elif q == Q_SUM:
+                acc[0] += vx
+                acc[1] += vy
+                acc[2] += vz
             else:
                 ux = float64(x[0, i]) + float64(image[0, i]) * float64(L[0])
                 uy = float64(x[1, i]) + float64(image[1, i]) * float64(L[1])

@@ -1,0 +1,56 @@
+"""``fix ID GROUP addforce fx fy fz [every N]``: after the pair forces (post_force, and at
+set-up, as LAMMPS), add the constant force (force units) to every atom of the group, on steps
+that are multiples of N (default 1). Its energy and virial (fix_modify energy/virial, both off
+by default in LAMMPS) are not tallied."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import parse
+from ..backends.base import Values
+from ..errors import MdgpuError
+from ..styles import fix_style
+from ._force_args import components, refuse_region
+from .base import Fix
+
+USAGE = "fix ID GROUP addforce fx fy fz [every N]"
+
+
+@fix_style("addforce")
+class FixAddForce(Fix):
+
+    def __init__(self, fix_id, group, bit, force, every=1):
+        super().__init__(fix_id, group, bit)
+        if every <= 0:
+            raise MdgpuError("fix addforce every must be a positive integer")
+        self.force, self.every = list(force), every
+        self.sc = Values(np.array(self.force, dtype=np.float64))
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        parse.check_args(args, 3, USAGE)
+        force = components("addforce", args, allow_null=False)
+        every = 1
+        k = 3
+        while k < len(args):
+            key = args[k]
+            if key not in ("every", "region", "energy"):
+                raise MdgpuError(f"unknown keyword {key} (usage: {USAGE})")
+            if k + 2 > len(args):
+                raise MdgpuError(f"missing value for keyword {key}")
+            if key != "every":
+                refuse_region("addforce", key)
+            every = parse.integer(args[k + 1], "every")
+            if every <= 0:
+                raise MdgpuError("fix addforce every must be a positive integer")
+            k += 2
+        return cls(fix_id, group, bit, force, every=every)
+
+    def setup(self, sim):
+        self.sc = sim.backend.scalars(np.array(self.force, dtype=np.float64))
+        self.post_force(sim)
+
+    def post_force(self, sim):
+        if sim.step % self.every:
+            return
+        sim.backend.group_add(sim.state, self.bit, "f", self.sc, 0)

@@ -1,0 +1,41 @@
+"""``fix ID GROUP setforce fx fy fz``: after the pair forces (post_force, and at set-up, as
+LAMMPS), set each non-NULL force component of the group's atoms to the given value (force
+units). The force before it was set (LAMMPS's global vector) is not kept."""
+from __future__ import annotations
+
+from .. import parse
+from ..errors import MdgpuError
+from ..styles import fix_style
+from ._force_args import components, refuse_region
+from .base import Fix
+
+USAGE = "fix ID GROUP setforce fx fy fz [region ID]"
+
+
+@fix_style("setforce")
+class FixSetForce(Fix):
+
+    def __init__(self, fix_id, group, bit, force):
+        super().__init__(fix_id, group, bit)
+        self.force = list(force)
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        parse.check_args(args, 3, USAGE)
+        force = components("setforce", args, allow_null=True)
+        k = 3
+        while k < len(args):
+            if args[k] == "region":
+                if k + 2 > len(args):
+                    raise MdgpuError(f"missing value for keyword region (usage: {USAGE})")
+                refuse_region("setforce", "region")
+            raise MdgpuError(f"unknown keyword {args[k]} (usage: {USAGE})")
+        return cls(fix_id, group, bit, force)
+
+    def setup(self, sim):
+        self.post_force(sim)
+
+    def post_force(self, sim):
+        for dim, value in enumerate(self.force):
+            if value is not None:
+                sim.backend.group_set(sim.state, self.bit, "f", dim, value)

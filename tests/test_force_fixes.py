@@ -1,0 +1,193 @@
+"""fix setforce, addforce and aveforce against LAMMPS (the lammps module, same process): the
+printed thermo rows of a 3-D LJ liquid with a frozen bottom layer, a driven top layer and an
+averaged slab, and of a 2-D sheet; the refusals as one-line errors; and the cuda backend under
+the CUDA simulator against cpu (cuda_sim_force_fixes.py, in a subprocess)."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import lammps_by_id, lammps_run, mdgpu_run, script_error, write
+from test_lammps_agreement import _thermo_rows
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+# 500-atom fcc liquid; layers by region: bottom (z < 1 lattice), top (z > 4), slab (2 < z < 3).
+LIQUID = """
+units lj
+lattice fcc 0.8442
+region box block 0 5 0 5 0 5
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+region bottom block INF INF INF INF INF 0.9
+region top block INF INF INF INF 4.0 INF
+region slab block INF INF INF INF 2.0 2.9
+group bottom region bottom
+group top region top
+group slab region slab
+group mobile subtract all bottom
+velocity all create 1.4 87287 loop geom
+velocity bottom set 0.0 0.0 0.0
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve
+{fixes}
+thermo_style custom step temp pe ke etotal press pxx pzz
+thermo_modify norm no
+thermo 10
+run 100
+"""
+
+# 2-D sheet, 144 atoms (z straddles 0, as LAMMPS wants in 2-D).
+SHEET = """
+units lj
+dimension 2
+lattice hex 0.7
+region box block 0 6 0 6 -0.1 0.1
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+region low block INF INF INF 1.0 INF INF
+group low region low
+velocity all create 1.0 4711 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve
+fix 2 all enforce2d
+{fixes}
+thermo_style custom step temp pe etotal press
+thermo 10
+run 100
+"""
+
+
+def _rows_both(tmp_path, text):
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, log=str(ours)).close()
+    return _thermo_rows(open(lmp_log).read()), _thermo_rows(ours.read_text())
+
+
+CASES_3D = {
+    "frozen-bottom": "fix 2 bottom setforce 0.0 0.0 0.0",
+    "setforce-null": "fix 2 bottom setforce NULL 0.0 NULL",
+    "setforce-nonzero": "fix 2 bottom setforce 0.0 0.0 0.3",
+    "driven-top": "fix 2 bottom setforce 0.0 0.0 0.0\nfix 3 top addforce 0.5 0.0 -0.1",
+    "addforce-every": "fix 3 top addforce 0.0 0.8 0.0 every 3",
+    # the slab starts at rest, so with one force for all its atoms it moves as a rigid plate
+    "aveforce-slab": "velocity slab set 0.0 0.0 0.0\nfix 2 bottom setforce 0.0 0.0 0.0\n"
+                     "fix 3 slab aveforce 0.0 0.0 0.0",
+    "aveforce-push": "velocity slab set 0.0 0.0 0.0\nfix 3 slab aveforce NULL NULL -0.05",
+    # NULL x and z: those components keep each atom's own force
+    "aveforce-null": "fix 3 slab aveforce NULL 0.0 NULL",
+}
+
+
+@pytest.mark.parametrize("fixes", list(CASES_3D.values()), ids=list(CASES_3D))
+def test_3d_liquid_rows_equal_lammps(tmp_path, fixes):
+    ref, ours = _rows_both(tmp_path, LIQUID.format(fixes=fixes))
+    assert len(ref) == 12
+    assert ours == ref
+
+
+A = (4 / 0.8442) ** (1 / 3)  # fcc lattice constant of LIQUID (sigma)
+
+
+def _start_positions(text):
+    return lammps_by_id(lammps_run(text.replace("run 100", "run 0")), "x")
+
+
+def test_frozen_layer_does_not_move_and_positions_follow_lammps(tmp_path):
+    """setforce 0 0 0 on atoms at rest: they stay exactly where they started, in both engines;
+    the others follow LAMMPS's trajectory."""
+    text = LIQUID.format(fixes="fix 2 bottom setforce 0.0 0.0 0.0\nfix 3 top addforce 0.5 0.0 0.0")
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    x0 = _start_positions(text)
+    bottom = x0[:, 2] < 0.9 * A
+    assert bottom.sum() == 100  # two (001) layers of 50
+    np.testing.assert_array_equal(sim.positions[bottom], x0[bottom])
+    assert (sim.velocities[bottom] == 0.0).all()
+    assert np.abs(sim.positions[~bottom] - x0[~bottom]).max() > 0.1
+    np.testing.assert_allclose(sim.positions, lammps_by_id(lmp, "x"), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(sim.velocities, lammps_by_id(lmp, "v"), rtol=0, atol=1e-8)
+
+
+def test_aveforce_gives_every_group_atom_the_same_force(tmp_path):
+    """After aveforce 0.1 NULL -0.2, the slab's atoms share one x and one z force (the group
+    average plus the value) while y stays each atom's own; the forces are LAMMPS's."""
+    text = LIQUID.format(fixes="fix 3 slab aveforce 0.1 NULL -0.2").replace("run 100", "run 7")
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    x0 = _start_positions(LIQUID.format(fixes=""))
+    slab = (x0[:, 2] > 2.0 * A - 1e-9) & (x0[:, 2] < 2.9 * A)
+    assert slab.sum() == 100
+    f = sim.forces
+    assert len(np.unique(f[slab, 0])) == 1 and len(np.unique(f[slab, 2])) == 1
+    assert len(np.unique(f[slab, 1])) > 50
+    np.testing.assert_allclose(f, lammps_by_id(lmp, "f"), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(sim.positions, lammps_by_id(lmp, "x"), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("fixes", ["fix 3 low setforce 0.0 0.0 NULL",
+                                   "fix 3 low addforce 0.3 0.2 0.0 every 2",
+                                   "fix 3 low aveforce NULL 0.0 NULL"],
+                         ids=["setforce", "addforce-every", "aveforce"])
+def test_2d_sheet_rows_equal_lammps(tmp_path, fixes):
+    ref, ours = _rows_both(tmp_path, SHEET.format(fixes=fixes))
+    assert len(ref) == 12
+    assert ours == ref
+
+
+REFUSALS = [
+    ("fix 2 all setforce v_fx 0.0 0.0", "fix setforce with a variable force (v_fx) is not supported by mdgpu"),
+    ("fix 2 all setforce 0.0 0.0 0.0 region r", "fix setforce keyword region is not supported by mdgpu"),
+    ("fix 2 all setforce 0.0 0.0", "missing arguments (usage: fix ID GROUP setforce fx fy fz [region ID])"),
+    ("fix 2 all setforce 0.0 abc 0.0", "expected a number for fy, got 'abc'"),
+    ("fix 2 all setforce 0.0 0.0 0.0 every 2",
+     "unknown keyword every (usage: fix ID GROUP setforce fx fy fz [region ID])"),
+    ("fix 2 all addforce NULL 0.0 0.0", "fix addforce takes a number for fx, not NULL"),
+    ("fix 2 all addforce 0.0 v_f 0.0", "fix addforce with a variable force (v_f) is not supported by mdgpu"),
+    ("fix 2 all addforce 0.0 0.0 1.0 region r", "fix addforce keyword region is not supported by mdgpu"),
+    ("fix 2 all addforce 0.0 0.0 1.0 energy v_e", "fix addforce keyword energy is not supported by mdgpu"),
+    ("fix 2 all addforce 0.0 0.0 1.0 every 0", "fix addforce every must be a positive integer"),
+    ("fix 2 all addforce 0.0 0.0 1.0 every", "missing value for keyword every"),
+    ("fix 2 all aveforce NULL NULL v_z", "fix aveforce with a variable force (v_z) is not supported by mdgpu"),
+    ("fix 2 all aveforce NULL NULL 0.0 region r", "fix aveforce keyword region is not supported by mdgpu"),
+]
+
+
+@pytest.mark.parametrize("line, message", REFUSALS, ids=[m for _, m in REFUSALS])
+def test_refusals_are_one_line(tmp_cwd, line, message):
+    text = LIQUID.format(fixes=line).replace("run 100", "")
+    path = write(tmp_cwd, text)
+    lineno = text.splitlines().index(line) + 1
+    assert script_error(path) == f"{path}:{lineno}: fix: {message}"
+
+
+def test_reference_backend_equals_cpu(tmp_path):
+    """The reference backend (numpy primitives, the scalar program interpreted) against cpu."""
+    text = LIQUID.format(fixes="fix 2 bottom setforce 0.0 NULL 0.0\nfix 3 top addforce 0.2 0.0 0.1 every 2\n"
+                               "fix 4 slab aveforce NULL 0.0 0.05").replace("run 100", "run 20")
+    text = text.replace("block 0 5 0 5 0 5", "block 0 3 0 3 0 5")
+    runs = [mdgpu_run(tmp_path, text, backend=b) for b in ("reference", "cpu")]
+    for key in ("Temp", "TotEng", "Press", "Pzz"):
+        np.testing.assert_allclose(runs[0].thermo[key], runs[1].thermo[key], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
+def test_cuda_backend_force_fixes_under_simulator():
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           os.path.join(HERE, "cuda_sim_force_fixes.py")],
+                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
+    assert "3 passed" in proc.stdout
