@@ -1,7 +1,8 @@
 """The run loop: a :class:`Simulation` owns the state, one backend, fixes and writers.
 
 Order of one step (LAMMPS's Verlet):
-  1. fixes' initial_integrate (nve: v += dt/2 f/m; x += dt v; nvt: chain half step first)
+  1. fixes' initial_integrate (nve: v += dt/2 f/m; x += dt v; nvt: chain half step first),
+     then their post_integrate (wall/reflect)
   2. neighbour decision (every/delay/check); on a build: wrap into the box, sort atoms
      spatially when 1000 steps have passed, rebuild lists
   3. pair forces; energy and virial only when this step is printed by thermo
@@ -336,6 +337,7 @@ class Simulation:
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
         e_needed, v_needed = self._needs()
+        post_integrate = [f for f in self.fixes if hasattr(f, "post_integrate")]
         post_force = [f for f in self.fixes if hasattr(f, "post_force")]
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
         nb = self.neighbor
@@ -352,6 +354,8 @@ class Simulation:
             a = pc()
             for fix in self.fixes:
                 fix.initial_integrate(self) if hasattr(fix, "initial_integrate") else None
+            for fix in post_integrate:
+                fix.post_integrate(self)
             b = pc()
             if device_decides:
                 # every/delay/check and the build stay on the device: no read-back per step

@@ -66,13 +66,35 @@ run 20
 """
 
 
+# Hot gas between reflecting walls (EDGE x faces, z walls in lattice spacings), y periodic.
+WALLBOX = """
+units lj
+boundary f p f
+lattice fcc 0.5
+region box block 0 2 0 2 0 3
+create_box 1 box
+region inner block INF INF INF INF 0.5 2.2
+create_atoms 1 region inner
+mass 1 1.0
+velocity all create 3.0 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve
+fix 2 all wall/reflect xlo EDGE xhi EDGE zlo 0.4 zhi 2.4
+thermo_style custom step temp pe etotal press pxx pzz atoms
+thermo 5
+run 20
+"""
+
+
 def _both(tmp_path, text):
     path = tmp_path / "in.case"
     path.write_text(text)
     return [mdgpu.Simulation.from_lammps(str(path), backend=b) for b in ("cpu", "cuda")]
 
 
-@pytest.mark.parametrize("text", [COLUMN, SHEET], ids=["3d-column", "2d-sheet"])
+@pytest.mark.parametrize("text", [COLUMN, SHEET, WALLBOX], ids=["3d-column", "2d-sheet", "wall-reflect"])
 def test_cuda_equals_cpu(tmp_path, text):
     cpu, gpu = _both(tmp_path, text)
     assert set(gpu.thermo) == set(cpu.thermo)
@@ -82,14 +104,19 @@ def test_cuda_equals_cpu(tmp_path, text):
     np.testing.assert_allclose(gpu.forces, cpu.forces, rtol=0, atol=1e-10)
 
 
-def test_force_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch):
-    """The column (setforce, addforce every 2, aveforce): no host<->device copy on a step that
-    prints nothing: the set, the add and the group force sum all stay on the device."""
+# Fixed faces read the lost-atom count back at every build (the boundary's cost, not the
+# walls'): the transfer check puts the walls in shrink-wrapped (m) dimensions.
+@pytest.mark.parametrize("text", [COLUMN, WALLBOX.replace("boundary f p f", "boundary m p m")],
+                         ids=["3d-column", "wall-reflect"])
+def test_force_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, text):
+    """The column (setforce, addforce every 2, aveforce) and the walls: no host<->device copy
+    on a step that prints nothing: the set, the add, the group force sum and the reflection
+    all stay on the device."""
     from mdgpu import simulation
     sys.path.insert(0, os.path.dirname(__file__))
     from cuda_helpers import Transfers
     path = tmp_path / "in.column"
-    path.write_text(COLUMN.replace("thermo 5", "thermo 10").replace("run 20", "run 14"))
+    path.write_text(text.replace("thermo 5", "thermo 10").replace("run 20", "run 14"))
     counter = Transfers(monkeypatch)
     per_step = {}
     orig = simulation.Simulation._thermo_due

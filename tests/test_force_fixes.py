@@ -183,6 +183,104 @@ def test_reference_backend_equals_cpu(tmp_path):
         np.testing.assert_allclose(runs[0].thermo[key], runs[1].thermo[key], rtol=1e-10, atol=1e-12)
 
 
+# Hot fcc gas between walls: x walls at the fixed box faces (EDGE), z walls inside the box in
+# lattice spacings (the default units) or distance (units box); y periodic.
+WALLS = """
+units lj
+boundary f p f
+lattice fcc 0.5
+region box block 0 4 0 4 0 5
+create_box 1 box
+region inner block INF INF INF INF 0.5 4.2
+create_atoms 1 region inner
+mass 1 1.0
+velocity all create 3.0 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve
+{fixes}
+thermo_style custom step temp pe etotal press pxx pzz atoms
+thermo 10
+run 100
+"""
+
+WALL_CASES = {
+    "edge-and-lattice": "fix 2 all wall/reflect xlo EDGE xhi EDGE zlo 0.4 zhi 4.3",
+    "units-box": "fix 2 all wall/reflect zhi 8.0 zlo 1.0 xhi EDGE xlo EDGE units box",
+}
+
+
+@pytest.mark.parametrize("boundary", ["f p f", "m p m"])
+@pytest.mark.parametrize("fixes", list(WALL_CASES.values()), ids=list(WALL_CASES))
+def test_wall_reflect_rows_equal_lammps(tmp_path, fixes, boundary):
+    """EDGE is the box face when the fix is defined, also where the box shrink-wraps (m)."""
+    text = WALLS.format(fixes=fixes).replace("boundary f p f", f"boundary {boundary}")
+    ref, ours = _rows_both(tmp_path, text)
+    assert len(ref) == 12
+    assert ours == ref
+
+
+def test_wall_reflect_keeps_atoms_that_lammps_loses_without_it(tmp_path):
+    """Without the walls LAMMPS loses atoms through the fixed x faces in these 100 steps, so
+    the walls above really reflect; with them every atom stays inside, at LAMMPS's positions."""
+    bare = lammps_run(WALLS.format(fixes="").replace("thermo 10", "thermo 10\nthermo_modify lost ignore"))
+    n0 = lammps_run(WALLS.format(fixes="").replace("run 100", "run 0")).get_natoms()
+    assert bare.get_natoms() < n0
+    text = WALLS.format(fixes=WALL_CASES["edge-and-lattice"])
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    assert sim.state.natoms == n0
+    a = (4 / 0.5) ** (1 / 3)
+    assert sim.positions[:, 0].min() >= 0.0 and sim.positions[:, 0].max() <= 4 * a
+    assert sim.positions[:, 2].min() >= 0.4 * a and sim.positions[:, 2].max() <= 4.3 * a
+    np.testing.assert_allclose(sim.positions, lammps_by_id(lmp, "x"), rtol=0, atol=1e-8)
+
+
+def test_wall_reflect_2d_rows_equal_lammps(tmp_path):
+    text = SHEET.format(fixes="fix 3 all wall/reflect xlo EDGE xhi EDGE ylo EDGE yhi EDGE").replace(
+        "units lj\n", "units lj\nboundary f f p\n").replace("velocity all create 1.0", "velocity all create 3.0")
+    ref, ours = _rows_both(tmp_path, text)
+    assert len(ref) == 12
+    assert ours == ref
+
+
+WALL_REFUSALS = [
+    ("fix 2 all wall/reflect ylo EDGE", "Cannot use fix wall/reflect in periodic dimension y"),
+    ("fix 2 all wall/reflect xlo EDGE xlo 1.0", "Wall defined twice in fix wall/reflect command"),
+    ("fix 2 all wall/reflect xlo v_w", "fix wall/reflect with a variable wall (v_w) is not supported by mdgpu"),
+    ("fix 2 all wall/reflect units box",
+     "fix wall/reflect needs at least one wall (usage: fix ID GROUP wall/reflect face EDGE|coord ... "
+     "[units lattice|box])"),
+    ("fix 2 all wall/reflect xlo EDGE units metal",
+     "expected lattice or box for units (usage: fix ID GROUP wall/reflect face EDGE|coord ... [units lattice|box])"),
+]
+
+
+@pytest.mark.parametrize("line, message", WALL_REFUSALS, ids=[m[:40] for _, m in WALL_REFUSALS])
+def test_wall_reflect_refusals(tmp_cwd, line, message):
+    text = WALLS.format(fixes=line).replace("run 100", "")
+    path = write(tmp_cwd, text)
+    lineno = text.splitlines().index(line) + 1
+    assert script_error(path) == f"{path}:{lineno}: fix: {message}"
+
+
+def test_wall_reflect_z_refused_in_2d(tmp_cwd):
+    """In 2-D z is periodic: a z wall is refused as LAMMPS refuses it (periodic dimension z)."""
+    text = SHEET.format(fixes="fix 3 all wall/reflect zlo EDGE").replace("run 100", "")
+    path = write(tmp_cwd, text)
+    assert script_error(path).endswith("fix: Cannot use fix wall/reflect in periodic dimension z")
+
+
+def test_reference_backend_walls_equal_cpu(tmp_path):
+    text = WALLS.format(fixes=WALL_CASES["edge-and-lattice"]).replace("run 100", "run 30")
+    runs = [mdgpu_run(tmp_path, text, backend=b) for b in ("reference", "cpu")]
+    for key in ("Temp", "TotEng", "Press", "Pxx"):
+        np.testing.assert_allclose(runs[0].thermo[key], runs[1].thermo[key], rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(runs[0].positions, runs[1].positions, rtol=0, atol=1e-10)
+
+
 @pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
 def test_cuda_backend_force_fixes_under_simulator():
     env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
@@ -190,4 +288,4 @@ def test_cuda_backend_force_fixes_under_simulator():
                            os.path.join(HERE, "cuda_sim_force_fixes.py")],
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "3 passed" in proc.stdout
+    assert "5 passed" in proc.stdout

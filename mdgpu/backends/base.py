@@ -147,6 +147,11 @@ class Backend:
         """Component ``dim`` of ``which`` ("v" or "f") = value."""
         raise NotImplementedError
 
+    def group_reflect(self, state, bit, dim, hi, coord) -> None:
+        """Mirror component ``dim`` of x about the plane at ``coord`` (distance) for atoms past
+        it (x > coord when ``hi``, x < coord otherwise) and flip that component of v."""
+        raise NotImplementedError
+
     def group_remove_rotation(self, state, bit, sc, slot) -> None:
         """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
         raise NotImplementedError

@@ -48,6 +48,12 @@ class HostGroupOps:
     def group_set(self, state, bit, which, dim, value):
         getattr(state, which)[self._sel(state, bit), dim] = value
 
+    def group_reflect(self, state, bit, dim, hi, coord):
+        x = state.x[:, dim]
+        past = state.in_group(bit) & ((x > coord) if hi else (x < coord))
+        state.x[past, dim] = coord - (x[past] - coord) if hi else coord + (coord - x[past])
+        state.v[past, dim] = -state.v[past, dim]
+
     def group_remove_rotation(self, state, bit, sc, slot):
         sel = state.in_group(bit)
         omega, xcm = sc.data[slot:slot + 3], sc.data[slot + 3:slot + 6]

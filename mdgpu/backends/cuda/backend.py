@@ -326,6 +326,10 @@ class CUDABackend(Backend):
         self._launch(self.k.group_set, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
                      self.n, int(dim), self.prec.store(value))
 
+    def group_reflect(self, state, bit, dim, hi, coord):
+        self._launch(self.k.group_reflect, blocks(self.n), self.x, self.v, self.mask, int(bit), self.n, int(dim),
+                     int(bool(hi)), self.prec.store(coord))
+
     def group_remove_rotation(self, state, bit, sc, slot):
         self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
                      int(bit), self.n, sc.data, int(slot))

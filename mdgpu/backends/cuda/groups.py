@@ -130,6 +130,20 @@ def make_group_kernels(prec):
         if i < n and (mask[i] & bit) != 0:
             a[dim, i] = value
 
+    def group_reflect(x, v, mask, bit, n, dim, hi, coord):
+        """Mirror x[dim] about ``coord`` past the wall (hi: x > coord), flip v[dim]."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        xi = x[dim, i]
+        if hi != 0:
+            if xi > coord:
+                x[dim, i] = coord - (xi - coord)
+                v[dim, i] = -v[dim, i]
+        elif xi < coord:
+            x[dim, i] = coord + (coord - xi)
+            v[dim, i] = -v[dim, i]
+
     def group_remove_rotation(x, v, image, L, mask, bit, n, sc, slot):
         """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
         i = cuda.grid(1)
@@ -163,7 +177,7 @@ def make_group_kernels(prec):
             fran[d, i] = fr
 
     out = {"group_partial": group_partial, "group_final": group_final, "group_scale": group_scale,
-           "group_add": group_add, "group_set": group_set, "group_remove_rotation": group_remove_rotation,
+           "group_add": group_add, "group_set": group_set, "group_reflect": group_reflect, "group_remove_rotation": group_remove_rotation,
            "langevin_forces": langevin_forces, "ranmars_draw": ranmars_draw, "rows_partial": rows_partial}
     _CACHE[prec.mode] = out
     return out
@@ -220,6 +234,7 @@ def signatures(S, S1, S2, I1, I2, L1, i64):
         "group_scale": [(S2, I1, i64, i64, F1, i64)],
         "group_add": [(S2, I1, i64, i64, F1, i64)],
         "group_set": [(S2, I1, i64, i64, i64, S)],
+        "group_reflect": [(S2, S2, I1, i64, i64, i64, i64, S)],
         "group_remove_rotation": [(S2, S2, I2, S1, I1, i64, i64, F1, i64)],
         "langevin_forces": [(S2, S2, I1, L1, i64, I1, F1, F1, F1, float64, F2)],
         "ranmars_draw": [(F1, F1, i64)],

@@ -19,6 +19,8 @@ class FixCommands:
             raise MdgpuError(f"unknown fix style {style}")
         bit = self._group(group)
         fix = cls.from_args(fid, group, bit, args[3:])
+        if hasattr(fix, "at_definition"):  # checks and lattice scaling LAMMPS makes at the fix command
+            fix.at_definition(self.sim, self._lattice_scale("fix"))
         for k, f in enumerate(self.sim.fixes):
             if f.id == fid:
                 if f.style != fix.style:
