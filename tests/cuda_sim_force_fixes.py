@@ -132,3 +132,42 @@ def test_force_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypa
     quiet = {s: n for s, n in per_step.items() if s not in (10, 11)}
     assert len(quiet) >= 9
     assert all(n == 0 for n in quiet.values()), quiet
+
+
+def test_force_sum_and_reflect_primitives_equal_host():
+    """The primitives these fixes added, on a sub-group: group_reduce "f" (aveforce's force
+    sum) and group_reflect (wall/reflect) on the device against the host ones."""
+    sys.path.insert(0, os.path.dirname(__file__))
+    from cuda_helpers import A_LJ, copy_state, fcc, lj_params, make_state
+    from mdgpu.backends.cpu import CPUBackend
+    from mdgpu.backends.cuda import CUDABackend
+    rng = np.random.default_rng(11)
+    L = 3 * A_LJ
+    x = np.mod(fcc((3, 3, 3), A_LJ, 0.05, rng), L)
+    st = make_state([L] * 3, x, np.ones(len(x), dtype=int), 1, masses=[1.0])
+    st.v = rng.normal(0, 1.0, x.shape)
+    st.mask[::3] |= 2
+    out = []
+    for be in (CPUBackend("double"), CUDABackend("double")):
+        s = copy_state(st)
+        be.attach(s, lj_params(1).tables(), 0.3)
+        be.build_neighbors(s)
+        be.compute_forces(s, False, False)
+        sc = be.scalars(np.zeros(4))
+        be.group_reduce(s, 2, "f", sc, 1)
+        be.group_reflect(s, 2, 0, False, 0.4 * L)   # lo wall in x
+        be.group_reflect(s, 2, 2, True, 0.6 * L)    # hi wall in z
+        be.sync_to_host(s)
+        o = np.argsort(s.ids)
+        out.append((s.x[o], s.v[o], sc.values()[1:4].copy()))
+    sel = st.mask[np.argsort(st.ids)] & 2 != 0
+    f_host = out[0][2]
+    assert np.abs(f_host).max() > 1e-3  # a sub-group's forces do not cancel
+    np.testing.assert_allclose(out[1][2], f_host, rtol=1e-12, atol=1e-12)
+    for a, b in zip(out[0][:2], out[1][:2]):
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-13)
+    x0 = st.x[np.argsort(st.ids)]
+    assert (x0[sel, 0] < 0.4 * L).sum() > 5 and (x0[sel, 2] > 0.6 * L).sum() > 5  # walls have work
+    xs = out[1][0]
+    assert (xs[sel, 0] >= 0.4 * L).all() and (xs[sel, 2] <= 0.6 * L).all()
+    assert (xs[~sel, 0] < 0.4 * L).any()  # atoms outside the group are left where they are

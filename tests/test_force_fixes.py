@@ -288,4 +288,4 @@ def test_cuda_backend_force_fixes_under_simulator():
                            os.path.join(HERE, "cuda_sim_force_fixes.py")],
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "5 passed" in proc.stdout
+    assert "6 passed" in proc.stdout
