@@ -126,8 +126,8 @@ class Backend:
     # Values made by :meth:`scalars`; on cuda all of them stay on the device (no transfer).
     #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
     #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
-    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``.
-    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6}
+    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce).
+    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3}
 
     def scalars(self, values, dtype=np.float64) -> Values:
         """A backend-resident copy of ``values`` (uploaded once)."""
@@ -154,6 +154,11 @@ class Backend:
 
     def group_set(self, state, bit, which, dim, value) -> None:
         """Component ``dim`` of ``which`` ("v" or "f") = value."""
+        raise NotImplementedError
+
+    def group_reflect(self, state, bit, dim, hi, coord) -> None:
+        """Mirror component ``dim`` of x about the plane at ``coord`` (distance) for atoms past
+        it (x > coord when ``hi``, x < coord otherwise) and flip that component of v."""
         raise NotImplementedError
 
     def group_remove_rotation(self, state, bit, sc, slot) -> None:

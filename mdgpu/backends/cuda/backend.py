@@ -303,7 +303,8 @@ class CUDABackend(Backend):
     def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
         q, width = QUANTITY[quantity]
         nb = min(REDUCE_BLOCKS, blocks(self.n))
-        self._launch(self.k.group_partial, nb, q, width, self.x, self.v, self.image, self.L, self.types,
+        vec = self.f if quantity == "f" else self.v
+        self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
                      self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
         self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
 
@@ -324,6 +325,10 @@ class CUDABackend(Backend):
     def group_set(self, state, bit, which, dim, value):
         self._launch(self.k.group_set, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
                      self.n, int(dim), self.prec.store(value))
+
+    def group_reflect(self, state, bit, dim, hi, coord):
+        self._launch(self.k.group_reflect, blocks(self.n), self.x, self.v, self.mask, int(bit), self.n, int(dim),
+                     int(bool(hi)), self.prec.store(coord))
 
     def group_remove_rotation(self, state, bit, sc, slot):
         self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
