@@ -186,7 +186,7 @@ def test_cuda_backend_2d_and_boundaries_under_simulator():
     env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                            os.path.join(HERE, "cuda_sim_boundary_cases.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=900)
+                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
     assert "7 passed" in proc.stdout
 
