@@ -47,3 +47,16 @@ def mdgpu_run(tmp_path, text, backend="cpu", **kw):
 def tmp_cwd(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     return tmp_path
+
+
+def pytest_collection_modifyitems(config, items):
+    """MDGPU_TEST_SHARD=i/n keeps every n-th test from the i-th (0-based): the CUDA-simulator
+    cases run in two processes at once (the simulator is single-threaded Python)."""
+    shard = os.environ.get("MDGPU_TEST_SHARD")
+    if not shard:
+        return
+    i, n = (int(v) for v in shard.split("/"))
+    keep = [it for k, it in enumerate(items) if k % n == i]
+    config.hook.pytest_deselected(items=[it for k, it in enumerate(items) if k % n != i])
+    items[:] = keep
+

@@ -13,9 +13,15 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 @pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
 def test_cuda_backend_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_cases.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    print(proc.stdout[-20000:])
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
+    # Two shards in parallel (MDGPU_TEST_SHARD, tests/conftest.py): every case runs in one of them.
+    procs = []
+    for shard in ("0/2", "1/2"):
+        env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1", MDGPU_TEST_SHARD=shard)
+        procs.append(subprocess.Popen([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                                       os.path.join(HERE, "cuda_sim_cases.py")],
+                                      env=env, cwd=os.path.dirname(HERE), stdout=subprocess.PIPE,
+                                      stderr=subprocess.PIPE, text=True))
+    outs = [p.communicate(timeout=2400) for p in procs]
+    for p, (out, err) in zip(procs, outs):
+        print(out[-20000:])
+        assert p.returncode == 0, out[-6000:] + err[-3000:]
