@@ -233,3 +233,23 @@ class PairStyle:
             return f"PairIJ Coeffs # {self.style}", rows
         rows = [((t,), [self.values[name][t, t] for name in self.coeff_names]) for t in range(1, nt + 1)]
         return f"Pair Coeffs # {self.style}", rows
+
+
+class EpsilonSigmaStyle(PairStyle):
+    """Styles whose coefficients are LJ's epsilon and sigma, mixed by ``pair_modify mix`` (as
+    LAMMPS's lj/cut family): the coefficient checks and the mixing rule they share."""
+
+    coeff_names = ("epsilon", "sigma")
+
+    def check(self, epsilon, sigma):
+        if epsilon < 0.0:
+            raise MdgpuError(f"epsilon must not be negative, got {epsilon}")
+        if sigma <= 0.0:
+            raise MdgpuError(f"sigma must be positive, got {sigma}")
+
+    def mix_pair(self, i, j, v):
+        eps, sig, cut = v["epsilon"], v["sigma"], self.cut
+        return ((mix_energy(eps[i, i], eps[j, j], sig[i, i], sig[j, j], self.mix),
+                 mix_distance(sig[i, i], sig[j, j], self.mix)),
+                mix_distance(cut[i, i], cut[j, j], self.mix))
+

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import MdgpuError
 from ..styles import pair_style
-from ._base import PairStyle, mix_distance, mix_energy
+from ._base import EpsilonSigmaStyle
 
 
 def evaluate(rsq, p, one):
@@ -30,22 +30,9 @@ def params(coeff, ti, tj):
 
 
 @pair_style("lj/cut")
-class LJCut(PairStyle):
-    coeff_names = ("epsilon", "sigma")
+class LJCut(EpsilonSigmaStyle):
     evaluate = staticmethod(evaluate)
     params = staticmethod(params)
-
-    def check(self, epsilon, sigma):
-        if epsilon < 0.0:
-            raise MdgpuError(f"epsilon must not be negative, got {epsilon}")
-        if sigma <= 0.0:
-            raise MdgpuError(f"sigma must be positive, got {sigma}")
-
-    def mix_pair(self, i, j, v):
-        eps, sig, cut = v["epsilon"], v["sigma"], self.cut
-        return ((mix_energy(eps[i, i], eps[j, j], sig[i, i], sig[j, j], self.mix),
-                 mix_distance(sig[i, i], sig[j, j], self.mix)),
-                mix_distance(cut[i, i], cut[j, j], self.mix))
 
     def tables(self, type_counts=None):
         if self.shift and self.tail:

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import MdgpuError
 from ..styles import pair_style
-from ._base import PairStyle, mix_distance, mix_energy
+from ._base import EpsilonSigmaStyle
 
 
 def evaluate(rsq, p, one):
@@ -32,22 +31,9 @@ def params(coeff, ti, tj):
 
 
 @pair_style("lj/smooth/linear")
-class LJSmoothLinear(PairStyle):
-    coeff_names = ("epsilon", "sigma")
+class LJSmoothLinear(EpsilonSigmaStyle):
     evaluate = staticmethod(evaluate)
     params = staticmethod(params)
-
-    def check(self, epsilon, sigma):
-        if epsilon < 0.0:
-            raise MdgpuError(f"epsilon must not be negative, got {epsilon}")
-        if sigma <= 0.0:
-            raise MdgpuError(f"sigma must be positive, got {sigma}")
-
-    def mix_pair(self, i, j, v):
-        eps, sig, cut = v["epsilon"], v["sigma"], self.cut
-        return ((mix_energy(eps[i, i], eps[j, j], sig[i, i], sig[j, j], self.mix),
-                 mix_distance(sig[i, i], sig[j, j], self.mix)),
-                mix_distance(cut[i, i], cut[j, j], self.mix))
 
     def kernel_columns(self, m, cut):
         eps, sig = m["epsilon"], m["sigma"]
