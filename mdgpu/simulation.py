@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import domain
+from .compute.base import NOTHING, Demand
 from .errors import MdgpuError
 from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
@@ -104,6 +105,8 @@ class Simulation:
         self.order_tracker = order_tracker or OrderTracker()
         self.fixes: list = []
         self.dumps: list = []
+        # {compute ID: Compute} in definition order (mdgpu.compute); invoked by consumers.
+        self.computes: dict = {}
         self.groups = Groups()
         self.variables = None  # the script's Variables, for v_ thermo keywords
         self._last_result = None
@@ -200,6 +203,24 @@ class Simulation:
     def _needs(self):
         return self.reporter.needs(self)
 
+    def _demand(self, step, thermo_due) -> Demand:
+        """What this step's force evaluation must produce: the reporter's needs on thermo
+        steps, OR the ``demand_at(sim, step)`` of every fix and dump that has one (fix
+        ave/time on its nevery steps, npt on every step, a dump of pe/atom on its steps)."""
+        d = NOTHING
+        if thermo_due:
+            need = self._needs()
+            d = need if isinstance(need, Demand) else Demand(*need)
+        for c in self._demanders:
+            d = d | c.demand_at(self, step)
+        return d
+
+    def _compute_forces(self, demand: Demand):
+        st = self.state
+        if demand.peratom:
+            return self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
+        return self.backend.compute_forces(st, demand.energy, demand.virial)
+
     def _print_thermo(self, result, header=False):
         self.reporter.row(self, result, header)
 
@@ -290,8 +311,11 @@ class Simulation:
         if not all(st.box.periodic):
             self.backend.sync_to_host(st)  # the box a device backend shrink-wrapped, for the first row
         self._check_overlaps()
-        need_e, need_v = self._needs()
-        result = self.backend.compute_forces(st, need_e, need_v)
+        for comp in self.computes.values():
+            comp.clear()  # the state may have changed since a value was cached at this step
+            comp.init(self)
+        self._demanders = [c for c in (*self.fixes, *self.dumps) if hasattr(c, "demand_at")]
+        result = self._compute_forces(self._demand(self.step, True))
         self._check_finite(result, self.step)
         # Fixes set up through the backend's group primitives: no copy to the host first.
         for fix in self.fixes:
@@ -335,7 +359,6 @@ class Simulation:
         pc = time.perf_counter
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
-        e_needed, v_needed = self._needs()
         post_integrate = [f for f in self.fixes if hasattr(f, "post_integrate")]
         post_force = [f for f in self.fixes if hasattr(f, "post_force")]
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
@@ -364,7 +387,7 @@ class Simulation:
                 self.stats.builds += 1
             c = pc()
             out = self._thermo_due(step, last_step)
-            result = self.backend.compute_forces(st, out and e_needed, out and v_needed)
+            result = self._compute_forces(self._demand(step, out))
             self.stats.force_evals += 1
             self._check_finite(result, step)
             d = pc()

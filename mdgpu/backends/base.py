@@ -21,6 +21,10 @@ class ForceResult:
     virial: np.ndarray | None
     # False when a position or force of this evaluation is not finite (checked every step).
     finite: bool = True
+    # Per-atom pair energy (N) and virial (N x 6), storage order, host arrays: only when the
+    # evaluation was asked for them (compute_forces(..., peratom=True)).
+    eatom: np.ndarray | None = None
+    vatom: np.ndarray | None = None
 
 
 class Values:

@@ -1,0 +1,1 @@
+"""Computes: one class per LAMMPS compute style, one module each (see mdgpu.styles)."""
