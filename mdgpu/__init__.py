@@ -1,7 +1,8 @@
 """mdgpu: Lennard-Jones molecular dynamics from LAMMPS input scripts on numba backends."""
 from .errors import InputError, MdgpuError
 from .simulation import Simulation
+from .builders import lj_fluid, lj_fluid_script
 from .lammps import script as _lammps_frontend  # noqa: F401  (registers Simulation.from_lammps)
 
 __version__ = "0.1.0"
-__all__ = ["Simulation", "MdgpuError", "InputError", "__version__"]
+__all__ = ["Simulation", "lj_fluid", "lj_fluid_script", "MdgpuError", "InputError", "__version__"]

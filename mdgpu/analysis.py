@@ -30,7 +30,11 @@ def universe(sim, coordinates: str = "unwrapped"):
     u.add_TopologyAttr("ids", np.arange(1, n + 1))
     frames = np.asarray(rec.unwrapped if coordinates == "unwrapped" else rec.wrapped, dtype=np.float32)
     dims = np.array([[*b, 90.0, 90.0, 90.0] for b in rec.boxes], dtype=np.float32)
-    dt = float(rec.times[1] - rec.times[0]) if len(rec.steps) > 1 else float(rec.dt)
+    times = rec.times
+    dt = float(times[1] - times[0]) if len(rec.steps) > 1 else float(rec.dt)
+    if len(times) > 2 and not np.allclose(np.diff(times), dt, rtol=1e-9, atol=0.0):
+        raise ValueError("kept frames are not evenly spaced in time (the timestep or keep interval "
+                         "changed between runs); call sim.keep(every=N) again after such a change")
     u.load_new(frames, format=MemoryReader, dimensions=dims, dt=dt)
     return u
 

@@ -238,7 +238,7 @@ class Interactive:
         sim.backend.sync_to_host(st)
         arrays = {k: getattr(st, k).copy() for k in ("x", "v", "f", "types", "ids", "image", "mask")}
         objects = copy.deepcopy({"fixes": sim.fixes, "pair": sim.pair, "dt": sim.dt,
-                                 "order_tracker": sim.order_tracker, "next_sort": sim._next_sort,
+                                 "clock": (sim._atime, sim._atimestep), "order_tracker": sim.order_tracker, "next_sort": sim._next_sort,
                                  "parked": getattr(self, "_parked", []), "applied": self._applied_upto})
         return _Checkpoint(sim.step, arrays, objects, sum(a.nbytes for a in arrays.values()))
 
@@ -258,6 +258,7 @@ class Interactive:
             setattr(st, k, a.copy())
         obj = copy.deepcopy(ck.objects)
         sim.fixes, sim.pair, sim.dt = obj["fixes"], obj["pair"], obj["dt"]
+        sim._atime, sim._atimestep = obj["clock"]
         sim.order_tracker, sim._next_sort = obj["order_tracker"], obj["next_sort"]
         self._parked = obj["parked"]
         self._applied_upto = min(obj["applied"], ck.step - 1)

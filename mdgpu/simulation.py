@@ -14,6 +14,7 @@ Set-up before the first step wraps atoms, builds lists, computes forces, runs th
 """
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -94,8 +95,11 @@ class Simulation:
         self.thermo_settings = ThermoSettings()
         self.units = LJ  # mdgpu.units.Units of the unit style (LAMMPS's constants)
         self.dimension = 3
-        self.dt = self.units.dt
         self.step = 0
+        # Elapsed time as LAMMPS keeps it (atime at atimestep): a timestep change between runs
+        # changes the rate from that step on, not the time already simulated.
+        self._atime, self._atimestep = 0.0, 0
+        self._dt = self.units.dt
         # Spatial sort of atom storage, as LAMMPS's atom_modify sort default (every 1000 steps).
         self.sort_every = 1000
         self._next_sort = 0
@@ -125,8 +129,110 @@ class Simulation:
         # Atoms compute temp counts for its dof, fixed when a run is set up (as LAMMPS's
         # dof_compute at init); None before the first run.
         self.temp_count = None
+        self._run_lock = threading.Lock()
+
+    @property
+    def dt(self) -> float:
+        """Timestep (time units)."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        self._atime = self.time
+        self._atimestep = self.step
+        self._dt = float(value)
+
+    @property
+    def time(self) -> float:
+        """Simulated time at the current step (time units), across timestep changes."""
+        return self._atime + (self.step - self._atimestep) * self._dt
 
     # --- Python API --------------------------------------------------------------------
+    @classmethod
+    def from_string(cls, text: str, **kwargs):
+        """Run LAMMPS input commands given as one string (keywords as :meth:`from_lammps`)."""
+        if "lammps_string" not in FRONTENDS:
+            raise MdgpuError("the LAMMPS front end is not loaded (import mdgpu)")
+        return FRONTENDS["lammps_string"](text, **kwargs)
+
+    def _runner(self):
+        runner = getattr(self, "script_runner", None)
+        if runner is None:
+            if "lammps_runner" not in FRONTENDS:
+                raise MdgpuError("the LAMMPS front end is not loaded (import mdgpu)")
+            runner = self.script_runner = FRONTENDS["lammps_runner"](self)
+        # A clear would replace the Simulation behind the caller's reference: refused there.
+        runner.python_driven = True
+        return runner
+
+    def command(self, line: str):
+        """Execute one LAMMPS command (as the lammps module's ``command``); returns self."""
+        if not isinstance(line, str):
+            raise MdgpuError(f"command takes a string, got {type(line).__name__}")
+        if "\n" in line.strip():
+            raise MdgpuError("command takes one line; use commands_string for several")
+        return self.commands_string(line)
+
+    def commands_list(self, lines):
+        """Execute LAMMPS commands given as a list of strings, in order."""
+        if isinstance(lines, str):
+            raise MdgpuError("commands_list takes a list of strings; use command or commands_string")
+        return self.commands_string("\n".join(lines))
+
+    def commands_string(self, text: str):
+        """Execute LAMMPS commands given as one string (lines, ``&`` continuations)."""
+        self._runner().run_text(text + "\n", "<command>")
+        return self
+
+    def file(self, path: str):
+        """Execute the LAMMPS commands of a file, as the lammps module's ``file``."""
+        self._runner().run_file(path)
+        return self
+
+    def get_thermo(self, keyword: str) -> float:
+        """Value of a thermo keyword now (LAMMPS's get_thermo), normalised as thermo prints it."""
+        return self._runner().thermo_value(keyword)
+
+    @property
+    def natoms(self) -> int:
+        return 0 if self.state is None else int(self.state.natoms)
+
+    def extract_global(self, name: str):
+        """Global settings by LAMMPS's extract_global names (natoms, nlocal, ntypes, dt,
+        ntimestep, boxlo, boxhi, xlo..zhi, units, dimension, atime)."""
+        st = self.state
+        simple = {"ntimestep": lambda: self.step, "dt": lambda: self.dt, "units": lambda: self.units.name,
+                  "dimension": lambda: self.dimension, "atime": lambda: self.time,
+                  "natoms": lambda: self.natoms, "nlocal": lambda: self.natoms}
+        if name in simple:
+            return simple[name]()
+        if st is None:
+            raise MdgpuError(f"extract_global {name}: the simulation box is not defined yet")
+        box = st.box
+        boxed = {"ntypes": lambda: int(st.ntypes), "boxlo": lambda: [float(c) for c in box.lo],
+                 "boxhi": lambda: [float(c) for c in box.hi]}
+        for d, c in enumerate("xyz"):
+            boxed[c + "lo"] = lambda d=d: float(box.lo[d])
+            boxed[c + "hi"] = lambda d=d: float(box.hi[d])
+        if name not in boxed:
+            raise MdgpuError(f"extract_global: unknown name {name}")
+        return boxed[name]()
+
+    def extract_atom(self, name: str) -> np.ndarray:
+        """Per-atom arrays in storage order, as LAMMPS's extract_atom: x v f image (N x 3),
+        type id mask (N), mass (per type, index 0 unused). x, v, f and type are the state's
+        own arrays: writes go into the state and reach a device backend when the next run sets
+        up."""
+        st = self.state
+        if st is None:
+            raise MdgpuError(f"extract_atom {name}: the simulation box is not defined yet")
+        self.backend.sync_to_host(st)
+        arrays = {"x": "x", "v": "v", "f": "f", "image": "image", "type": "types", "id": "ids",
+                  "mask": "mask", "mass": "mass"}
+        if name not in arrays:
+            raise MdgpuError(f"extract_atom: unknown name {name} (one of {', '.join(arrays)})")
+        return getattr(st, arrays[name])
+
     @classmethod
     def from_lammps(cls, path, variables=None, backend="auto", precision="double", threads=None,
                     screen=False, log=None, skip_runs=False, progress=None):
@@ -165,7 +271,7 @@ class Simulation:
         """Keep a frame in memory every ``every`` steps (for :func:`mdgpu.analysis.universe`)."""
         from .trajectory import FrameRecorder
         self.dumps = [d for d in self.dumps if not isinstance(d, FrameRecorder)]
-        self.recorder = FrameRecorder(every, self.dt)
+        self.recorder = FrameRecorder(every, self.dt, clock=lambda: self.time)
         self.dumps.append(self.recorder)
         return self.recorder
 
@@ -323,12 +429,34 @@ class Simulation:
                 fix.setup(self)
         return result
 
-    def run(self, nsteps: int, start: int | None = None, stop: int | None = None, post: bool = True):
+    def run(self, nsteps: int, start: int | None = None, stop: int | None = None, post: bool = True,
+            every: int | None = None, callback=None):
         """Advance ``nsteps`` steps, printing thermo and writing dumps.
 
         ``start``/``stop``: the steps over which thermostat targets ramp (LAMMPS's run
         start/stop), default this run's first and last step. ``post``: full timing summary.
+        ``callback(sim)`` is called every ``every`` steps (and at the run's first step) with
+        the host copy of the state current, on any backend; treat the state as read-only there.
         """
+        if isinstance(nsteps, bool) or not isinstance(nsteps, (int, np.integer)):
+            raise MdgpuError(f"number of steps must be an integer, got {nsteps!r}")
+        nsteps = int(nsteps)
+        if callback is not None:
+            if not callable(callback):
+                raise MdgpuError("callback must be callable: callback(sim)")
+            if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+                raise MdgpuError(f"every must be a positive number of steps with a callback, got {every!r}")
+        elif every is not None:
+            raise MdgpuError("every is the interval of a callback: give callback= too")
+        if not self._run_lock.acquire(blocking=False):
+            raise MdgpuError("this Simulation is already running (a run from another thread); "
+                             "wait for it to finish")
+        try:
+            return self._run(nsteps, start, stop, post, every, callback)
+        finally:
+            self._run_lock.release()
+
+    def _run(self, nsteps, start, stop, post, every, callback):
         if nsteps < 0:
             raise MdgpuError(f"number of steps must not be negative, got {nsteps}")
         if self.state is None:
@@ -355,6 +483,8 @@ class Simulation:
         self._last_output = (self.step, self._loop_t0)
         self._print_thermo(result, header=True)
         self._write_dumps()
+        if callback is not None:
+            callback(self)
         timers = self.stats.timers
         pc = time.perf_counter
         cpu0 = time.process_time()
@@ -404,6 +534,9 @@ class Simulation:
                 self.backend.sync_to_host(st)
                 self._print_thermo(result)
             self._write_dumps()
+            if callback is not None and step % every == 0:
+                self.backend.sync_to_host(st)
+                callback(self)
             f = pc()
             timers["Modify"] += (b - a) + (e - d)
             timers["Neigh"] += c - b
@@ -440,12 +573,19 @@ class Simulation:
                     dynamic_ncols=True)
 
     def _append_thermo(self, table):
+        # The row a run starts with repeats the step the previous run ended on: the table keeps
+        # one row per step, the later one (it sees what the commands between runs changed).
+        if self.thermo and table and "Step" in self.thermo and "Step" in table and len(table["Step"]) \
+                and len(self.thermo["Step"]) and self.thermo["Step"][-1] == table["Step"][0]:
+            for k in list(self.thermo):
+                self.thermo[k] = self.thermo[k][:-1]
         n_old = len(next(iter(self.thermo.values()))) if self.thermo else 0
         n_new = len(next(iter(table.values()))) if table else 0
-        for k in set(self.thermo) | set(table):
-            old = self.thermo.get(k, np.full(n_old, np.nan))
-            new = table.get(k, np.full(n_new, np.nan))
-            self.thermo[k] = np.concatenate([old, new])
+        # Columns in the order the script names them (dict order), never hash order.
+        for k in [*self.thermo, *(k for k in table if k not in self.thermo)]:
+            # A column one side lacks is NaN there; an empty side adds nothing (Step stays int).
+            parts = [src.get(k, np.full(n, np.nan)) for src, n in ((self.thermo, n_old), (table, n_new)) if n]
+            self.thermo[k] = np.concatenate(parts) if parts else np.asarray(table.get(k, []))
 
     def _write_dumps(self):
         due = [d for d in self.dumps if d.due(self.step)]

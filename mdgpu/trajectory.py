@@ -12,11 +12,14 @@ class FrameRecorder:
     id = "__keep__"
     style = "memory"
 
-    def __init__(self, every: int, dt: float):
+    def __init__(self, every: int, dt: float, clock=None):
         if every <= 0:
             raise ValueError("keep every must be a positive number of steps")
         self.every = every
         self.dt = dt
+        # The simulation's time at each frame (follows timestep changes); None: step * dt.
+        self._clock = clock
+        self._times: list[float] = []
         self.steps: list[int] = []
         self.wrapped: list[np.ndarray] = []
         self.unwrapped: list[np.ndarray] = []
@@ -31,6 +34,7 @@ class FrameRecorder:
         order = np.argsort(state.ids, kind="stable")
         x = state.x[order]
         self.steps.append(step)
+        self._times.append(self._clock() if self._clock is not None else step * self.dt)
         self.wrapped.append(state.wrapped()[0][order])
         self.unwrapped.append(x + state.image[order] * state.box.lengths)
         self.boxes.append(state.box.lengths.copy())
@@ -40,7 +44,7 @@ class FrameRecorder:
 
     @property
     def times(self) -> np.ndarray:
-        return np.asarray(self.steps, dtype=float) * self.dt
+        return np.asarray(self._times, dtype=float)
 
     def close(self):
         pass

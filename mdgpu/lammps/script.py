@@ -51,6 +51,12 @@ class ScriptRunner:
         # run every M "cmd" ...: the commands go through execute(), located at the run line
         self.commands.run_script_line = lambda text: self.execute(Line(self._line.file, self._line.number, text))
 
+    def thermo_value(self, name):
+        """A thermo keyword's value now, for Simulation.get_thermo (LAMMPS's get_thermo)."""
+        if name not in lmplog.THERMO_KEYWORDS:
+            raise MdgpuError(f"get_thermo: unknown thermo keyword {name}")
+        return self._thermo_keyword(name)
+
     def _thermo_keyword(self, name):
         sim = self.sim
         st = sim.state
@@ -195,6 +201,9 @@ class ScriptRunner:
     def flow_clear(self, args, line):
         if args:
             raise MdgpuError("clear takes no arguments")
+        if getattr(self, "python_driven", False):
+            raise MdgpuError("clear cannot replace a Simulation driven from Python; make a new one "
+                             "(Simulation.from_string) instead")
         old = self.sim
         for d in old.dumps:
             d.close()
@@ -237,4 +246,37 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     return runner.sim
 
 
+def run_string(text, variables=None, backend="auto", precision="double", threads=None,
+               screen=False, log=None, skip_runs=False, progress=None):
+    """Run LAMMPS commands given as a string; the Simulation they leave (Simulation.from_string)."""
+    if not isinstance(text, str):
+        raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
+    be = make_backend(backend, precision, threads)
+    output = lmplog.Output.open(screen=screen, log_path=log)
+    sim = Simulation(None, be, output=output)
+    sim.progress = progress
+    vs = Variables()
+    _command_line_vars(vs, variables)
+    runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
+    try:
+        runner.run_text(text if text.endswith("\n") else text + "\n", "<string>")
+    except BaseException:
+        runner.sim.close()
+        output.close()
+        raise
+    output.flush()
+    runner.sim.script_runner = runner
+    return runner.sim
+
+
+def runner_for(sim):
+    """A script runner executing commands on an existing Simulation (Simulation.command)."""
+    vs = sim.variables if isinstance(sim.variables, Variables) else Variables()
+    runner = ScriptRunner(sim, vs)
+    runner.python_driven = True
+    return runner
+
+
 FRONTENDS["lammps"] = run_script
+FRONTENDS["lammps_string"] = run_string
+FRONTENDS["lammps_runner"] = runner_for

@@ -117,7 +117,7 @@ class ThermoContext:
         if k == "elapsed":
             return sim.step - sim._run_start
         if k == "time":
-            return sim.step * sim.dt
+            return sim.time
         if k == "dt":
             return sim.dt
         if k == "cpu":
