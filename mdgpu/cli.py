@@ -1,4 +1,5 @@
-"""Command line: ``mdgpu run INPUT [-var NAME VALUE...] [--log FILE|none] [--screen none]
+"""Command line: LAMMPS's own switches (``mdgpu -in in.lj ...``, see mdgpu.lmp_cli), or
+``mdgpu run INPUT [-var NAME VALUE...] [--log FILE|none] [--screen none]
 [--backend auto|reference|cpu|cuda] [--precision double|mixed|single] [--threads N]``."""
 from __future__ import annotations
 
@@ -50,19 +51,19 @@ def _run(args):
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["bench"]:  # REMAINDER does not take a leading --option: dispatch directly
-        args = argparse.Namespace(command="bench", rest=argv[1:])
+    from . import lmp_cli
+    if lmp_cli.looks_like_lmp(argv):  # lmp's own command line: mdgpu -in in.lj, mdgpu < in.lj
+        return _report_errors(lambda: lmp_cli.main(argv))
+    if argv[:1] in (["bench"], ["validate"]):  # REMAINDER takes no leading --option: dispatch directly
+        args = argparse.Namespace(command=argv[0], rest=argv[1:])
     else:
         args = _parser().parse_args(argv)
+    return _report_errors(lambda: _dispatch(args))
+
+
+def _report_errors(call) -> int:
     try:
-        if args.command == "run":
-            return _run(args)
-        if args.command == "validate":
-            from .validate.cli import main as validate_main
-            return validate_main(args.rest)
-        if args.command == "bench":
-            from .bench.cli import main as bench_main
-            return bench_main(args.rest)
+        return call()
     except MdgpuError as exc:
         sys.stdout.flush()
         print(f"ERROR: {exc}", file=sys.stderr)
@@ -70,6 +71,23 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("ERROR: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (mdgpu ... | head): stop quietly as a Unix tool does on SIGPIPE;
+        # the log file is closed normally by the run's own clean-up.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
+
+
+def _dispatch(args) -> int:
+    if args.command == "run":
+        return _run(args)
+    if args.command == "validate":
+        from .validate.cli import main as validate_main
+        return validate_main(args.rest)
+    if args.command == "bench":
+        from .bench.cli import main as bench_main
+        return bench_main(args.rest)
     return 0
 
 

@@ -33,9 +33,21 @@ def make_backend(name: str = "auto", precision: str = "double", threads: int | N
         if precision != "double":
             raise MdgpuError("the reference backend computes in double precision only")
         return ReferenceBackend(precision, threads)
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise MdgpuError(f"threads must be a positive integer, got {threads!r}")
+        if name in ("cpu", "reference"):
+            import numba
+            most = numba.config.NUMBA_NUM_THREADS
+            if threads > most:
+                raise MdgpuError(f"{threads} threads asked for, but numba allows at most {most} here "
+                                 "(the cores it found, or NUMBA_NUM_THREADS)")
     if name == "cpu":
         from .cpu import CPUBackend
         return CPUBackend(precision, threads)
+    if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1" and not cuda_available():
+        raise MdgpuError("backend cuda: no usable GPU here (numba.cuda found no CUDA driver or device); "
+                         "use the cpu backend")
     from .cuda import CUDABackend
     return CUDABackend(precision, threads)
 

@@ -223,13 +223,13 @@ def _command_line_vars(variables: Variables, given):
 
 
 def run_script(path, variables=None, backend="auto", precision="double", threads=None,
-               screen=False, log=None, skip_runs=False, progress=None):
+               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False):
     """Run the script at ``path`` and return its Simulation (see Simulation.from_lammps).
 
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
     ones are in ``sim.script_runner.cleared``."""
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path])
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path], echo=echo, unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
@@ -247,19 +247,20 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
 
 
 def run_string(text, variables=None, backend="auto", precision="double", threads=None,
-               screen=False, log=None, skip_runs=False, progress=None):
+               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False,
+               label="<string>"):
     """Run LAMMPS commands given as a string; the Simulation they leave (Simulation.from_string)."""
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log)
+    output = lmplog.Output.open(screen=screen, log_path=log, echo=echo, unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
     try:
-        runner.run_text(text if text.endswith("\n") else text + "\n", "<string>")
+        runner.run_text(text if text.endswith("\n") else text + "\n", label)
     except BaseException:
         runner.sim.close()
         output.close()

@@ -79,7 +79,7 @@ class SettingsCommands:
         _check_args(args, 1, "echo none|screen|log|both")
         if args[0] not in ("none", "screen", "log", "both"):
             raise MdgpuError(f"expected none, screen, log or both, got {args[0]!r}")
-        self.echo = args[0]
+        self.echo = self.sim.output.echo_to = args[0]
 
     def cmd_timestep(self, args):
         _check_args(args, 1, "timestep DT")
