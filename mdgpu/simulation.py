@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import domain
+from .compile_clock import CompileClock
 from .compute.base import NOTHING, Demand
 from .errors import MdgpuError
 from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
@@ -452,11 +453,12 @@ class Simulation:
             raise MdgpuError("this Simulation is already running (a run from another thread); "
                              "wait for it to finish")
         try:
-            return self._run(nsteps, start, stop, post, every, callback)
+            with CompileClock() as clock:
+                return self._run(nsteps, start, stop, post, every, callback, clock)
         finally:
             self._run_lock.release()
 
-    def _run(self, nsteps, start, stop, post, every, callback):
+    def _run(self, nsteps, start, stop, post, every, callback, clock):
         if nsteps < 0:
             raise MdgpuError(f"number of steps must not be negative, got {nsteps}")
         if self.state is None:
@@ -489,6 +491,9 @@ class Simulation:
         pc = time.perf_counter
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
+        # numba compiling (or loading from its cache) a kernel first used in the loop is not
+        # simulation time: it is taken out of the section it happened in and of Loop time.
+        compiled0 = clock.seconds
         post_integrate = [f for f in self.fixes if hasattr(f, "post_integrate")]
         post_force = [f for f in self.fixes if hasattr(f, "post_force")]
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
@@ -504,11 +509,13 @@ class Simulation:
             self.step += 1
             step = self.step
             a = pc()
+            ca = clock.seconds
             for fix in self.fixes:
                 fix.initial_integrate(self) if hasattr(fix, "initial_integrate") else None
             for fix in post_integrate:
                 fix.post_integrate(self)
             b = pc()
+            cb = clock.seconds
             if device_decides:
                 # every/delay/check and the build stay on the device: no read-back per step
                 self.backend.neighbor_step(st, nb.every, nb.delay, nb.check, 0.5 * nb.skin)
@@ -516,11 +523,13 @@ class Simulation:
                 self._rebuild()
                 self.stats.builds += 1
             c = pc()
+            cc = clock.seconds
             out = self._thermo_due(step, last_step)
             result = self._compute_forces(self._demand(step, out))
             self.stats.force_evals += 1
             self._check_finite(result, step)
             d = pc()
+            cd = clock.seconds
             for fix in post_force:
                 fix.post_force(self)
             for fix in self.fixes:
@@ -529,6 +538,7 @@ class Simulation:
                 if step % fix.nevery == 0:
                     fix.end_of_step(self)
             e = pc()
+            ce = clock.seconds
             if out:
                 self.stats.energy_evals += 1
                 self.backend.sync_to_host(st)
@@ -538,11 +548,13 @@ class Simulation:
                 self.backend.sync_to_host(st)
                 callback(self)
             f = pc()
-            timers["Modify"] += (b - a) + (e - d)
-            timers["Neigh"] += c - b
-            timers["Pair"] += d - c
-            timers["Output"] += f - e
-        loop_time = pc() - t0
+            cf = clock.seconds
+            timers["Modify"] += (b - a) - (cb - ca) + (e - d) - (ce - cd)
+            timers["Neigh"] += c - b - (cc - cb)
+            timers["Pair"] += d - c - (cd - cc)
+            timers["Output"] += f - e - (cf - ce)
+        loop_compile = clock.seconds - compiled0
+        loop_time = pc() - t0 - loop_compile
         if bar is not None:
             bar.close()
         if device_decides:
@@ -558,7 +570,9 @@ class Simulation:
             dt=self.dt, timers=timers, cpu_fraction=min(cpu_frac, 1.0), nghost=self.backend.ghost_count(),
             nneigh=self.backend.neighbor_count(), builds=self.stats.builds, dangerous=self.stats.dangerous,
             dist_check=self.neighbor.check)
-        self.reporter.run_end(self, {"summary": summary, "post": post})
+        self.compile_seconds = (compiled0, loop_compile)
+        self.reporter.run_end(self, {"summary": summary, "post": post,
+                                     "compile": (clock.count, compiled0, loop_compile)})
         self.output.flush()
         self.loop_time = loop_time
         return self

@@ -87,6 +87,10 @@ class LammpsThermo(Reporter):
         sim.output.print(f"mdgpu computed forces on {stats.force_evals} steps, energy/virial on "
                          f"{stats.energy_evals} of them (thermo output steps only); finiteness of "
                          f"forces and positions checked on every step; no per-atom energy or virial")
+        count, setup_s, loop_s = info.get("compile", (0, 0.0, 0.0))
+        if count:
+            sim.output.print(f"mdgpu: numba compiled or loaded {count} kernels, {setup_s:.3g} s at set-up and "
+                             f"{loop_s:.3g} s during the loop (left out of Loop time and the sections)")
         sim.output.print("")
 
 
