@@ -11,18 +11,18 @@ import numpy as np
 
 
 def _mda():
-    import MDAnalysis as mda
-    return mda
+    from .errors import optional_import
+    return optional_import("MDAnalysis", "analysis", "the MDAnalysis bridge")
 
 
 def universe(sim, coordinates: str = "unwrapped"):
     """Universe over the frames ``sim.keep(every=N)`` recorded (``coordinates``: unwrapped
     for diffusion, wrapped for structure). Box dimensions and time per frame are set."""
-    from MDAnalysis.coordinates.memory import MemoryReader
     rec = getattr(sim, "recorder", None)
     if rec is None or not rec.steps:
         raise ValueError("no frames kept: call sim.keep(every=N) before sim.run()")
     mda = _mda()
+    from MDAnalysis.coordinates.memory import MemoryReader
     n = len(rec.types)
     u = mda.Universe.empty(n, trajectory=False)
     u.add_TopologyAttr("types", [str(t) for t in rec.types])

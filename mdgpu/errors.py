@@ -15,3 +15,13 @@ class InputError(MdgpuError):
 
 class NotSupportedError(MdgpuError):
     """A LAMMPS feature that mdgpu knows by name but does not model."""
+
+
+def optional_import(module: str, extra: str, feature: str):
+    """Import an optional dependency, or a one-line error naming the extra that installs it."""
+    import importlib
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MdgpuError(f"{feature} needs {module.split('.')[0]}, which is not installed: "
+                         f"pip install 'mdgpu[{extra}]'") from None

@@ -39,7 +39,8 @@ def import_lammps():
     try:
         import lammps
     except ImportError as exc:
-        raise MdgpuError(f"the lammps Python module is not installed ({exc}); pip install 'lammps[mpi]'") from None
+        raise MdgpuError(f"running LAMMPS needs the lammps Python module, which is not installed ({exc}): "
+                         "pip install 'mdgpu[lammps]'") from None
     return lammps
 
 

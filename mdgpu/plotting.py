@@ -5,8 +5,8 @@ import numpy as np
 
 
 def _plt():
-    import matplotlib.pyplot as plt
-    return plt
+    from .errors import optional_import
+    return optional_import("matplotlib.pyplot", "analysis", "plotting")
 
 
 def thermo_panel(table, columns=None, x="Step", axes=None):

@@ -69,8 +69,8 @@ class ThermoTable(dict):
         return thermo_panel(self, list(columns) or None, x=x, axes=axes)
 
     def to_pandas(self):
-        import pandas as pd
-        return pd.DataFrame(dict(self))
+        from .errors import optional_import
+        return optional_import("pandas", "analysis", "ThermoTable.to_pandas").DataFrame(dict(self))
 
 
 @dataclass

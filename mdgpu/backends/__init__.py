@@ -45,6 +45,9 @@ def make_backend(name: str = "auto", precision: str = "double", threads: int | N
     if name == "cpu":
         from .cpu import CPUBackend
         return CPUBackend(precision, threads)
+    import importlib.util
+    if importlib.util.find_spec("numba_cuda") is None:
+        raise MdgpuError("backend cuda needs numba-cuda, which is not installed: pip install 'mdgpu[cuda]'")
     if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1" and not cuda_available():
         raise MdgpuError("backend cuda: no usable GPU here (numba.cuda found no CUDA driver or device); "
                          "use the cpu backend")

@@ -62,6 +62,18 @@ class Backend:
         self.threads = threads
 
     # --- set-up -------------------------------------------------------------------------
+    def memory_bytes(self, state) -> int:
+        """Bytes held now by the state's per-atom arrays and this backend's arrays (neighbour
+        lists, cells, ghosts, device copies), for the log's memory line."""
+        def held(obj):
+            total = 0
+            for v in vars(obj).values():
+                n = getattr(v, "nbytes", None)
+                if isinstance(n, (int, np.integer)) and hasattr(v, "shape"):
+                    total += int(n)
+            return total
+        return held(state) + held(self)
+
     def attach(self, state, tables, skin: float) -> None:
         """Prepare for a run: pair tables (PairTables of the pair style) and neighbour skin (distance)."""
         raise NotImplementedError

@@ -70,6 +70,9 @@ class LammpsThermo(Reporter):
     def row(self, sim, result, header=False):
         kw = sim.thermo_settings.keywords
         if header:
+            # LAMMPS's line before each thermo header (log parsers key on it), with our memory
+            mb = sim.backend.memory_bytes(sim.state) / 1048576.0
+            sim.output.print(f"Per MPI rank memory allocation (min/avg/max) = {mb:.4g} | {mb:.4g} | {mb:.4g} Mbytes")
             sim.output.print(lmplog.thermo_header(kw))
         self.lost_check(sim)
         sim._last_result = result
