@@ -1,0 +1,413 @@
+"""``fix ID GROUP ave/chunk Nevery Nrepeat Nfreq chunkID value ... [keywords]``: LAMMPS's
+per-chunk averages, sampled every Nevery steps, Nrepeat samples ending on each multiple of
+Nfreq, written to ``file`` in LAMMPS's format (three comment lines, then per block a
+``Timestep Number-of-chunks Total-count`` line and one ``  Chunk [OrigID] [Coord...] Ncount
+value...`` line per chunk, numbers as C's %g or the ``format``).
+
+Values: vx vy vz fx fy fz (per-chunk means), density/number and density/mass (per bin volume;
+mass density times mv2d), mass, temp (mvv2e sum m v^2 / ((cdof + adof n) boltz)) and
+``c_ID`` / ``c_ID[i]`` of per-atom computes. ``norm all`` (default) divides sums over all
+samples by the total count, ``sample`` averages per-sample means, ``none`` per-sample sums;
+``ave one|running|window M`` combines Nfreq blocks as LAMMPS.
+
+Sampling reads the host copy of the state (the cuda backend copies it on sampling steps
+only); the averaging is numpy over storage order. No value needs energy or virial, so the
+fix asks the force evaluation for nothing unless a ``c_`` compute does.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..compute.base import NOTHING
+from ..compute.chunk_atom import find_chunk
+from ..errors import MdgpuError, NotSupportedError
+from ..parse import integer, number
+from ..styles import fix_style
+from .base import Fix
+
+ATTRS = {"vx": ("v", 0), "vy": ("v", 1), "vz": ("v", 2), "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
+KINDS = ("density/number", "density/mass", "mass", "temp")
+
+
+def cfmt(fmt, value):
+    """C printf of one number (%g and friends: Python's % operator follows C here)."""
+    return fmt % value
+
+
+def shortest(value):
+    """A double as LAMMPS's fmt "{}" prints it: the shortest round-trip digits, no ".0"."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
+@fix_style("ave/chunk")
+class FixAveChunk(Fix):
+    def __init__(self, fix_id, group, bit, nevery, nrepeat, nfreq, chunk_id, values, opts):
+        super().__init__(fix_id, group, bit)
+        self.nevery, self.nrepeat, self.nfreq = nevery, nrepeat, nfreq
+        self.chunk_id = chunk_id
+        self.values = values          # [(word, kind, arg)]
+        self.norm = opts["norm"]      # "all" | "sample" | "none"
+        self.ave, self.nwindow = opts["ave"], opts["nwindow"]
+        self.adof, self.cdof = opts["adof"], opts["cdof"]
+        self.path, self.overwrite = opts["file"], opts["overwrite"]
+        self.format = opts["format"]
+        self.titles = opts["titles"]
+        self.density = any(k in ("density/number", "density/mass") for _, k, _ in values)
+        self.fp = None
+        self.chunk = None
+        self.nvalid = None
+        self.nvalid_last = -1
+        self.irepeat = 0
+        self.normcount = 0
+        self.nchunk = 0
+        self._lockforever = False
+        self._window = []
+        self.count_total = self.values_total = None
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        if len(args) < 4:
+            raise MdgpuError("Illegal fix ave/chunk command: missing argument(s)")
+        nums = []
+        for word, name in zip(args[:3], ("nevery", "nrepeat", "nfreq")):
+            v = integer(word, f"fix ave/chunk {name}")
+            if v <= 0:
+                raise MdgpuError(f"Illegal fix ave/chunk {name} value: {word}")
+            nums.append(v)
+        nevery, nrepeat, nfreq = nums
+        if nfreq % nevery or nrepeat * nevery > nfreq:
+            raise MdgpuError("Inconsistent fix ave/chunk nevery/nrepeat/nfreq values")
+        chunk_id = args[3]
+        values, k = [], 4
+        while k < len(args):
+            w = args[k]
+            if w in ATTRS:
+                values.append((w, "attr", ATTRS[w]))
+            elif w in KINDS:
+                values.append((w, w, None))
+            elif w.startswith("c_"):
+                name, index = w[2:], 0
+                if "[" in name:
+                    if not name.endswith("]"):
+                        raise MdgpuError(f"Illegal fix ave/chunk value {w}")
+                    name, idx = name[:-1].split("[", 1)
+                    index = idx if idx == "*" else integer(idx, "compute column")
+                values.append((w, "compute", (name, index)))
+            elif w.startswith(("f_", "v_")):
+                raise NotSupportedError(f"fix ave/chunk value {w} is not supported by mdgpu")
+            else:
+                break
+            k += 1
+        if not values:
+            raise MdgpuError("No values in fix ave/chunk command")
+        opts = dict(norm="all", ave="one", nwindow=0, adof=None, cdof=0.0, file=None, overwrite=False,
+                    format=" %g", titles=[None, None, None])
+        while k < len(args):
+            key = args[k]
+            if key == "overwrite":
+                opts["overwrite"] = True
+                k += 1
+                continue
+            if key not in ("norm", "ave", "bias", "adof", "cdof", "file", "format", "title1", "title2", "title3"):
+                raise MdgpuError(f"Unknown fix ave/chunk keyword {key}")
+            if k + 2 > len(args):
+                raise MdgpuError(f"Illegal fix ave/chunk command: missing value for keyword {key}")
+            val = args[k + 1]
+            if key == "norm":
+                if val not in ("all", "sample", "none"):
+                    raise MdgpuError(f"Unknown fix ave/chunk norm mode: {val}")
+                opts["norm"] = val
+            elif key == "ave":
+                if val not in ("one", "running", "window"):
+                    raise MdgpuError(f"Unknown fix ave/chunk ave mode: {val}")
+                opts["ave"] = val
+                if val == "window":
+                    if k + 3 > len(args):
+                        raise MdgpuError("Illegal fix ave/chunk command: missing number of windows")
+                    n = integer(args[k + 2], "fix ave/chunk number of windows")
+                    if n <= 0:
+                        raise MdgpuError(f"Illegal fix ave/chunk number of windows: {args[k + 2]}")
+                    opts["nwindow"] = n
+                    k += 1
+            elif key == "bias":
+                raise NotSupportedError("fix ave/chunk keyword bias is not supported by mdgpu")
+            elif key == "adof":
+                opts["adof"] = number(val, "fix ave/chunk adof")
+            elif key == "cdof":
+                opts["cdof"] = number(val, "fix ave/chunk cdof")
+            elif key == "file":
+                opts["file"] = val
+            elif key == "format":
+                opts["format"] = " " + val
+            else:
+                opts["titles"][int(key[-1]) - 1] = val
+            k += 2
+        if opts["overwrite"] and opts["ave"] != "running":
+            raise MdgpuError("Illegal fix ave/chunk command: overwrite needs ave running")
+        return cls(fix_id, group, bit, nevery, nrepeat, nfreq, chunk_id, values, opts)
+
+    # --- definition-time checks (LAMMPS's constructor) ------------------------------------
+    def at_definition(self, sim, spacing=None):
+        self.chunk = find_chunk(sim, self.chunk_id, "fix ave/chunk")
+        if self.adof is None:
+            self.adof = float(sim.state.box.dimension)
+        expanded = []
+        for word, kind, arg in self.values:
+            if kind == "compute":
+                name, index = arg
+                comp = sim.computes.get(name)
+                if comp is None:
+                    raise MdgpuError(f"Compute ID {name} for fix ave/chunk does not exist")
+                if not comp.peratom_flag:
+                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate per-atom values")
+                cols = comp.size_peratom_cols
+                if index == "*":
+                    if cols == 0:
+                        raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom array")
+                    expanded += [(f"c_{name}[{i}]", kind, (name, i)) for i in range(1, cols + 1)]
+                    continue
+                if index == 0 and cols != 0:
+                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom vector")
+                if index and cols == 0:
+                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom array")
+                if index and index > cols:
+                    raise MdgpuError(f"Fix ave/chunk compute {name} array is accessed out-of-range")
+            expanded.append((word, kind, arg))
+        self.values = expanded
+        if self.nrepeat > 1 or self.ave in ("running", "window"):
+            self.chunk.lockcount += 1
+        if self.path is not None:
+            self._open_file()
+        self.nvalid = self._nextvalid(sim.step)
+
+    def _open_file(self):
+        try:
+            self.fp = open(self.path, "w")
+        except OSError:
+            raise MdgpuError(f"Cannot open fix ave/chunk file {self.path}") from None
+        t1, t2, t3 = self.titles
+        fp = self.fp
+        fp.write((t1 if t1 is not None else f"# Chunk-averaged data for fix {self.id} and group {self.group}") + "\n")
+        fp.write((t2 if t2 is not None else "# Timestep Number-of-chunks Total-count") + "\n")
+        if t3 is not None:
+            fp.write(t3 + "\n")
+        else:
+            cols = " ".join(f"Coord{i + 1}" for i in range(self.chunk.ncoord))
+            head = "# Chunk" + (" OrigID" if self.chunk.compress else "") + (" " + cols if cols else "") + " Ncount"
+            fp.write(head + "".join(" " + w for w, _, _ in self.values) + "\n")
+        fp.flush()
+        self._filepos = fp.tell()
+
+    def _nextvalid(self, step):
+        nvalid = (step // self.nfreq) * self.nfreq + self.nfreq
+        if nvalid - self.nfreq == step and self.nrepeat == 1:
+            nvalid = step
+        else:
+            nvalid -= (self.nrepeat - 1) * self.nevery
+        if nvalid < step:
+            nvalid += self.nfreq
+        return nvalid
+
+    # --- the run ------------------------------------------------------------------------
+    def demand_at(self, sim, step):
+        """The force evaluation's extra products on sampling steps: those of c_ computes."""
+        d = NOTHING
+        if self.nvalid is not None and step == self.nvalid:
+            for _, kind, arg in self.values:
+                if kind == "compute":
+                    comp = sim.computes.get(arg[0])
+                    if comp is not None:
+                        d = d | comp.demand
+        return d
+
+    def setup(self, sim):
+        if self.chunk is None:
+            self.at_definition(sim)
+        self.chunk = find_chunk(sim, self.chunk_id, "fix ave/chunk")
+        for _, kind, arg in self.values:
+            if kind == "compute" and arg[0] not in sim.computes:
+                raise MdgpuError(f"Compute ID {arg[0]} for fix ave/chunk does not exist")
+        if self.nvalid < sim.step:
+            self.irepeat = 0
+            self.nvalid = self._nextvalid(sim.step)
+        self.end_of_step(sim)
+
+    def end_of_step(self, sim):
+        step = sim.step
+        if step < self.nvalid_last or step > self.nvalid:
+            raise MdgpuError("Invalid timestep reset for fix ave/chunk")
+        if step != self.nvalid:
+            return
+        self.nvalid_last = self.nvalid
+        chunk = self.chunk
+        st = sim.state
+        sim.backend.sync_to_host(st)
+        nv = len(self.values)
+        if self.irepeat == 0:
+            self.nchunk = chunk.setup_chunks(sim)
+            self._allocate()
+            if self.nrepeat > 1 and self.ave == "one":
+                chunk.lock(self, step, step + (self.nrepeat - 1) * self.nevery)
+            elif self.ave in ("running", "window") and not self._lockforever:
+                chunk.lock(self, step, -1)
+                self._lockforever = True
+            self.count_many = np.zeros(self.nchunk)
+            self.count_sum = np.zeros(self.nchunk)
+            self.values_many = np.zeros((self.nchunk, nv))
+        elif self.density:
+            chunk.setup_chunks(sim)
+        n = self.nchunk
+        ichunk = chunk.compute_ichunk(sim)
+        sel = st.in_group(self.bit) & (ichunk > 0)
+        idx = ichunk[sel] - 1
+        count_one = np.bincount(idx, minlength=n).astype(np.float64)[:n]
+        values_one = np.zeros((n, nv))
+        mass = None
+        for j, (_, kind, arg) in enumerate(self.values):
+            if kind == "attr":
+                w = getattr(st, arg[0])[sel, arg[1]]
+            elif kind == "density/number":
+                w = np.ones(len(idx))
+            elif kind in ("density/mass", "mass"):
+                mass = st.per_atom_mass()[sel] if mass is None else mass
+                w = mass
+            elif kind == "temp":
+                mass = st.per_atom_mass()[sel] if mass is None else mass
+                v = st.v[sel]
+                w = (v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]) * mass
+            else:
+                name, index = arg
+                per = np.asarray(sim.computes[name].peratom(sim))
+                w = (per if index == 0 else per[:, index - 1])[sel]
+            values_one[:, j] = np.bincount(idx, weights=w, minlength=n)[:n]
+        u = sim.units
+        vol = chunk.chunk_volume_scalar
+        kinds = [k for _, k, _ in self.values]
+        if self.norm == "all":
+            self.count_many += count_one
+            self.values_many += values_one
+        else:
+            self.count_many = count_one.copy()
+            for m in range(n):
+                c = self.count_many[m]
+                if c > 0.0:
+                    for j, kind in enumerate(kinds):
+                        if kind == "temp":
+                            self.values_many[m, j] += u.mvv2e * values_one[m, j] / ((self.cdof + self.adof * c) * u.boltz)
+                        elif kind == "density/number":
+                            self.values_many[m, j] += values_one[m, j] / vol
+                        elif kind == "density/mass":
+                            self.values_many[m, j] += u.mv2d * (values_one[m, j] / vol)
+                        elif self.norm == "none":
+                            self.values_many[m, j] += values_one[m, j]
+                        else:
+                            self.values_many[m, j] += values_one[m, j] / c
+                self.count_sum[m] += c
+        self.irepeat += 1
+        if self.irepeat < self.nrepeat:
+            self.nvalid += self.nevery
+            return
+        self.irepeat = 0
+        self.nvalid = step + self.nfreq - (self.nrepeat - 1) * self.nevery
+        if self.nrepeat > 1 and self.ave == "one":
+            chunk.unlock(self)
+        repeat = float(self.nrepeat)
+        if self.norm == "all":
+            count_sum = self.count_many.copy()
+            values_sum = self.values_many.copy()
+            for m in range(n):
+                c = count_sum[m]
+                if c > 0.0:
+                    for j, kind in enumerate(kinds):
+                        if kind == "temp":
+                            values_sum[m, j] *= u.mvv2e / ((self.cdof + self.adof * c) * u.boltz)
+                        elif kind == "density/number":
+                            values_sum[m, j] /= vol
+                            values_sum[m, j] /= repeat
+                        elif kind == "density/mass":
+                            values_sum[m, j] /= vol
+                            values_sum[m, j] *= u.mv2d / repeat
+                        elif self.norm == "none":
+                            values_sum[m, j] /= repeat
+                        else:
+                            values_sum[m, j] /= c
+                count_sum[m] /= repeat
+        else:
+            values_sum = self.values_many / repeat
+            count_sum = self.count_sum / repeat
+        if self.ave == "one":
+            self.values_total = values_sum.copy()
+            self.count_total = count_sum.copy()
+            self.normcount = 1
+        elif self.ave == "running":
+            self.values_total += values_sum
+            self.count_total += count_sum
+            self.normcount += 1
+        else:
+            self._window.append((count_sum.copy(), values_sum.copy()))
+            if len(self._window) > self.nwindow:
+                self._window.pop(0)
+            self.count_total = sum(c for c, _ in self._window)
+            self.values_total = sum(v for _, v in self._window)
+            self.normcount = len(self._window)
+        if self.fp is not None:
+            self._write(step)
+
+    def _allocate(self):
+        n = self.nchunk
+        if self.values_total is None or len(self.count_total) < n:
+            self.count_total = np.zeros(n)
+            self.values_total = np.zeros((n, len(self.values)))
+            self._window = []
+        # arrays may be longer than nchunk (LAMMPS grows but never shrinks them)
+
+    def _write(self, step):
+        fp, chunk, n = self.fp, self.chunk, self.nchunk
+        if self.overwrite:
+            fp.seek(self._filepos)
+        ct = self.count_total[:n]
+        total = 0.0
+        for c in ct:  # in chunk order, as LAMMPS adds them
+            total += float(c)
+        lines = [f"{step} {n} {shortest(total)}\n"]
+        coord = chunk.coord
+        norm = self.normcount
+        for m in range(n):
+            head = f"  {m + 1}"
+            if chunk.compress:
+                cid = int(chunk.chunk_id[m])
+                head += f" {cid}"
+                row = cid - 1
+            else:
+                row = m
+            for c in range(chunk.ncoord):
+                head += " " + cfmt("%g", coord[row, c])
+            head += " " + cfmt("%g", ct[m] / norm)
+            lines.append(head + "".join(cfmt(self.format, v / norm) for v in self.values_total[m]) + "\n")
+        fp.write("".join(lines))
+        fp.flush()
+        if self.overwrite:
+            fp.truncate()
+
+    def array(self, sim=None):
+        """LAMMPS's global array of the fix: per chunk [OrigID] [coords] count values."""
+        n, chunk = self.nchunk, self.chunk
+        if self.values_total is None or not self.normcount:
+            return np.zeros((n, chunk.compress + chunk.ncoord + 1 + len(self.values)))
+        cols = []
+        if chunk.compress:
+            cols.append(chunk.chunk_id[:n].astype(np.float64)[:, None])
+            rows = chunk.chunk_id[:n] - 1
+        else:
+            rows = np.arange(n)
+        if chunk.ncoord:
+            cols.append(chunk.coord[rows])
+        cols.append((self.count_total[:n] / self.normcount)[:, None])
+        cols.append(self.values_total[:n] / self.normcount)
+        return np.hstack(cols)
+
+    def close(self):
+        if self.fp is not None:
+            self.fp.close()
+            self.fp = None
