@@ -178,10 +178,12 @@ class ComputeChunkAtom(Compute):
             self.delta[m] *= s
             if self.origin_flag[m] == COORD:
                 self.origin[m] *= s
-            if self.minflag[d] == COORD:
-                self.minvalue[d] *= s
-            if self.maxflag[d] == COORD:
-                self.maxvalue[d] *= s
+            # LAMMPS scales the bound of dimension m (the m-th binned one's index into x y z),
+            # not of the binned dimension: kept, so bounds mean what they mean in LAMMPS
+            if self.minflag[m] == COORD:
+                self.minvalue[m] *= s
+            if self.maxflag[m] == COORD:
+                self.maxvalue[m] *= s
         self.scaled = True
 
     def init(self, sim):

@@ -139,7 +139,7 @@ class FixAveChunk(Fix):
             elif key == "file":
                 opts["file"] = val
             elif key == "format":
-                opts["format"] = " " + val
+                opts["format"] = val  # used as given: LAMMPS adds no separator
             else:
                 opts["titles"][int(key[-1]) - 1] = val
             k += 2
@@ -321,7 +321,8 @@ class FixAveChunk(Fix):
                 if c > 0.0:
                     for j, kind in enumerate(kinds):
                         if kind == "temp":
-                            values_sum[m, j] *= u.mvv2e / ((self.cdof + self.adof * c) * u.boltz)
+                            # cdof counts once per sample, as LAMMPS's
+                            values_sum[m, j] *= u.mvv2e / ((repeat * self.cdof + self.adof * c) * u.boltz)
                         elif kind == "density/number":
                             values_sum[m, j] /= vol
                             values_sum[m, j] /= repeat
@@ -341,16 +342,24 @@ class FixAveChunk(Fix):
             self.count_total = count_sum.copy()
             self.normcount = 1
         elif self.ave == "running":
-            self.values_total += values_sum
-            self.count_total += count_sum
+            self.values_total[:n] += values_sum
+            self.count_total[:n] += count_sum
             self.normcount += 1
         else:
-            self._window.append((count_sum.copy(), values_sum.copy()))
-            if len(self._window) > self.nwindow:
-                self._window.pop(0)
-            self.count_total = sum(c for c, _ in self._window)
-            self.values_total = sum(v for _, v in self._window)
-            self.normcount = len(self._window)
+            # a running sum with the oldest block subtracted (LAMMPS's rounding, not a re-sum)
+            if not self._window:
+                self._window = [None] * self.nwindow
+                self._iwindow, self._window_full = 0, False
+            k = self._iwindow
+            self.values_total[:n] += values_sum
+            self.count_total[:n] += count_sum
+            if self._window_full:
+                self.values_total[:n] -= self._window[k][1]
+                self.count_total[:n] -= self._window[k][0]
+            self._window[k] = (count_sum.copy(), values_sum.copy())
+            self._iwindow = (k + 1) % self.nwindow
+            self._window_full = self._window_full or self._iwindow == 0
+            self.normcount = self.nwindow if self._window_full else self._iwindow
         if self.fp is not None:
             self._write(step)
 
