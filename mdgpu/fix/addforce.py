@@ -18,6 +18,7 @@ USAGE = "fix ID GROUP addforce fx fy fz [every N]"
 
 @fix_style("addforce")
 class FixAddForce(Fix):
+    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
 
     def __init__(self, fix_id, group, bit, force, every=1):
         super().__init__(fix_id, group, bit)

@@ -30,6 +30,7 @@ def aveforce_program(s, a, b):
 
 @fix_style("aveforce")
 class FixAveForce(Fix):
+    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
     programs = (aveforce_program,)
 
     def __init__(self, fix_id, group, bit, force):

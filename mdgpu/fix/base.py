@@ -22,6 +22,9 @@ class Fix:
     conserves_energy = True
     #: scalar programs the fix runs (compiled for the device by tests/test_cuda_ptx.py).
     programs = ()
+    #: True where LAMMPS applies the fix during minimize (min_setup, min_post_force): its
+    #: ``setup`` and ``post_force`` then run at the minimiser's set-up and every evaluation.
+    in_minimize = False
 
     def __init__(self, fix_id: str, group: str = "all", bit: int = 1):
         self.id, self.group, self.bit = fix_id, group, bit

@@ -9,6 +9,7 @@ from .base import Fix
 
 @fix_style("enforce2d")
 class FixEnforce2D(Fix):
+    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
 
     def setup(self, sim):
         if sim.state.box.dimension == 3:

@@ -14,6 +14,7 @@ USAGE = "fix ID GROUP setforce fx fy fz [region ID]"
 
 @fix_style("setforce")
 class FixSetForce(Fix):
+    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
 
     def __init__(self, fix_id, group, bit, force):
         super().__init__(fix_id, group, bit)

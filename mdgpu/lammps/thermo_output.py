@@ -80,6 +80,14 @@ class LammpsThermo(Reporter):
         for k in kw:
             sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
 
+    def min_start(self, sim, mz):
+        from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        min_start(sim, mz)
+
+    def min_end(self, sim, mz):
+        from .min_output import min_end
+        min_end(sim, mz)
+
     def run_end(self, sim, info):
         summary = lmplog.run_summary(**info["summary"], units=sim.units)
         sim.output.print(summary if info["post"] else summary.splitlines()[0])

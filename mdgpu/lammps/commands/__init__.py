@@ -16,6 +16,7 @@ from .delete import DeleteCommands
 from .fixes import FixCommands
 from .geometry import GeometryCommands
 from .interactions import InteractionCommands
+from .minimize import MinimizeCommands
 from .output import OutputCommands
 from .run import RunCommands
 from .set_atoms import SetCommands
@@ -24,7 +25,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands):
+               DeleteCommands, MinimizeCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
