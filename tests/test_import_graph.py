@@ -13,7 +13,7 @@ PKG = os.path.join(ROOT, "mdgpu")
 CORE_PREFIXES = ("mdgpu.simulation", "mdgpu.state", "mdgpu.fixes", "mdgpu.fix", "mdgpu.backends",
                  "mdgpu.pair", "mdgpu.potentials", "mdgpu.thermo", "mdgpu.groups", "mdgpu.units",
                  "mdgpu.styles", "mdgpu.parse", "mdgpu.reporting", "mdgpu.textout", "mdgpu.errors",
-                 "mdgpu.compute", "mdgpu.random_mars")
+                 "mdgpu.compute", "mdgpu.random_mars", "mdgpu.minimize")
 FORBIDDEN_FOR_CORE = ("mdgpu.lammps", "mdgpu.cli", "mdgpu.validate", "mdgpu.bench", "mdgpu.interactive",
                       "validation")
 

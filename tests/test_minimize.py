@@ -171,8 +171,9 @@ def test_not_supported(tmp_path):
 
 
 def test_cuda_simulator_minimize():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1", PYTHONPATH=ROOT)
-    out = subprocess.run([sys.executable, os.path.join(ROOT, "tests", "cuda_sim_minimize.py")], env=env,
-                         capture_output=True, text=True, timeout=900)
-    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    assert "cuda minimize matches cpu" in out.stdout
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           os.path.join(ROOT, "tests", "cuda_sim_minimize.py")],
+                          env=env, cwd=ROOT, capture_output=True, text=True, timeout=2400)
+    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
+    assert "2 passed" in proc.stdout

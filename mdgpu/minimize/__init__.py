@@ -7,8 +7,14 @@ statistics (stopping criterion, energies, force norms, iterations, evaluations).
 """
 from __future__ import annotations
 
-from .base import STOP_STRINGS, Minimizer, min_style, styles  # noqa: F401
+from .base import _STYLES, STOP_STRINGS, Minimizer, min_style  # noqa: F401
 from .settings import MinSettings  # noqa: F401
+
+
+def styles() -> dict[str, type]:
+    """{min_style name: class}, importing the style modules once."""
+    from . import cg, fire, quickmin, sd  # noqa: F401  (they register themselves)
+    return _STYLES
 
 
 def minimize(sim, etol, ftol, maxiter, maxeval, settings=None):

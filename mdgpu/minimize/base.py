@@ -44,12 +44,6 @@ def min_style(name):
     return register
 
 
-def styles() -> dict[str, type]:
-    """{min_style name: class}, importing the style modules once."""
-    from . import cg, fire, quickmin, sd  # noqa: F401  (they register themselves)
-    return _STYLES
-
-
 class Minimizer:
     """One minimisation of ``sim`` with ``settings`` (MinSettings). After :meth:`run`:
     ``stop`` (index into STOP_STRINGS), ``einitial``, ``eprevious``, ``efinal`` (energy, per atom
