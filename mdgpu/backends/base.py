@@ -72,7 +72,11 @@ class Backend:
         data. Device backends do both on the device; the host copy is not touched."""
         raise NotImplementedError
 
-    def compute_forces(self, state, energy: bool, virial: bool) -> ForceResult:
+    def compute_forces(self, state, energy: bool, virial: bool, peratom: bool = False) -> ForceResult:
+        """Pair forces into the state; the energy and virial sums when asked. ``peratom``:
+        also ForceResult.eatom (N) and .vatom (N x 6, xx yy zz xy xz yz), storage order, host
+        arrays: half of each pair's energy and of r_ij f_ij to each atom, ghosts folded onto
+        their owners, no tail correction (LAMMPS's eatom/vatom)."""
         raise NotImplementedError
 
     def initial_integrate(self, state, dtv: float, dtf: float, bit: int = 1) -> None:

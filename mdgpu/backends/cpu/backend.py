@@ -136,7 +136,7 @@ class CPUBackend(HostGroupOps, Backend):
         self.xhold = b.get("xhold", (n, 3), np.float64)
         self.xhold[:] = state.x
 
-    def compute_forces(self, state, energy, virial):
+    def compute_forces(self, state, energy, virial, peratom=False):
         L = state.box.lengths
         if self.precision == "single":
             ghosts.update_positions32(state.x, self.xall32, self.src, self.img, L)
@@ -158,7 +158,20 @@ class CPUBackend(HostGroupOps, Backend):
             pair_kernels.reduce_buffers(self.fbuf, state.f)
         e = float(self.acc[:, 0].sum()) if energy else None
         w = self.acc[:, 1:7].sum(axis=0) if virial else None
-        return ForceResult(e, w, finite=bool(np.isfinite(self.acc[:, 7]).all()))
+        res = ForceResult(e, w, finite=bool(np.isfinite(self.acc[:, 7]).all()))
+        if peratom:
+            res.eatom, res.vatom = self._tally_peratom(state, xk)
+        return res
+
+    def _tally_peratom(self, state, xk):
+        """Per-atom energy (N) and virial (N x 6) of the current list, a second pass over it."""
+        tally = pair_kernels.peratom_kernel(self.tables.evaluate, self.tables.params, self.precision)
+        n = state.natoms
+        ebuf = self.bufs.get("ebuf", (len(self.bounds) - 1, n, 7), np.float64)
+        tally(xk, self.types_all, self._nbro, n, self._nbr, self._count, self.stride, self.bounds,
+              self.coeff, self.cutsq, ebuf)
+        tot = ebuf.sum(axis=0) if ebuf.shape[0] > 1 else ebuf[0].copy()
+        return np.ascontiguousarray(tot[:, 0]), np.ascontiguousarray(tot[:, 1:7])
 
     def initial_integrate(self, state, dtv, dtf, bit=1):
         if bit != 1:  # a group other than all (bit 0 is set on every atom)

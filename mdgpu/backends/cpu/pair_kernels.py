@@ -236,6 +236,73 @@ def kernels(evaluate, params, precision, ev):
     return one_type, multi_type
 
 
+@functools.lru_cache(None)
+def peratom_kernel(evaluate, params, precision):
+    """The per-atom tally driver of this evaluator and precision, run after a force driver on
+    the steps per-atom energy/virial is demanded (the force drivers stay untouched, so forces
+    and sums are the same bits whether or not a step tallies per atom):
+
+    tally(xall, types_all, nbro, nlocal, nbr, count, stride, bounds, coeff, cutsq, ebuf):
+        ebuf (nchunk, nlocal, 7) float64: per chunk, per atom, energy then virial xx yy zz xy
+        xz yz, half of each pair to each end (a ghost's half to its owner, ``nbro``); the
+        caller sums the chunks. Pair math in the precision's pair dtype, as the force drivers.
+    """
+    register_jitable(inline="always")(evaluate)
+    register_jitable(inline="always")(params)
+    P, _ = DTYPES[precision]
+    ONE = P(1.0)
+    TAG = source_tag(evaluate, params)
+    opts = dict(parallel=True, cache=True, fastmath=FASTMATH, error_model="python" if precision == "double" else "numpy")
+
+    @njit(**opts)
+    def tally(xall, types_all, nbro, nlocal, nbr, count, stride, bounds, coeff, cutsq, ebuf):
+        tag = TAG  # noqa: F841  (in the cache key)
+        for c in prange(bounds.shape[0] - 1):
+            eb = ebuf[c]
+            for a in range(nlocal):
+                for q in range(7):
+                    eb[a, q] = 0.0
+            for i in range(bounds[c], bounds[c + 1]):
+                xi = xall[i, 0]
+                yi = xall[i, 1]
+                zi = xall[i, 2]
+                ti = types_all[i]
+                base = i * stride
+                for jj in range(base, base + count[i]):
+                    j = nbr[jj]
+                    delx = P(xi - xall[j, 0])
+                    dely = P(yi - xall[j, 1])
+                    delz = P(zi - xall[j, 2])
+                    rsq = delx * delx + dely * dely + delz * delz
+                    tj = types_all[j]
+                    if rsq < cutsq[ti, tj]:
+                        fpair, ep = evaluate(rsq, params(coeff, ti, tj), ONE)
+                        o = nbro[jj]
+                        h0 = 0.5 * np.float64(ep)
+                        h1 = 0.5 * np.float64(delx * delx * fpair)
+                        h2 = 0.5 * np.float64(dely * dely * fpair)
+                        h3 = 0.5 * np.float64(delz * delz * fpair)
+                        h4 = 0.5 * np.float64(delx * dely * fpair)
+                        h5 = 0.5 * np.float64(delx * delz * fpair)
+                        h6 = 0.5 * np.float64(dely * delz * fpair)
+                        eb[i, 0] += h0
+                        eb[i, 1] += h1
+                        eb[i, 2] += h2
+                        eb[i, 3] += h3
+                        eb[i, 4] += h4
+                        eb[i, 5] += h5
+                        eb[i, 6] += h6
+                        eb[o, 0] += h0
+                        eb[o, 1] += h1
+                        eb[o, 2] += h2
+                        eb[o, 3] += h3
+                        eb[o, 4] += h4
+                        eb[o, 5] += h5
+                        eb[o, 6] += h6
+
+    return tally
+
+
 @njit(parallel=True, cache=True)
 def reduce_buffers(fbuf, f):
     """Sum the per-thread force buffers into f (float64 sums; double and mixed)."""

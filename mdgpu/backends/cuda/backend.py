@@ -253,8 +253,10 @@ class CUDABackend(Backend):
         return bool(self._read_control()[C.MOVED])
 
     # --- forces and integration -------------------------------------------------------------
-    def compute_forces(self, state, energy, virial):
-        ev = bool(energy or virial)
+    def compute_forces(self, state, energy, virial, peratom=False):
+        # The ev kernels leave the per-atom halves in evatom anyway; peratom only copies them
+        # to the host, on the steps that demand them.
+        ev = bool(energy or virial or peratom)
         n, k, c = self.n, self.k, self.cells
         ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
         cells = (self.cell_of, c.cell_start, c.cell_atoms,
@@ -272,8 +274,13 @@ class CUDABackend(Backend):
             return ForceResult(None, None)
         sums = self._sum_rows(self.evatom, 7)
         finite = not bool(self._read_control()[C.NONFINITE])
-        return ForceResult(float(sums[0]) if energy else None, sums[1:7].astype(np.float64) if virial else None,
-                           finite=finite)
+        res = ForceResult(float(sums[0]) if energy else None, sums[1:7].astype(np.float64) if virial else None,
+                          finite=finite)
+        if peratom:
+            rows = self.evatom.copy_to_host()[:, :n].astype(np.float64)
+            res.eatom = np.ascontiguousarray(rows[0])
+            res.vatom = np.ascontiguousarray(rows[1:7].T)
+        return res
 
     def _sum_rows(self, rows, nrows):
         nb = min(REDUCE_BLOCKS, blocks(self.n))

@@ -39,7 +39,9 @@ class ReferenceBackend(HostGroupOps, Backend):
         state.wrap()  # no lists: forces are summed over all images every step
         self.xhold = state.x.copy()
 
-    def compute_forces(self, state, energy, virial):
+    def compute_forces(self, state, energy, virial, peratom=False):
+        """Forces into state.f; energy / virial sums when asked; with ``peratom`` also the
+        per-atom pair energy and virial (half of each pair to each end, LAMMPS's eatom/vatom)."""
         t = self.tables
         x, types = state.x, state.types
         n = len(x)
@@ -47,6 +49,8 @@ class ReferenceBackend(HostGroupOps, Backend):
         f = np.zeros((n, 3))
         etot = 0.0
         w = np.zeros(6)
+        eatom = np.zeros(n) if peratom else None
+        vatom = np.zeros((n, 6)) if peratom else None
         shifts = image_shifts(L, t.cut_max, state.box.image_periodic) * L
         for i in range(n):
             # Pairs (i, j) with j > i in every image, plus i with its own images (each
@@ -72,9 +76,19 @@ class ReferenceBackend(HostGroupOps, Backend):
                     w[3] += (d[:, 0] * fij[:, 1]).sum()
                     w[4] += (d[:, 0] * fij[:, 2]).sum()
                     w[5] += (d[:, 1] * fij[:, 2]).sum()
+                if peratom:
+                    # An image of i itself puts both halves on i (its ghost folds back).
+                    ew = 0.5 * e * weight
+                    eatom[i] += ew.sum()
+                    np.add.at(eatom, js, ew)
+                    vw = 0.5 * np.stack([d[:, 0] * fij[:, 0], d[:, 1] * fij[:, 1], d[:, 2] * fij[:, 2],
+                                         d[:, 0] * fij[:, 1], d[:, 0] * fij[:, 2], d[:, 1] * fij[:, 2]], axis=1)
+                    vatom[i] += vw.sum(axis=0)
+                    np.add.at(vatom, js, vw)
         state.f[:] = f
         finite = bool(np.isfinite(f).all() and np.isfinite(x).all())
-        return ForceResult(etot if energy else None, w if virial else None, finite=finite)
+        return ForceResult(etot if energy else None, w if virial else None, finite=finite,
+                           eatom=eatom, vatom=vatom)
 
     def initial_integrate(self, state, dtv, dtf, bit=1):
         sel = state.in_group(bit)
