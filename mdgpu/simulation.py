@@ -324,8 +324,12 @@ class Simulation:
     def _compute_forces(self, demand: Demand):
         st = self.state
         if demand.peratom:
-            return self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
-        return self.backend.compute_forces(st, demand.energy, demand.virial)
+            result = self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
+        else:
+            result = self.backend.compute_forces(st, demand.energy, demand.virial)
+        # Per-atom computes (pe/atom, stress/atom) read eatom/vatom of this step from here.
+        self.force_result, self.force_step = result, self.step
+        return result
 
     def _print_thermo(self, result, header=False):
         self.reporter.row(self, result, header)

@@ -1,13 +1,23 @@
-"""Trajectory writers in LAMMPS's ``dump atom``, ``dump custom`` and ``dump dcd`` formats."""
+"""Trajectory writers in LAMMPS's ``dump atom``, ``dump custom`` and ``dump dcd`` formats.
+
+``dump custom`` columns are atom attributes or references: ``c_ID`` / ``c_ID[i]`` (a per-atom
+compute's vector or column i), ``f_ID`` / ``f_ID[i]`` (a fix with per-atom values: its
+``peratom_flag`` and ``peratom(sim)``), ``v_name`` (an atom-style variable, where the
+variables offer ``evaluate_atom``). A dump asks, through ``demand_at``, for what its computes
+need from the force evaluation on the steps it writes, and only those.
+"""
 from __future__ import annotations
 
+import operator
 import os
+import re
 import struct
 import time
 
 import numpy as np
 
-from ..errors import MdgpuError
+from ..compute.base import NOTHING
+from ..errors import MdgpuError, NotSupportedError
 
 CUSTOM_FIELDS = ("id", "type", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu",
                  "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz")
@@ -29,10 +39,13 @@ class Dump:
         self.sort_id = False
         self.bit = 1  # group mask bit (1 = all)
         self.last_step = None
+        self.first = False  # dump_modify first yes: also the first set-up step, whatever N
         self._fp = None
 
     def due(self, step: int) -> bool:
         # A run's set-up step repeats the previous run's last step: write it once, as LAMMPS.
+        if self.first and self.last_step is None:
+            return True
         return step % self.every == 0 and step != self.last_step
 
     def _open(self, mode):
@@ -78,17 +91,125 @@ def _field(state, name, order):
     return state.f[order, axis]
 
 
+REFERENCE = re.compile(r"^([cfv])_([^\[\]]+)(?:\[(\d+|\*)\])?$")
+THRESH_OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
+              "==": operator.eq, "!=": operator.ne, "|^": lambda a, b: (a != 0) ^ (b != 0)}
+
+
+def _find_fix(sim, fix_id):
+    for fix in sim.fixes:
+        if fix.id == fix_id:
+            return fix
+    raise MdgpuError(f"Could not find dump custom fix ID: {fix_id}")
+
+
+class Column:
+    """One ``dump custom`` column: an attribute, or a compute / fix / variable reference."""
+
+    def __init__(self, word, sim):
+        self.name = word
+        m = REFERENCE.match(word)
+        self.kind, self.ref, self.index = (None, None, None) if m is None else \
+            (m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3)))
+        if self.kind is None:
+            if word not in CUSTOM_FIELDS:
+                raise MdgpuError(f"dump custom field {word} is not supported by mdgpu")
+            return
+        if self.kind == "v":
+            if self.index is not None:
+                raise MdgpuError(f"Invalid attribute {word} in dump custom command")
+            if not hasattr(getattr(sim, "variables", None), "evaluate_atom"):
+                raise NotSupportedError(f"dump custom {word}: atom-style variables are not supported by mdgpu")
+            return
+        if sim is None:
+            raise MdgpuError(f"dump custom {word} needs the simulation")
+        src = self.source(sim)
+        what = "compute" if self.kind == "c" else "fix"
+        if not getattr(src, "peratom_flag", False):
+            raise MdgpuError(f"Dump custom {what} {self.ref} does not compute per-atom info")
+        cols = getattr(src, "size_peratom_cols", 0)
+        if self.index is None and cols:
+            raise MdgpuError(f"Dump custom {what} {self.ref} does not calculate per-atom vector")
+        if self.index is not None and not cols:
+            raise MdgpuError(f"Dump custom {what} {self.ref} does not calculate per-atom array")
+        if self.index is not None and not 1 <= self.index <= cols:
+            raise MdgpuError(f"Dump custom {what} {self.ref} vector is accessed out-of-range")
+
+    def source(self, sim):
+        if self.kind == "c":
+            comp = sim.computes.get(self.ref) if sim is not None else None
+            if comp is None:
+                raise MdgpuError(f"Could not find dump custom compute ID: {self.ref}")
+            return comp
+        return _find_fix(sim, self.ref)
+
+    @property
+    def integer(self):
+        return self.kind is None and self.name in INT_FIELDS
+
+    def demand(self, sim):
+        return self.source(sim).demand if self.kind == "c" else NOTHING
+
+    def values(self, sim, state, order):
+        if self.kind is None:
+            return _field(state, self.name, order)
+        if self.kind == "v":
+            return np.asarray(sim.variables.evaluate_atom(self.ref), dtype=np.float64)[order]
+        vals = np.asarray(self.source(sim).peratom(sim))
+        return vals[order] if self.index is None else vals[order, self.index - 1]
+
+
+def expand_wildcards(fields, sim):
+    """``c_ID[*]`` / ``f_ID[*]`` -> one column per column of the compute or fix (LAMMPS's)."""
+    out = []
+    for f in fields:
+        m = REFERENCE.match(f)
+        if m is None or m.group(3) != "*" or m.group(1) == "v":
+            out.append(f)
+            continue
+        src = Column(f"{m.group(1)}_{m.group(2)}[1]", sim).source(sim) if m.group(1) == "f" else \
+            (sim.computes.get(m.group(2)) if sim is not None else None)
+        if src is None:
+            raise MdgpuError(f"Could not find dump custom compute ID: {m.group(2)}")
+        out.extend(f"{m.group(1)}_{m.group(2)}[{i}]" for i in range(1, max(getattr(src, "size_peratom_cols", 0), 1) + 1))
+    return out
+
+
 class TextDump(Dump):
     """``dump atom`` (id type xs ys zs) and ``dump custom`` with a field list."""
 
-    def __init__(self, dump_id, every, path, fields, style, protect=()):
+    def __init__(self, dump_id, every, path, fields, style, protect=(), sim=None):
         super().__init__(dump_id, every, path, protect)
-        for f in fields:
-            if f not in CUSTOM_FIELDS:
-                raise MdgpuError(f"dump custom field {f} is not supported by mdgpu")
+        self.sim = sim
+        fields = expand_wildcards(fields, sim)
+        self.columns = [Column(f, sim) for f in fields]
         self.fields = list(fields)
         self.style = style
         self.formats = {}
+        self.thresholds = []  # (column, comparison, value) of dump_modify thresh, all must hold
+
+    def demand_at(self, sim, step):
+        """What the force evaluation of ``step`` must tally for this dump's computes: only on
+        the steps it writes (pe/atom costs nothing on the others)."""
+        d = NOTHING
+        if self.due(step):
+            for c in self.columns:
+                if c.kind == "c":
+                    d = d | c.demand(sim)
+        return d
+
+    def add_threshold(self, attribute, op, value):
+        """dump_modify thresh ATTRIBUTE OP VALUE (``thresh none`` clears: attribute None)."""
+        if attribute is None:
+            self.thresholds = []
+            return
+        if op not in THRESH_OPS:
+            raise MdgpuError(f"Invalid dump_modify thresh operator {op}")
+        try:
+            v = float(value)
+        except ValueError:
+            raise MdgpuError(f"expected a number for dump_modify thresh value, got {value!r}") from None
+        self.thresholds.append((Column(attribute, self.sim), THRESH_OPS[op], v))
 
     def set_format(self, kind, fmt):
         """dump_modify format line|int|float: C-style formats, checked on a sample value."""
@@ -97,8 +218,8 @@ class TextDump(Dump):
                 parts = fmt.split()
                 if len(parts) != len(self.fields):
                     raise MdgpuError(f"format line needs {len(self.fields)} formats, got {len(parts)}")
-                for p, f in zip(parts, self.fields):
-                    p % (1 if f in INT_FIELDS else 1.5)
+                for p, c in zip(parts, self.columns):
+                    p % (1 if c.integer else 1.5)
             else:
                 fmt % (1 if kind == "int" else 1.5)
         except (TypeError, ValueError):
@@ -109,6 +230,8 @@ class TextDump(Dump):
         self.last_step = step
         fp = self._open("w")
         order = self._order(state)
+        for col, cmp, value in self.thresholds:
+            order = order[cmp(col.values(self.sim, state, order), value)]
         box = state.box
         bounds = box.boundary_string
         head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(order)}\n",
@@ -117,12 +240,12 @@ class TextDump(Dump):
             head.append(f"{box.lo[d]:-1.16e} {box.hi[d]:-1.16e}\n")
         head.append("ITEM: ATOMS " + " ".join(self.fields) + "\n")
         fp.write("".join(head))
-        cols = [_field(state, f, order) for f in self.fields]
+        cols = [c.values(self.sim, state, order) for c in self.columns]
         if "line" in self.formats:
             fmts = self.formats["line"].split()
         else:
-            fmts = [self.formats.get("int", "%d") if f in INT_FIELDS else self.formats.get("float", "%g")
-                    for f in self.fields]
+            fmts = [self.formats.get("int", "%d") if c.integer else self.formats.get("float", "%g")
+                    for c in self.columns]
         if len(order):
             table = np.empty((len(order), len(cols)), dtype=object)
             for c, col in enumerate(cols):

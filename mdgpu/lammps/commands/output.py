@@ -68,7 +68,7 @@ class OutputCommands:
             d = dumps.TextDump(did, every, path, ["id", "type", "xs", "ys", "zs"], "atom", self.protect)
         elif style == "custom":
             _check_args(args, 6, "dump ID all custom N FILE FIELDS")
-            d = dumps.TextDump(did, every, path, args[5:], "custom", self.protect)
+            d = dumps.TextDump(did, every, path, args[5:], "custom", self.protect, sim=self.sim)
         elif style == "dcd":
             if len(args) > 5:
                 raise MdgpuError("dump dcd takes no field list")
@@ -115,6 +115,25 @@ class OutputCommands:
                     raise MdgpuError(f"missing format string for dump_modify format {kind}")
                 d.set_format(kind, args[k + 2])
                 k += 3
+                continue
+            elif key == "every":
+                n = _int(args[k + 1], "dump_modify every")
+                if n <= 0:
+                    raise MdgpuError("Illegal dump_modify command")
+                d.every = n
+            elif key == "first":
+                d.first = _yesno(args[k + 1], key)
+            elif key == "thresh":
+                if d.style != "custom":
+                    raise MdgpuError(f"Dump_modify thresh is not allowed for dump {d.style}")
+                if args[k + 1] == "none":
+                    d.add_threshold(None, None, None)
+                    k += 2
+                    continue
+                if k + 3 >= len(args):
+                    raise MdgpuError("Illegal dump_modify command")
+                d.add_threshold(args[k + 1], args[k + 2], args[k + 3])
+                k += 4
                 continue
             else:
                 raise NotSupportedError(f"dump_modify keyword {key} is not supported by mdgpu")
