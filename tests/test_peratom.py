@@ -305,4 +305,4 @@ def test_cuda_backend_peratom_under_simulator():
                            os.path.join(HERE, "cuda_sim_peratom.py")],
                           env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "2 passed" in proc.stdout
+    assert "3 passed" in proc.stdout
