@@ -156,6 +156,34 @@ def test_eatom_vatom_match_reference_and_lammps(tmp_path, case):
     np.testing.assert_allclose(got["cpu"][1], got["reference"][1], rtol=0, atol=1e-11)
 
 
+@pytest.mark.parametrize("precision", ["double", "mixed", "single"])
+@pytest.mark.parametrize("ntypes", [1, 2])
+def test_cpu_tally_leaves_forces_and_sums_bit_identical(precision, ntypes):
+    """A step that tallies per atom moves the atoms exactly as one that does not: forces,
+    energy and virial are the same bits (the tally is a second pass), and the per-atom sums
+    give the totals."""
+    sys.path.insert(0, HERE)
+    from lj_systems import copy_state, fcc, lj_params, make_state
+    from mdgpu.backends import make_backend
+    rng = np.random.default_rng(5)
+    x = fcc((3, 3, 4), 1.6, 0.05, rng)
+    st = make_state([4.8, 4.8, 6.4], x, rng.integers(1, ntypes + 1, len(x)), ntypes)
+    be = make_backend("cpu", precision)
+    st = copy_state(st)
+    st.f = np.zeros_like(st.x)
+    be.attach(st, lj_params(ntypes).tables(), 0.3)
+    be.build_neighbors(st)
+    plain = be.compute_forces(st, True, True)
+    f_plain = st.f.copy()
+    tallied = be.compute_forces(st, True, True, peratom=True)
+    assert plain.eatom is None and tallied.eatom.shape == (len(x),) and tallied.vatom.shape == (len(x), 6)
+    assert np.array_equal(st.f, f_plain)
+    assert tallied.energy == plain.energy and np.array_equal(tallied.virial, plain.virial)
+    rel = 1e-12 if precision == "double" else 1e-5
+    assert tallied.eatom.sum() == pytest.approx(plain.energy, rel=rel)
+    np.testing.assert_allclose(tallied.vatom.sum(axis=0), plain.virial, rtol=rel, atol=rel * np.abs(plain.virial).max())
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_sums_give_thermo_pe_and_pressure(tmp_path, case):
     """sum pe/atom = the pair energy thermo prints (no tail); sum of the stress/atom traces =

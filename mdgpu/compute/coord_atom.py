@@ -52,7 +52,8 @@ class ComputeCoordAtom(Compute):
     def init(self, sim):
         if sim.pair is None:
             raise MdgpuError("Compute coord/atom requires a pair style be defined")
-        if self.cutoff > sim.tables.cut_max:
+        tables = getattr(sim, "tables", None)  # set at a run's set-up, before computes' init
+        if tables is not None and self.cutoff > tables.cut_max:
             raise MdgpuError("Compute coord/atom cutoff is longer than pairwise cutoff")
 
     def compute_peratom(self, sim):
