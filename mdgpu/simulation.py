@@ -131,6 +131,9 @@ class Simulation:
         # dof_compute at init); None before the first run.
         self.temp_count = None
         self._run_lock = threading.Lock()
+        # A mdgpu.restart.Resume, set when a restart file was read: the next run's set-up
+        # continues the saved run instead of starting afresh.
+        self.resume = None
 
     @property
     def dt(self) -> float:
@@ -233,6 +236,19 @@ class Simulation:
         if name not in arrays:
             raise MdgpuError(f"extract_atom: unknown name {name} (one of {', '.join(arrays)})")
         return getattr(st, arrays[name])
+
+    def save(self, path) -> None:
+        """Write a restart file (mdgpu.restart's format, atomically) of the simulation now;
+        :meth:`load` and ``run`` continue it bit for bit (cpu and reference backends)."""
+        from .restart import save
+        save(self, path)
+
+    @classmethod
+    def load(cls, path, backend="auto", precision="double", threads=None, output=None, reporter=None):
+        """The Simulation a restart file holds, fixes included, ready to continue exactly."""
+        from .restart import load
+        return load(path, backend=backend, precision=precision, threads=threads, output=output,
+                    reporter=reporter)
 
     @classmethod
     def from_lammps(cls, path, variables=None, backend="auto", precision="double", threads=None,
@@ -410,15 +426,20 @@ class Simulation:
         when a LAMMPS script drives the run)."""
         return self.order_tracker.order(self)
 
-    def setup(self):
-        """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
+    def setup(self, resume=None):
+        """Prepare a run: tables, lists, forces at the current step, fixes' set-up.
+        ``resume`` (mdgpu.restart.Resume): continue a restart file's run (no sort, its
+        neighbour list and forces, fixes without set-up) so the run goes on bit for bit."""
         self._check_ready()
         st = self.state
         self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
         self.backend.attach(st, self.tables, self.neighbor.skin)
-        self._rebuild(setup=True)
+        if resume is None:
+            self._rebuild(setup=True)
+        else:
+            resume.rebuild(self)
         if not all(st.box.periodic):
             self.backend.sync_to_host(st)  # the box a device backend shrink-wrapped, for the first row
         self._check_overlaps()
@@ -428,8 +449,12 @@ class Simulation:
         self._demanders = [c for c in (*self.fixes, *self.dumps) if hasattr(c, "demand_at")]
         result = self._compute_forces(self._demand(self.step, True))
         self._check_finite(result, self.step)
+        if resume is not None:
+            resume.after_forces(self)
         # Fixes set up through the backend's group primitives: no copy to the host first.
         for fix in self.fixes:
+            if resume is not None and resume.continue_fix(self, fix):
+                continue
             if hasattr(fix, "setup"):
                 fix.setup(self)
         return result
@@ -482,7 +507,8 @@ class Simulation:
         self._run_start = self.step
         self._loop_t0 = None
         self.reporter.run_start(self)
-        result = self.setup()
+        resume, self.resume = self.resume, None
+        result = self.setup(resume)
         self.stats.force_evals += 1
         self.stats.energy_evals += 1
         self._loop_t0 = time.perf_counter()

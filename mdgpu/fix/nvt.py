@@ -101,6 +101,9 @@ def nvt_half_step(s, t_target, final):
 @fix_style("nvt")
 class FixNVT(Fix):
     time_integrate = True
+    # LAMMPS writes the chain to restart files and restores it into a fix nvt re-specified
+    # with the same ID after read_restart (mdgpu.restart).
+    restart_global = True
     programs = (nvt_setup, nvt_half_step)
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, tchain=3, tloop=1, drag=0.0):

@@ -150,6 +150,17 @@ class PairStyle:
         else:
             raise MdgpuError(f"unknown pair_modify keyword {key}")
 
+    # --- restart files -----------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """What pair_style, pair_coeff and pair_modify set (arrays and plain values), for
+        restart files; the per-coefficient attributes alias ``values`` and are left out."""
+        return {k: v for k, v in vars(self).items() if k not in self.coeff_names}
+
+    def load_state(self, state: dict) -> None:
+        vars(self).update(state)
+        for name, arr in (getattr(self, "values", None) or {}).items():
+            setattr(self, name, arr)
+
     # --- coefficients ----------------------------------------------------------------------
     def set(self, i: int, j: int, *vals) -> None:
         """Set the coefficients of type pair (i, j), i <= j, both 1-based; a value after the

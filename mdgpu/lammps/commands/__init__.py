@@ -18,6 +18,7 @@ from .geometry import GeometryCommands
 from .interactions import InteractionCommands
 from .minimize import MinimizeCommands
 from .output import OutputCommands
+from .restart import RestartCommands
 from .run import RunCommands
 from .set_atoms import SetCommands
 from .settings import SettingsCommands
@@ -25,7 +26,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands, MinimizeCommands):
+               DeleteCommands, MinimizeCommands, RestartCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
