@@ -247,7 +247,7 @@ class Simulation:
     def load(cls, path, backend="auto", precision="double", threads=None, output=None, reporter=None):
         """The Simulation a restart file holds, fixes included, ready to continue exactly."""
         from .restart import load
-        return load(path, backend=backend, precision=precision, threads=threads, output=output,
+        return load(path, cls, backend=backend, precision=precision, threads=threads, output=output,
                     reporter=reporter)
 
     @classmethod

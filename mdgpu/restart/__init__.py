@@ -68,12 +68,14 @@ def read(path):
     return fileformat.read(path)
 
 
-def load(path, backend="auto", precision="double", threads=None, output=None, reporter=None):
-    """A Simulation continuing from the file exactly, fixes included (see the module doc)."""
+def load(path, sim_class, backend="auto", precision="double", threads=None, output=None, reporter=None):
+    """A ``sim_class`` (Simulation) continuing from the file exactly, fixes included (see the
+    module doc); ``Simulation.load`` is the public entry (the class is passed in so that this
+    package never imports the engine's run loop, which imports it)."""
+    import dataclasses
     from .. import styles
     from ..backends import make_backend
     from ..errors import MdgpuError
-    from ..simulation import NeighborSettings, Simulation, ThermoSettings
     from . import snapshot
     header, arrays = read(path)
     styles.load("pair")
@@ -89,14 +91,14 @@ def load(path, backend="auto", precision="double", threads=None, output=None, re
     if reporter is None and header["reporter"] in KINDS["reporter"]:
         reporter = KINDS["reporter"][header["reporter"]]()
     tracker_cls = KINDS["order_tracker"].get(header["order_tracker"]["kind"])
-    sim = Simulation(state, make_backend(backend, precision, threads), pair=pair, output=output,
+    sim = sim_class(state, make_backend(backend, precision, threads), pair=pair, output=output,
                      reporter=reporter, order_tracker=tracker_cls() if tracker_cls else None)
     snapshot.apply_settings(sim, header, arrays, state, pair)
     snapshot.restore_tracker(sim, header, arrays)
-    sim.neighbor = NeighborSettings(**header["neighbor"])
+    sim.neighbor = dataclasses.replace(sim.neighbor, **header["neighbor"])
     th = dict(header["thermo"])
     th["keywords"] = tuple(th["keywords"])
-    sim.thermo_settings = ThermoSettings(**th)
+    sim.thermo_settings = dataclasses.replace(sim.thermo_settings, **th)
     sim.fixes = fixes
     sim.resume = Resume(header, arrays, exact_fixes=fixes, forces=True)
     return sim

@@ -6,6 +6,7 @@ can run at the end of any step of a run as well as between runs.
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 
@@ -66,7 +67,8 @@ def _fix_entry(fix, arrays, k):
 
 def capture(sim) -> tuple[dict, dict]:
     """(header, arrays) of the simulation now (see mdgpu.restart for the keys)."""
-    from .. import __version__
+    # The package's version without importing the package (mdgpu imports the front ends).
+    version = getattr(sys.modules.get("mdgpu"), "__version__", None)
     st, be = sim.state, sim.backend
     if st is None:
         raise MdgpuError("the simulation box is not defined yet (nothing to write)")
@@ -86,7 +88,7 @@ def capture(sim) -> tuple[dict, dict]:
     thermo = dataclasses.asdict(sim.thermo_settings)
     thermo["keywords"] = list(thermo["keywords"])
     header = {
-        "mdgpu": __version__,
+        "mdgpu": version,
         "step": int(sim.step), "atime": float(sim._atime), "atimestep": int(sim._atimestep), "dt": float(sim.dt),
         "units": sim.units.name, "dimension": int(sim.dimension),
         "box": {"boundary": [list(b) for b in st.box.boundary], "dimension": int(st.box.dimension)},
