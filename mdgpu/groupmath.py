@@ -72,6 +72,11 @@ def group_sums(state, sel, quantity, center=None):
         return np.array([float((m * (v * v).sum(axis=1)).sum())])
     if quantity == "mv":
         return (v * m[:, None]).sum(axis=0)
+    if quantity == "mvv6":
+        # compute temp's vector order: m vx vx, m vy vy, m vz vz, m vx vy, m vx vz, m vy vz
+        mv = v * m[:, None]
+        return np.array([(mv[:, 0] * v[:, 0]).sum(), (mv[:, 1] * v[:, 1]).sum(), (mv[:, 2] * v[:, 2]).sum(),
+                         (mv[:, 0] * v[:, 1]).sum(), (mv[:, 0] * v[:, 2]).sum(), (mv[:, 1] * v[:, 2]).sum()])
     xu = state.unwrapped()[sel]
     if quantity == "mx":
         return (xu * m[:, None]).sum(axis=0)

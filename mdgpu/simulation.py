@@ -306,6 +306,7 @@ class Simulation:
         self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
+        st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
         self.backend.attach(st, self.tables, self.neighbor.skin)
         self._rebuild(setup=True)
         if not all(st.box.periodic):

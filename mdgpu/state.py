@@ -38,6 +38,9 @@ class Box:
     pad: np.ndarray = None
     min_lo: np.ndarray = None
     min_hi: np.ndarray = None
+    # True while a fix changes the box (LAMMPS's domain->box_change, set at each run's set-up
+    # from the fixes' ``box_change``): neighbour checks then shrink the trigger as LAMMPS does.
+    changing: bool = False
 
     def __post_init__(self):
         if self.boundary is None:

@@ -131,7 +131,8 @@ class Backend:
     #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
     #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
     #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce).
-    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3}
+    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3,
+                  "mvv6": 6}  # mvv6: sum m v_a v_b (xx yy zz xy xz yz), compute temp's vector
 
     def scalars(self, values, dtype=np.float64) -> Values:
         """A backend-resident copy of ``values`` (uploaded once)."""
@@ -150,6 +151,25 @@ class Backend:
 
     def group_scale_v(self, state, bit, sc, slot) -> None:
         """v *= sc[slot]."""
+        raise NotImplementedError
+
+    def group_scale_v3(self, state, bit, sc, slot) -> None:
+        """v[:, d] *= sc[slot + d] per dimension (the barostat's velocity factors)."""
+        raise NotImplementedError
+
+    # --- box change (barostats; see backends/box_change.py) -------------------------------------
+    def box_dilate(self, state, bit, sc, slot, dims) -> None:
+        """Dilate the orthogonal box about a fixed point: for each dimension d with dims[d],
+        lo/hi = (lo/hi - p_d) f_d + p_d with f = sc[slot:slot+3], p = sc[slot+3:slot+6]; atoms
+        of group ``bit`` keep their fractional (lamda) coordinates, x -> h_new h_old^-1 (x -
+        lo_old) + lo_new in every dimension, as LAMMPS's x2lamda/lamda2x. The new lo and hi
+        are written to sc[slot+6:slot+9] and sc[slot+9:slot+12]. The next neighbour build bins
+        in the new box; ghost/image shifts follow the new lengths at once."""
+        raise NotImplementedError
+
+    def virial_into(self, state, sc, slot) -> None:
+        """sc[slot:slot+6] = the pair virial (xx yy zz xy xz yz) of the last force evaluation,
+        which must have computed it; on cuda a device-to-device copy."""
         raise NotImplementedError
 
     def group_add(self, state, bit, which, sc, slot) -> None:

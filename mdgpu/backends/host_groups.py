@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from .. import groupmath
+from . import box_change
 from ..random_mars import _fill_host
 
 
@@ -41,6 +42,13 @@ class HostGroupOps:
     def group_scale_v(self, state, bit, sc, slot):
         sel = self._sel(state, bit)
         state.v[sel] *= sc.data[slot]
+
+    def group_scale_v3(self, state, bit, sc, slot):
+        sel = self._sel(state, bit)
+        state.v[sel] *= sc.data[slot:slot + 3]
+
+    def box_dilate(self, state, bit, sc, slot, dims):
+        box_change.dilate_host(state, state.in_group(bit), sc.data, slot, dims)
 
     def group_add(self, state, bit, which, sc, slot):
         getattr(state, which)[self._sel(state, bit)] += sc.data[slot:slot + 3]

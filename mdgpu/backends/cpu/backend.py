@@ -9,6 +9,7 @@ import numpy as np
 from ...errors import MdgpuError
 from ..base import Backend, ForceResult
 from ..host_groups import HostGroupOps
+from .. import box_change
 from . import cells, ghosts, integrate, neighbors, pair_kernels
 
 
@@ -135,6 +136,7 @@ class CPUBackend(HostGroupOps, Backend):
             self.xall32 = b.get("xall32", (n + ng, 3), np.float32)
         self.xhold = b.get("xhold", (n, 3), np.float64)
         self.xhold[:] = state.x
+        self.lo_hold, self.hi_hold = np.array(box.lo, dtype=np.float64), np.array(box.hi, dtype=np.float64)
 
     def compute_forces(self, state, energy, virial):
         L = state.box.lengths
@@ -182,7 +184,14 @@ class CPUBackend(HostGroupOps, Backend):
         integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
 
     def moved_too_far(self, state, half_skin):
-        return integrate.count_moved(state.x, self.xhold, half_skin * half_skin) > 0
+        trigger = half_skin * half_skin
+        if box_change.checks_box(state.box):
+            trigger = box_change.trigger_sq(state.box, self.lo_hold, self.hi_hold, 2.0 * half_skin)
+        return integrate.count_moved(state.x, self.xhold, trigger) > 0
+
+    def virial_into(self, state, sc, slot):
+        # the sum compute_forces returned as ForceResult.virial, from the same accumulators
+        sc.data[slot:slot + 6] = self.acc[:, 1:7].sum(axis=0)
 
     def sort_atoms(self, state):
         """Reorder atoms into cell order (cells of half the list cutoff) for cache locality."""

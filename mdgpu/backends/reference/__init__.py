@@ -73,6 +73,7 @@ class ReferenceBackend(HostGroupOps, Backend):
                     w[4] += (d[:, 0] * fij[:, 2]).sum()
                     w[5] += (d[:, 1] * fij[:, 2]).sum()
         state.f[:] = f
+        self._virial = w.copy()
         finite = bool(np.isfinite(f).all() and np.isfinite(x).all())
         return ForceResult(etot if energy else None, w if virial else None, finite=finite)
 
@@ -86,6 +87,9 @@ class ReferenceBackend(HostGroupOps, Backend):
         sel = state.in_group(bit)
         dtfm = dtf / state.per_atom_mass()[sel]
         state.v[sel] += dtfm[:, None] * state.f[sel]
+
+    def virial_into(self, state, sc, slot):
+        sc.data[slot:slot + 6] = self._virial
 
     def closest_pair(self, state):
         x = state.x

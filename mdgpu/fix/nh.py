@@ -1,0 +1,688 @@
+"""LAMMPS's FixNH barostat (Martyna-Tobias-Klein equations, Shinoda et al.'s splitting, the
+order of fix_nh.cpp) on orthogonal boxes, shared by ``fix npt`` and ``fix nph``.
+
+Everything that evolves lives in one float64 scalar array on the backend (layout below) and is
+advanced by scalar programs, one per LAMMPS routine (nhc_temp_integrate, nhc_press_integrate,
+the pressure + couple, compute_press_target, nh_omega_dot, remap's box factors), so on cuda a
+step reads nothing back: temperatures are group reductions into the array, the virial of the
+step's forces is copied into it on the device (``Backend.virial_into``), the box dilation and
+the atoms' lamda round trip run there (``Backend.box_dilate``), and the velocity factors are
+read by the scale kernels from the array.
+
+The temperature and pressure are those of the computes LAMMPS's fix creates (``ID_temp all
+temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
+includes the pair tail correction. Refusals are LAMMPS's; triclinic keywords say "not
+supported by mdgpu" (no triclinic boxes yet).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import parse
+from ..backends.base import Values
+from ..compute.base import Demand
+from ..errors import MdgpuError, NotSupportedError
+from .base import Fix, group_dof, half_dtf
+
+ISO, ANISO = 0, 1
+COUPLE_NONE, COUPLE_XYZ, COUPLE_XY, COUPLE_YZ, COUPLE_XZ = range(5)
+COUPLES = {"none": COUPLE_NONE, "xyz": COUPLE_XYZ, "xy": COUPLE_XY, "yz": COUPLE_YZ, "xz": COUPLE_XZ}
+
+# --- scalar layout (float64) ---------------------------------------------------------------
+# constants written at set-up
+(DIM, PSTYLE, PCOUPLE) = (0, 1, 2)
+PFLAG, PSTART, PSTOP, PFREQ = 3, 6, 9, 12          # 3 each
+(PFREQMAX, TSTAT, TSTART, TSTOP, TFREQ, M, MP, NCT, NCP, DTHALF, DT4, DT8, TDRAG, PDRAG, MTK,
+ DEVIATORIC, PSTAT, BOLTZ, NKTV2P, MVV2E, TDOF, TFACTOR, NATOMS, PTAIL, VOL0) = range(15, 40)
+H0INV = 40                                           # 3
+(T0, PDIM, DTO) = (43, 44, 45)
+# per-step state
+(TCUR, TTARGET, KETARGET, FACTOR, PHYDRO) = range(46, 51)
+PTARGET, PCUR, OMEGA, OMEGADOT, OMEGAMASS = 51, 54, 57, 60, 63   # 3 each
+(MTK1, MTK2) = (66, 67)
+SIGMA, FDEV, VFAC = 68, 71, 74                                  # 3 each
+# Backend.box_dilate's block: factors, fixed point, then the new lo and hi it writes back.
+BOXF, FIXED, BOXLO, BOXHI = 77, 80, 83, 86
+MVV = 89
+MVV6 = 90       # sum m v_a v_b: xx yy zz xy xz yz
+VIR = 96        # pair virial of the last force evaluation, same order
+TSCALAR = 102   # the temperature compute's scalar (fresh reduction), T units
+PVEC = 104      # pressure tensor (pressure units), same order; PSCALAR the scalar pressure
+PSCALAR = 103
+CHAIN = 112     # eta[M] eta_dot[M+1] eta_dotdot[M] eta_mass[M] etap[MP] etap_dot[MP+1] etap_dotdot[MP] etap_mass[MP]
+
+
+def _volume(s):
+    x = s[BOXHI] - s[BOXLO]
+    y = s[BOXHI + 1] - s[BOXLO + 1]
+    if s[DIM] > 2.5:
+        return x * y * (s[BOXHI + 2] - s[BOXLO + 2])
+    return x * y
+
+
+# --- scalar programs (plain arithmetic: jitted on cpu, one-thread kernels on cuda) ----------
+
+def nh_temperature(s, unused_a, unused_b):
+    """compute temp's scalar from the reduced sum m v^2 (TSCALAR)."""
+    s[TSCALAR] = s[MVV] * s[TFACTOR]
+
+
+def nh_pressure(s, unused_a, unused_b):
+    """compute pressure (scalar for iso, tensor otherwise) from TSCALAR / MVV6 and the virial
+    with the tail term, then FixNH::couple into PCUR."""
+    x = s[BOXHI] - s[BOXLO]
+    y = s[BOXHI + 1] - s[BOXLO + 1]
+    three = s[DIM] > 2.5
+    if three:
+        inv_volume = 1.0 / (x * y * (s[BOXHI + 2] - s[BOXLO + 2]))
+    else:
+        inv_volume = 1.0 / (x * y)
+    tail = s[PTAIL] * inv_volume
+    if int(s[PSTYLE]) == ISO:
+        w0 = s[VIR] + tail
+        w1 = s[VIR + 1] + tail
+        if three:
+            w2 = s[VIR + 2] + tail
+            p = (s[TDOF] * s[BOLTZ] * s[TSCALAR] + w0 + w1 + w2) / 3.0 * inv_volume * s[NKTV2P]
+        else:
+            p = (s[TDOF] * s[BOLTZ] * s[TSCALAR] + w0 + w1) / 2.0 * inv_volume * s[NKTV2P]
+        s[PSCALAR] = p
+        s[PCUR] = s[PCUR + 1] = s[PCUR + 2] = p
+        return
+    for k in range(6):
+        s[PVEC + k] = 0.0
+    for k in range(6):
+        if three or k == 0 or k == 1 or k == 3:
+            w = s[VIR + k] + tail if k < 3 else s[VIR + k]
+            s[PVEC + k] = (s[MVV6 + k] * s[MVV2E] + w) * inv_volume * s[NKTV2P]
+    t0, t1, t2 = s[PVEC], s[PVEC + 1], s[PVEC + 2]
+    c = int(s[PCOUPLE])
+    if c == COUPLE_XYZ:
+        ave = 1.0 / 3.0 * (t0 + t1 + t2)
+        s[PCUR] = s[PCUR + 1] = s[PCUR + 2] = ave
+    elif c == COUPLE_XY:
+        ave = 0.5 * (t0 + t1)
+        s[PCUR] = s[PCUR + 1] = ave
+        s[PCUR + 2] = t2
+    elif c == COUPLE_YZ:
+        ave = 0.5 * (t1 + t2)
+        s[PCUR + 1] = s[PCUR + 2] = ave
+        s[PCUR] = t0
+    elif c == COUPLE_XZ:
+        ave = 0.5 * (t0 + t2)
+        s[PCUR] = s[PCUR + 2] = ave
+        s[PCUR + 1] = t1
+    else:
+        s[PCUR], s[PCUR + 1], s[PCUR + 2] = t0, t1, t2
+
+
+def nh_temp_target(s, delta, unused):
+    """compute_temp_target: the ramped target at run fraction ``delta``."""
+    s[TTARGET] = s[TSTART] + delta * (s[TSTOP] - s[TSTART])
+    s[KETARGET] = s[TDOF] * s[BOLTZ] * s[TTARGET]
+
+
+def nh_press_target(s, delta, reset_h0):
+    """compute_press_target (+ compute_sigma when deviatoric; ``reset_h0`` = 1 on nreset steps)."""
+    ph = 0.0
+    for i in range(3):
+        if s[PFLAG + i] > 0.5:
+            s[PTARGET + i] = s[PSTART + i] + delta * (s[PSTOP + i] - s[PSTART + i])
+            ph += s[PTARGET + i]
+    if s[PDIM] > 0.5:
+        ph /= s[PDIM]
+    s[PHYDRO] = ph
+    if s[DEVIATORIC] > 0.5:
+        if reset_h0 > 0.5:
+            x = s[BOXHI] - s[BOXLO]
+            y = s[BOXHI + 1] - s[BOXLO + 1]
+            s[VOL0] = x * y * (s[BOXHI + 2] - s[BOXLO + 2]) if s[DIM] > 2.5 else x * y
+            for i in range(3):
+                s[H0INV + i] = 1.0 / (s[BOXHI + i] - s[BOXLO + i])
+        # sigma = vol0 h0inv (p_target - p_hydro) h0inv^T, diagonal on an orthogonal box
+        for i in range(3):
+            s[SIGMA + i] = s[VOL0] * (s[H0INV + i] * ((s[PTARGET + i] - ph) * s[H0INV + i]))
+
+
+def nh_omega_dot(s, unused_a, unused_b):
+    """nh_omega_dot, then the factors nh_v_press applies (VFAC)."""
+    x = s[BOXHI] - s[BOXLO]
+    y = s[BOXHI + 1] - s[BOXLO + 1]
+    if s[DIM] > 2.5:
+        volume = x * y * (s[BOXHI + 2] - s[BOXLO + 2])
+    else:
+        volume = x * y
+    dev = s[DEVIATORIC] > 0.5
+    if dev:
+        for i in range(3):
+            h = s[BOXHI + i] - s[BOXLO + i]
+            s[FDEV + i] = h * (s[SIGMA + i] * h)
+    mtk1 = 0.0
+    if s[MTK] > 0.5:
+        if int(s[PSTYLE]) == ISO:
+            mtk1 = s[TDOF] * s[BOLTZ] * s[TCUR]
+        else:
+            for i in range(3):
+                if s[PFLAG + i] > 0.5:
+                    mtk1 += s[MVV6 + i] * s[MVV2E]
+        mtk1 /= s[PDIM] * s[NATOMS]
+    s[MTK1] = mtk1
+    for i in range(3):
+        if s[PFLAG + i] > 0.5:
+            wm = s[OMEGAMASS + i]
+            f_omega = (s[PCUR + i] - s[PHYDRO]) * volume / (wm * s[NKTV2P]) + mtk1 / wm
+            if dev:
+                f_omega -= s[FDEV + i] / (wm * s[NKTV2P])
+            s[OMEGADOT + i] += f_omega * s[DTHALF]
+            s[OMEGADOT + i] *= s[PDRAG]
+    mtk2 = 0.0
+    if s[MTK] > 0.5:
+        for i in range(3):
+            if s[PFLAG + i] > 0.5:
+                mtk2 += s[OMEGADOT + i]
+        if s[PDIM] > 0.5:
+            mtk2 /= s[PDIM] * s[NATOMS]
+    s[MTK2] = mtk2
+    for i in range(3):
+        s[VFAC + i] = math.exp(-s[DT4] * (s[OMEGADOT + i] + mtk2))
+
+
+def nh_remap_factors(s, unused_a, unused_b):
+    """remap's book-keeping omega += dto omega_dot and the per-dimension box factors."""
+    for i in range(3):
+        s[OMEGA + i] += s[DTO] * s[OMEGADOT + i]
+    for i in range(3):
+        s[BOXF + i] = math.exp(s[DTO] * s[OMEGADOT + i]) if s[PFLAG + i] > 0.5 else 1.0
+
+
+def nhc_temp(s, final, unused):
+    """nhc_temp_integrate; ``final`` = 1 after the second Verlet half, where the current
+    temperature is the fresh reduction. The velocity factor of the step goes to FACTOR."""
+    m = int(s[M])
+    nc = int(s[NCT])
+    e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
+    boltz, tdof, t_target = s[BOLTZ], s[TDOF], s[TTARGET]
+    dthalf, dt4, dt8, tdrag = s[DTHALF], s[DT4], s[DT8], s[TDRAG]
+    if final > 0.5:
+        s[TCUR] = s[MVV] * s[TFACTOR]
+    ke_target = s[KETARGET]
+    f2 = s[TFREQ] * s[TFREQ]
+    s[em] = tdof * boltz * t_target / f2
+    for k in range(1, m):
+        s[em + k] = boltz * t_target / f2
+    t_current = s[TCUR]
+    kecurrent = tdof * boltz * t_current
+    s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
+    ncfac = 1.0 / nc
+    total = 1.0
+    for _ in range(nc):
+        for k in range(m - 1, 0, -1):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= tdrag
+            s[ed + k] *= expfac
+        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= tdrag
+        s[ed] *= expfac
+        factor_eta = math.exp(-ncfac * dthalf * s[ed])
+        total *= factor_eta
+        t_current *= factor_eta * factor_eta
+        kecurrent = tdof * boltz * t_current
+        s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
+        for k in range(m):
+            s[e + k] += ncfac * dthalf * s[ed + k]
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= expfac
+        for k in range(1, m):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= expfac
+    s[TCUR] = t_current
+    s[FACTOR] = total
+
+
+def nhc_press(s, unused_a, unused_b):
+    """nhc_press_integrate: the barostat's own chain, scaling omega_dot."""
+    m = int(s[M]) if s[TSTAT] > 0.5 else 0
+    mp = int(s[MP])
+    base = CHAIN + 4 * m + 1 if s[TSTAT] > 0.5 else CHAIN
+    e, ed, edd, em = base, base + mp, base + 2 * mp + 1, base + 3 * mp + 1
+    kt = s[BOLTZ] * s[TTARGET]
+    dthalf, dt4, dt8, pdrag = s[DTHALF], s[DT4], s[DT8], s[PDRAG]
+    kecurrent = 0.0
+    pdof = 0
+    for i in range(3):
+        if s[PFLAG + i] > 0.5:
+            kecurrent += s[OMEGAMASS + i] * s[OMEGADOT + i] * s[OMEGADOT + i]
+            pdof += 1
+    lkt_press = kt if int(s[PSTYLE]) == ISO else pdof * kt
+    s[edd] = (kecurrent - lkt_press) / s[em]
+    nc = int(s[NCP])
+    ncfac = 1.0 / nc
+    for _ in range(nc):
+        for k in range(mp - 1, 0, -1):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= pdrag
+            s[ed + k] *= expfac
+        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= pdrag
+        s[ed] *= expfac
+        for k in range(mp):
+            s[e + k] += ncfac * dthalf * s[ed + k]
+        factor_etap = math.exp(-ncfac * dthalf * s[ed])
+        for i in range(3):
+            if s[PFLAG + i] > 0.5:
+                s[OMEGADOT + i] *= factor_etap
+        kecurrent = 0.0
+        for i in range(3):
+            if s[PFLAG + i] > 0.5:
+                kecurrent += s[OMEGAMASS + i] * s[OMEGADOT + i] * s[OMEGADOT + i]
+        s[edd] = (kecurrent - lkt_press) / s[em]
+        s[ed] *= expfac
+        s[ed] += s[edd] * ncfac * dt4
+        s[ed] *= expfac
+        for k in range(1, mp):
+            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
+            s[ed + k] *= expfac
+            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - s[BOLTZ] * s[TTARGET]) / s[em + k]
+            s[ed + k] += s[edd + k] * ncfac * dt4
+            s[ed + k] *= expfac
+
+
+def nh_setup_masses(s, unused_a, unused_b):
+    """FixNH::setup's masses and initial chain forces (t_target already set)."""
+    t_target = s[TTARGET]
+    boltz = s[BOLTZ]
+    m = int(s[M]) if s[TSTAT] > 0.5 else 0
+    if s[TSTAT] > 0.5:
+        e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
+        f2 = s[TFREQ] * s[TFREQ]
+        s[em] = s[TDOF] * boltz * t_target / f2
+        for k in range(1, m):
+            s[em + k] = boltz * t_target / f2
+        for k in range(1, m):
+            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+    if s[PSTAT] > 0.5:
+        kt = boltz * t_target
+        nkt = (s[NATOMS] + 1.0) * kt
+        for i in range(3):
+            if s[PFLAG + i] > 0.5:
+                s[OMEGAMASS + i] = nkt / (s[PFREQ + i] * s[PFREQ + i])
+        mp = int(s[MP])
+        if mp > 0:
+            base = CHAIN + 4 * m + 1 if s[TSTAT] > 0.5 else CHAIN
+            ed, edd, em = base + mp, base + 2 * mp + 1, base + 3 * mp + 1
+            fm2 = s[PFREQMAX] * s[PFREQMAX]
+            s[em] = boltz * t_target / fm2
+            for k in range(1, mp):
+                s[em + k] = boltz * t_target / fm2
+            for k in range(1, mp):
+                s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+
+
+PROGRAMS = (nh_temperature, nh_pressure, nh_temp_target, nh_press_target, nh_omega_dot,
+            nh_remap_factors, nhc_temp, nhc_press, nh_setup_masses)
+
+
+def _size(mtchain, mpchain):
+    return CHAIN + 4 * mtchain + 1 + 4 * mpchain + 1
+
+
+class FixNH(Fix):
+    """Nose-Hoover thermostat and/or MTK barostat as LAMMPS's FixNH (``fix npt`` / ``fix nph``)."""
+
+    time_integrate = True
+    box_change = True
+    programs = PROGRAMS
+    tstat_style = True  # npt: the temp keyword is required; nph: refused
+
+    def __init__(self, fix_id, group, bit, opts):
+        super().__init__(fix_id, group, bit)
+        self.o = opts
+        self.tstat = opts["tstat"]
+        self.mtchain = opts["tchain"] if self.tstat else 0
+        self.mpchain = opts["pchain"]
+        self.sc = Values(np.zeros(_size(self.mtchain, self.mpchain)))
+        self._defined = False
+        self.vol0 = 0.0
+        self.t0 = 0.0
+
+    # --- parsing: LAMMPS's keywords and refusals ---------------------------------------------
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        style = cls.style
+        o = {"tstat": False, "pcouple": COUPLE_NONE, "p_start": [0.0] * 3, "p_stop": [0.0] * 3,
+             "p_period": [0.0] * 3, "p_flag": [0, 0, 0], "deviatoric": False, "drag": 0.0,
+             "dilate": "all", "tchain": 3, "pchain": 3, "mtk": True, "tloop": 1, "ploop": 1,
+             "nreset": 0, "fixedpoint": None, "ptemp": None, "t": (0.0, 0.0, 0.0), "iso_seen": None,
+             "z_keyword": False}
+        k = 0
+        n = len(args)
+
+        def need(count, key):
+            if k + count > n:
+                raise MdgpuError(f"Illegal fix {style} command: missing argument(s) for {key}")
+
+        while k < n:
+            key = args[k]
+            if key == "temp":
+                need(4, key)
+                t0, t1, tp = (parse.finite(a, "fix temp argument") for a in args[k + 1:k + 4])
+                if t0 <= 0.0:
+                    raise MdgpuError(f"Target temperature for fix {style} cannot be <= 0.0")
+                if t1 <= 0.0:
+                    raise MdgpuError(f"Target temperature for fix {style} cannot be <= 0.0")
+                if tp <= 0.0:
+                    raise MdgpuError(f"Temperature damping for fix {style} cannot be <= 0.0")
+                o["tstat"], o["t"] = True, (t0, t1, tp)
+                k += 4
+            elif key in ("iso", "aniso"):
+                need(4, key)
+                vals = [parse.finite(a, f"fix {style} {key} argument") for a in args[k + 1:k + 4]]
+                o["pcouple"] = COUPLE_XYZ if key == "iso" else COUPLE_NONE
+                o["p_start"], o["p_stop"], o["p_period"] = [vals[0]] * 3, [vals[1]] * 3, [vals[2]] * 3
+                o["p_flag"] = [1, 1, 1]
+                o["iso_seen"] = key
+                k += 4
+            elif key in ("x", "y", "z"):
+                need(4, key)
+                d = "xyz".index(key)
+                vals = [parse.finite(a, f"fix {style} {key} argument") for a in args[k + 1:k + 4]]
+                o["p_start"][d], o["p_stop"][d], o["p_period"][d] = vals
+                o["p_flag"][d] = 1
+                o["deviatoric"] = True
+                o["z_keyword"] = o["z_keyword"] or key == "z"
+                k += 4
+            elif key in ("tri", "xy", "xz", "yz"):
+                raise NotSupportedError(f"fix {style} {key} is not supported by mdgpu (no triclinic boxes)")
+            elif key in ("scalexy", "scalexz", "scaleyz", "flip"):
+                need(2, key)
+                parse.yesno(args[k + 1], key)
+                k += 2
+            elif key == "couple":
+                need(2, key)
+                if args[k + 1] not in COUPLES:
+                    raise MdgpuError(f"Illegal fix {style} couple option: {args[k + 1]}")
+                o["pcouple"] = COUPLES[args[k + 1]]
+                k += 2
+            elif key == "drag":
+                need(2, key)
+                o["drag"] = parse.finite(args[k + 1], "drag")
+                if o["drag"] < 0.0:
+                    raise MdgpuError(f"Invalid fix {style} drag argument: {args[k + 1]}")
+                k += 2
+            elif key == "ptemp":
+                need(2, key)
+                o["ptemp"] = parse.finite(args[k + 1], "ptemp")
+                if o["ptemp"] <= 0.0:
+                    raise MdgpuError(f"Invalid fix {style} ptemp argument: {args[k + 1]}")
+                k += 2
+            elif key == "dilate":
+                need(2, key)
+                o["dilate"] = args[k + 1]
+                k += 2
+            elif key in ("tchain", "pchain", "tloop", "ploop", "nreset"):
+                need(2, key)
+                v = parse.integer(args[k + 1], key)
+                low = 1 if key == "tchain" else 0
+                if v < low:
+                    raise MdgpuError(f"Invalid fix {style} {key} argument: {v}")
+                o[key] = v
+                k += 2
+            elif key == "mtk":
+                need(2, key)
+                o["mtk"] = parse.yesno(args[k + 1], "mtk")
+                k += 2
+            elif key == "fixedpoint":
+                need(4, key)
+                o["fixedpoint"] = [parse.finite(a, "fixedpoint") for a in args[k + 1:k + 4]]
+                k += 4
+            elif key in ("update", "disc", "isochoric"):
+                raise NotSupportedError(f"fix {style} keyword {key} is not supported by mdgpu")
+            else:
+                raise MdgpuError(f"Unknown fix {style} keyword: {key}")
+        if o["tloop"] < 1 or o["ploop"] < 1:
+            # LAMMPS accepts 0 and then divides by it; refuse instead of producing NaN
+            raise MdgpuError(f"fix {style} tloop and ploop must be at least 1")
+        if cls.tstat_style and not o["tstat"]:
+            raise MdgpuError(f"Temperature control must be used with fix {style}")
+        if not cls.tstat_style and o["tstat"]:
+            raise MdgpuError(f"Temperature control must not be used with fix {style}")
+        if not any(o["p_flag"]):
+            raise MdgpuError(f"Pressure control must be used with fix {style}")
+        if o["tstat"] and o["ptemp"] is not None:
+            raise MdgpuError(f"Thermostat in fix {style} is incompatible with ptemp command")
+        return cls(fix_id, group, bit, o)
+
+    def at_definition(self, sim, spacing=None):
+        """LAMMPS's checks at the fix command (dimension, periodicity, couple consistency) and
+        its default fixed point, the box centre now."""
+        o, style = self.o, self.style
+        box = sim.state.box
+        dim = box.dimension
+        pf, ps, pe, pp = o["p_flag"], o["p_start"], o["p_stop"], o["p_period"]
+        if dim == 2 and o["z_keyword"]:
+            raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
+        if dim == 2:
+            # iso and aniso control x and y only in 2-D
+            ps[2] = pe[2] = pp[2] = 0.0
+            pf[2] = 0
+        if dim == 2 and pf[2]:
+            raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
+        pc = o["pcouple"]
+        if dim == 2 and pc in (COUPLE_YZ, COUPLE_XZ):
+            raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
+        if (pc == COUPLE_XYZ and (not pf[0] or not pf[1])) or (pc == COUPLE_XYZ and dim == 3 and not pf[2]) \
+                or (pc == COUPLE_XY and (not pf[0] or not pf[1])) or (pc == COUPLE_YZ and (not pf[1] or not pf[2])) \
+                or (pc == COUPLE_XZ and (not pf[0] or not pf[2])):
+            raise MdgpuError(f"Invalid fix {style} command pressure settings")
+        for d in range(3):
+            if pf[d] and not box.periodic[d]:
+                raise MdgpuError(f"Cannot use fix {style} on a non-periodic {'xyz'[d]} dimension")
+
+        def differ(a, b):
+            return ps[a] != ps[b] or pe[a] != pe[b] or pp[a] != pp[b]
+        if (pc == COUPLE_XYZ and dim == 3 and (differ(0, 1) or differ(0, 2))) \
+                or (pc == COUPLE_XYZ and dim == 2 and differ(0, 1)) or (pc == COUPLE_XY and differ(0, 1)) \
+                or (pc == COUPLE_YZ and differ(1, 2)) or (pc == COUPLE_XZ and differ(0, 2)):
+            raise MdgpuError(f"Invalid fix {style} pressure settings")
+        if any(pf[d] and pp[d] <= 0.0 for d in range(3)):
+            raise MdgpuError(f"Fix {style} damping parameters must be > 0.0")
+        if o["dilate"] != "all":
+            if not sim.groups.exists(o["dilate"]):
+                raise MdgpuError(f"Fix {style} dilate group ID {o['dilate']} does not exist")
+        self.pstyle = ISO if (pc == COUPLE_XYZ or (dim == 2 and pc == COUPLE_XY)) else ANISO
+        if o["fixedpoint"] is None:
+            self.fixedpoint = [0.5 * (float(box.lo[d]) + float(box.hi[d])) for d in range(3)]
+        else:
+            self.fixedpoint = list(o["fixedpoint"])
+        self._defined = True
+
+    # --- run set-up ------------------------------------------------------------------------------
+    def demand_at(self, sim, step):
+        return Demand(virial=True)  # the barostat reads the pressure on every step
+
+    def _delta(self, sim):
+        delta = float(sim.step - sim.begin_step)
+        if delta != 0.0:
+            delta /= sim.end_step - sim.begin_step
+        return delta
+
+    def setup(self, sim):
+        if not self._defined:
+            self.at_definition(sim)
+        o, st, be = self.o, sim.state, sim.backend
+        u, dt = sim.units, sim.dt
+        box = st.box
+        dim = box.dimension
+        natoms, tdof, tfactor = group_dof(sim, 1)  # the fix's temperature compute is group all
+        if tdof <= 0:
+            raise MdgpuError(f"fix {self.id} {self.style}: no degrees of freedom")
+        pf = o["p_flag"]
+        freq = [1.0 / o["p_period"][d] if pf[d] else 0.0 for d in range(3)]
+        pfreq_max = max(freq)
+        self.dilate_bit = 1 if o["dilate"] == "all" else sim.groups.bit(o["dilate"])
+        lo = [float(v) for v in box.lo]
+        hi = [float(v) for v in box.hi]
+        s = np.array(self.sc.values(), dtype=np.float64)
+        if len(s) != _size(self.mtchain, self.mpchain):
+            s = np.zeros(_size(self.mtchain, self.mpchain))
+        if self.vol0 == 0.0:
+            xprd, yprd, zprd = hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]
+            self.vol0 = xprd * yprd * zprd if dim == 3 else xprd * yprd
+            s[H0INV:H0INV + 3] = [1.0 / (hi[d] - lo[d]) for d in range(3)]
+        t_start, t_stop, t_period = o["t"]
+        consts = {
+            DIM: dim, PSTYLE: self.pstyle, PCOUPLE: o["pcouple"], PFREQMAX: pfreq_max,
+            TSTAT: 1.0 if self.tstat else 0.0, TSTART: t_start, TSTOP: t_stop,
+            TFREQ: 1.0 / t_period if self.tstat else 0.0, M: self.mtchain, MP: self.mpchain,
+            NCT: o["tloop"], NCP: o["ploop"], DTHALF: 0.5 * dt, DT4: 0.25 * dt, DT8: 0.125 * dt,
+            DTO: 0.5 * dt,
+            TDRAG: (1.0 - (dt * (1.0 / t_period) * o["drag"] / o["tloop"])) if self.tstat else 1.0,
+            PDRAG: 1.0 - (dt * pfreq_max * o["drag"] / o["ploop"]),
+            MTK: 1.0 if o["mtk"] else 0.0, DEVIATORIC: 1.0 if o["deviatoric"] else 0.0, PSTAT: 1.0,
+            BOLTZ: u.boltz, NKTV2P: u.nktv2p, MVV2E: u.mvv2e, TDOF: tdof, TFACTOR: tfactor,
+            NATOMS: st.natoms, PTAIL: float(getattr(sim.tables, "ptail", 0.0)), VOL0: self.vol0,
+            PDIM: float(sum(pf)),
+        }
+        for key, val in consts.items():
+            s[key] = val
+        s[PFLAG:PFLAG + 3] = pf
+        s[PSTART:PSTART + 3] = o["p_start"]
+        s[PSTOP:PSTOP + 3] = o["p_stop"]
+        s[PFREQ:PFREQ + 3] = freq
+        s[FIXED:FIXED + 3] = self.fixedpoint
+        s[BOXLO:BOXLO + 3] = lo
+        s[BOXHI:BOXHI + 3] = hi
+        self.sc = be.scalars(s)
+        self._reduce_temperature(sim)
+        be.scalar_program(nh_temperature, self.sc)
+        delta = self._delta(sim)
+        if self.tstat:
+            be.scalar_program(nh_temp_target, self.sc, delta)
+            t_target = None
+        else:
+            if self.t0 == 0.0:
+                if o["ptemp"] is not None:
+                    self.t0 = o["ptemp"]
+                else:
+                    self.t0 = float(self.sc.values()[TSCALAR])
+                    if self.t0 < 1.0e-6:
+                        raise MdgpuError("Current temperature too close to zero, consider using ptemp keyword")
+            t_target = self.t0
+        # t_current = the temperature at set-up; TTARGET for nph = t0.
+        s = np.array(self.sc.values())
+        s[TCUR] = s[TSCALAR]
+        if t_target is not None:
+            s[TTARGET] = t_target
+        self.sc = be.scalars(s)
+        be.scalar_program(nh_press_target, self.sc, delta, self._reset_h0(sim))
+        be.virial_into(st, self.sc, VIR)
+        be.scalar_program(nh_pressure, self.sc)
+        be.scalar_program(nh_setup_masses, self.sc)
+
+    def _reset_h0(self, sim):
+        n = self.o["nreset"]
+        return 1.0 if (n > 0 and (sim.step - sim.begin_step) % n == 0) else 0.0
+
+    def _reduce_temperature(self, sim):
+        be = sim.backend
+        be.group_reduce(sim.state, 1, "mvv", self.sc, MVV)
+        if self.pstyle != ISO:
+            be.group_reduce(sim.state, 1, "mvv6", self.sc, MVV6)
+
+    # --- the step -----------------------------------------------------------------------------
+    def initial_integrate(self, sim):
+        be, st, sc = sim.backend, sim.state, self.sc
+        delta = self._delta(sim)
+        if self.mpchain:
+            be.scalar_program(nhc_press, sc)
+        if self.tstat:
+            be.scalar_program(nh_temp_target, sc, delta)
+            be.scalar_program(nhc_temp, sc, 0.0)
+            be.group_scale_v(st, self.bit, sc, FACTOR)
+        self._reduce_temperature(sim)
+        be.scalar_program(nh_temperature, sc)
+        be.scalar_program(nh_pressure, sc)
+        be.scalar_program(nh_press_target, sc, delta, self._reset_h0(sim))
+        be.scalar_program(nh_omega_dot, sc)
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+        dtf = half_dtf(sim)
+        be.final_integrate(st, dtf, self.bit)  # nve_v: v += dtf f / m
+        self._remap(sim)
+        be.initial_integrate(st, sim.dt, 0.0, self.bit)  # nve_x: x += dt v
+        self._remap(sim)
+
+    def _remap(self, sim):
+        be = sim.backend
+        be.scalar_program(nh_remap_factors, self.sc)
+        be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"]))
+
+    def final_integrate(self, sim):
+        be, st, sc = sim.backend, sim.state, self.sc
+        be.final_integrate(st, half_dtf(sim), self.bit)
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+        self._reduce_temperature(sim)
+        be.scalar_program(nh_temperature, sc)
+        # t_current = the fresh temperature (tdof fixed at set-up)
+        be.virial_into(st, sc, VIR)
+        be.scalar_program(nh_pressure, sc)
+        be.scalar_program(_take_tcur, sc)
+        be.scalar_program(nh_omega_dot, sc)
+        if self.tstat:
+            be.scalar_program(nhc_temp, sc, 1.0)
+            be.group_scale_v(st, self.bit, sc, FACTOR)
+        if self.mpchain:
+            be.scalar_program(nhc_press, sc)
+
+    # --- thermo ----------------------------------------------------------------------------------
+    def ecouple(self):
+        """FixNH::compute_scalar: chain, barostat kinetic + PV work, barostat chain, strain."""
+        s = self.sc.values()
+        kt = s[BOLTZ] * s[TTARGET]
+        energy = 0.0
+        m, mp = self.mtchain, self.mpchain
+        if self.tstat:
+            e, ed, em = CHAIN, CHAIN + m, CHAIN + 3 * m + 1
+            energy += s[KETARGET] * s[e] + 0.5 * s[em] * s[ed] * s[ed]
+            for k in range(1, m):
+                energy += kt * s[e + k] + 0.5 * s[em + k] * s[ed + k] * s[ed + k]
+        volume = _volume(s)
+        lkt_press = 0.0
+        for i in range(3):
+            if s[PFLAG + i] > 0.5:
+                energy += 0.5 * s[OMEGADOT + i] * s[OMEGADOT + i] * s[OMEGAMASS + i] + \
+                    s[PHYDRO] * (volume - s[VOL0]) / (s[PDIM] * s[NKTV2P])
+                lkt_press += kt
+        if mp:
+            base = CHAIN + 4 * m + 1 if self.tstat else CHAIN
+            e, ed, em = base, base + mp, base + 3 * mp + 1
+            energy += lkt_press * s[e] + 0.5 * s[em] * s[ed] * s[ed]
+            for k in range(1, mp):
+                energy += kt * s[e + k] + 0.5 * s[em + k] * s[ed + k] * s[ed + k]
+        if s[DEVIATORIC] > 0.5:
+            d = [s[SIGMA + i] * ((s[BOXHI + i] - s[BOXLO + i]) * (s[BOXHI + i] - s[BOXLO + i])) for i in range(3)]
+            energy += 0.5 * (d[0] + d[1] + d[2]) / s[NKTV2P]
+        return float(energy)
+
+
+def _take_tcur(s, unused_a, unused_b):
+    """final_integrate's t_current = temperature->compute_scalar()."""
+    s[TCUR] = s[TSCALAR]
+
+
+FixNH.programs = PROGRAMS + (_take_tcur,)
