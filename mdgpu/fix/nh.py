@@ -380,12 +380,11 @@ class FixNH(Fix):
             if key == "temp":
                 need(4, key)
                 t0, t1, tp = (parse.finite(a, "fix temp argument") for a in args[k + 1:k + 4])
-                if t0 <= 0.0:
-                    raise MdgpuError(f"Target temperature for fix {style} cannot be <= 0.0")
-                if t1 <= 0.0:
-                    raise MdgpuError(f"Target temperature for fix {style} cannot be <= 0.0")
+                # the words of the LAMMPS the tests run against (22 Jul 2025)
+                if t0 <= 0.0 or t1 <= 0.0:
+                    raise MdgpuError(f"Target temperature for fix {style} cannot be 0.0")
                 if tp <= 0.0:
-                    raise MdgpuError(f"Temperature damping for fix {style} cannot be <= 0.0")
+                    raise MdgpuError(f"Fix {style} damping parameters must be > 0.0")
                 o["tstat"], o["t"] = True, (t0, t1, tp)
                 k += 4
             elif key in ("iso", "aniso"):
@@ -459,7 +458,7 @@ class FixNH(Fix):
         if cls.tstat_style and not o["tstat"]:
             raise MdgpuError(f"Temperature control must be used with fix {style}")
         if not cls.tstat_style and o["tstat"]:
-            raise MdgpuError(f"Temperature control must not be used with fix {style}")
+            raise MdgpuError(f"Temperature control can not be used with fix {style}")
         if not any(o["p_flag"]):
             raise MdgpuError(f"Pressure control must be used with fix {style}")
         if o["tstat"] and o["ptemp"] is not None:
