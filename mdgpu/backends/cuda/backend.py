@@ -22,6 +22,8 @@ from ...errors import MdgpuError
 from ..base import Backend, ForceResult, Values
 from . import control as C
 from .cell_list import VARIANTS, CellList
+from .. import box_change as box_change_host
+from .box_change import REGRID
 from .box_extent import face_codes
 from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, program_kernel
@@ -82,7 +84,11 @@ class CUDABackend(Backend):
         self.cutneigh_max = tables.cut_max + skin
         # No images along z in 2-D; non-periodic dimensions keep the cells made here while
         # the box shrink-wraps (atoms beyond them land in the edge cells: see cell_index).
-        self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max, box.image_periodic)
+        # A barostat changes the box without a host round trip: cells get headroom so they stay
+        # longer than the cutoff while the box shrinks by up to 1/GROW (checked on the device).
+        self.box_change = box_change_host.checks_box(box)
+        grow = 1.15 if self.box_change else 1.0
+        self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max * grow, box.image_periodic)
         if n >= g.max_atoms():
             raise MdgpuError(f"{n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
                              "with this box's image shifts")
@@ -139,6 +145,8 @@ class CUDABackend(Backend):
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
+        self.box_hold = cuda.to_device(np.concatenate([box.lo, box.hi]).astype(S))
+        self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
 
     @staticmethod
     def _host_mask(state):
@@ -172,6 +180,8 @@ class CUDABackend(Backend):
                          self.types, self.ids, self.mask, self.cell_of, self.cells.cell_atoms)
         self._enqueue_list(gate)
         self._launch(k.save_positions, blocks(n), self.ctl, gate, self.x, n, self.xhold)
+        if self.box_change:
+            self._launch(k.save_box, 1, self.ctl, gate, self.lo, self.hi, self.box_hold)
         self._built = True
 
     def _enqueue_list(self, gate):
@@ -221,6 +231,12 @@ class CUDABackend(Backend):
         if not self._built:
             self.build_neighbors(state)
             return True
+        if self.box_change and check:
+            # LAMMPS's trigger shrinks with the box motion since the last build: recheck here,
+            # after the fix's second remap (the fused check in initial_integrate came before it)
+            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
+            self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
+                         self.box_hold, 2.0 * float(half_skin))
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         # With check no the schedule is known on the host (every/delay from the last build;
         # the host never sets FORCE_BUILD): the gated build launches are enqueued only on the
@@ -270,6 +286,13 @@ class CUDABackend(Backend):
             # No read-back on force-only steps: finiteness is reported on the next energy step
             # (the device flag is sticky), not every step as the host backends do.
             return ForceResult(None, None)
+        if virial and not energy:
+            # a barostat's every-step demand: the sums stay on the device (virial_into);
+            # the host copy is made only if someone reads ForceResult.virial
+            nb = min(REDUCE_BLOCKS, blocks(self.n))
+            self._launch(self.k.sum_rows, nb, self.evatom, 7, self.n, self.partial)
+            self._launch(self.k.sum_rows, 1, self.partial, 7, nb, self.sums)
+            return _DeviceVirial(self)
         sums = self._sum_rows(self.evatom, 7)
         finite = not bool(self._read_control()[C.NONFINITE])
         return ForceResult(float(sums[0]) if energy else None, sums[1:7].astype(np.float64) if virial else None,
@@ -318,6 +341,22 @@ class CUDABackend(Backend):
     def group_scale_v(self, state, bit, sc, slot):
         self._launch(self.k.group_scale, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
 
+    def group_scale_v3(self, state, bit, sc, slot):
+        self._launch(self.k.group_scale3, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
+
+    def box_dilate(self, state, bit, sc, slot, dims):
+        g = self.grid
+        self._launch(self.k.box_new, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, sc.data,
+                     int(slot), int(bool(dims[0])), int(bool(dims[1])), int(bool(dims[2])),
+                     float(self.cutneigh_max * 1.000000001))
+        self._launch(self.k.dilate_atoms, blocks(self.n), self.x, self.mask, int(bit), self.n, self.box_old,
+                     self.lo, self.L)
+        self._launch(self.k.update_shifts, blocks(g.ncodes), self.shifts, self.L, int(g.smax), int(g.base),
+                     int(g.ncodes))
+
+    def virial_into(self, state, sc, slot):
+        self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))
+
     def group_add(self, state, bit, which, sc, slot):
         self._launch(self.k.group_add, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
                      self.n, sc.data, int(slot))
@@ -358,7 +397,11 @@ class CUDABackend(Backend):
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
             self._enqueue_build(C.ALWAYS, NEVER)
-        if self.shrink:
+        if self.box_change:
+            if int(self._read_control()[REGRID]):
+                raise MdgpuError("the box shrank by more than the cell grid made at the run's set-up allows "
+                                 "(13% in a length): split the run into shorter runs")
+        if self.shrink or self.box_change:
             state.box.lo = self.lo.copy_to_host().astype(np.float64)
             state.box.hi = self.hi.copy_to_host().astype(np.float64)
         state.x = np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64)
@@ -410,3 +453,18 @@ class CUDABackend(Backend):
         if self.force_path != "list" or self.n == 0:
             return 0
         return int(self.count.copy_to_host()[:self.n].sum()) // 2
+
+
+class _DeviceVirial(ForceResult):
+    """ForceResult of a virial-only evaluation whose sums are still on the device."""
+
+    def __init__(self, backend):
+        self._backend = backend
+        self._w = None
+        self.energy, self.finite, self.eatom, self.vatom = None, True, None, None
+
+    @property
+    def virial(self):
+        if self._w is None:
+            self._w = self._backend.sums.copy_to_host()[1:7, 0].astype(np.float64)
+        return self._w

@@ -17,10 +17,11 @@ from .precision import BLOCK
 
 GROUP_ROWS = 6
 # quantity codes of group_partial, with the number of values each sums
-Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA, Q_SUM = range(8)
+Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA, Q_SUM, Q_MVV6 = range(9)
 # Q_SUM sums the vector passed as ``v`` unweighted: the backend passes f for quantity "f".
 QUANTITY = {"count": (Q_COUNT, 1), "mass": (Q_MASS, 1), "mvv": (Q_MVV, 1), "mv": (Q_MV, 3), "mx": (Q_MX, 3),
-            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6), "f": (Q_SUM, 3)}
+            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6), "f": (Q_SUM, 3),
+            "mvv6": (Q_MVV6, 6)}
 _CACHE = {}
 
 
@@ -66,6 +67,13 @@ def make_group_kernels(prec):
                 acc[0] += m * vx
                 acc[1] += m * vy
                 acc[2] += m * vz
+            elif q == Q_MVV6:
+                acc[0] += m * vx * vx
+                acc[1] += m * vy * vy
+                acc[2] += m * vz * vz
+                acc[3] += m * vx * vy
+                acc[4] += m * vx * vz
+                acc[5] += m * vy * vz
             elif q == Q_SUM:
                 acc[0] += vx
                 acc[1] += vy

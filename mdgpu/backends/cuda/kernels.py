@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
+from . import box_change, box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
 
 i32, i64 = types.int32, types.int64
@@ -68,6 +68,13 @@ def _signatures(prec):
         "kinetic_terms": [(S2, I1, S1, i64, S2)],
         "shrink_wrap": [(*ctl, S2, i64, S1, S1, S1, S1, S1, S1, I1)],
         "count_beyond_fixed": [(I1, S2, i64, S1, S1, I1)],
+        "box_new": [(I1, S1, S1, S1, S1, arr(types.float64), arr(types.float64), i64, i64, i64, i64, types.float64)],
+        "dilate_atoms": [(S2, I1, i64, i64, arr(types.float64), S1, S1)],
+        "update_shifts": [(S2, S1, i64, i64, i64)],
+        "save_box": [(*ctl, S1, S1, S1)],
+        "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
+        "virial_copy": [(A2, arr(types.float64), i64)],
+        "group_scale3": [(S2, I1, i64, i64, arr(types.float64), i64)],
         "sum_rows": [(A2, i64, i64, A2)],  # also the kinetic rows: storage == accumulator dtype
     }
 
@@ -100,6 +107,10 @@ def pyfuncs(prec, pair=None) -> dict:
         "build_full_list": neighbor_list.build_full_list,
         "closest_pair": neighbor_list.closest_pair,
         "sum_rows": reduce.make_reduce_kernel(prec),
+        "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms,
+        "update_shifts": box_change.update_shifts, "save_box": box_change.save_box,
+        "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
+        "group_scale3": box_change.group_scale3,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
