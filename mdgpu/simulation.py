@@ -79,6 +79,9 @@ class RunStats:
     dangerous: int = 0
     energy_evals: int = 0
     force_evals: int = 0
+    # evaluations that tallied energy or virial, and per-atom energy/virial (asked by demand)
+    tally_evals: int = 0
+    peratom_evals: int = 0
     timers: dict = field(default_factory=dict)
 
 
@@ -330,6 +333,8 @@ class Simulation:
             result = self.backend.compute_forces(st, demand.energy, demand.virial)
         # Per-atom computes (pe/atom, stress/atom) read eatom/vatom of this step from here.
         self.force_result, self.force_step = result, self.step
+        self.stats.tally_evals += bool(demand.energy or demand.virial)
+        self.stats.peratom_evals += bool(demand.peratom)
         return result
 
     def _print_thermo(self, result, header=False):

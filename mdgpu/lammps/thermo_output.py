@@ -95,9 +95,11 @@ class LammpsThermo(Reporter):
         summary = lmplog.run_summary(**info["summary"], units=sim.units)
         sim.output.print(summary if info["post"] else summary.splitlines()[0])
         stats = sim.stats
+        peratom = (f"per-atom energy/virial on {stats.peratom_evals}" if stats.peratom_evals
+                   else "no per-atom energy or virial")
         sim.output.print(f"mdgpu computed forces on {stats.force_evals} steps, energy/virial on "
-                         f"{stats.energy_evals} of them (thermo output steps only); finiteness of "
-                         f"forces and positions checked on every step; no per-atom energy or virial")
+                         f"{stats.tally_evals} of them (the steps that print or use them), {peratom}; "
+                         f"finiteness of forces and positions checked on every step")
         count, setup_s, loop_s = info.get("compile", (0, 0.0, 0.0))
         if count:
             sim.output.print(f"mdgpu: numba compiled or loaded {count} kernels, {setup_s:.3g} s at set-up and "
