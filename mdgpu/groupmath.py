@@ -58,6 +58,10 @@ def omega_program(s, base, unused):
         s[o + 11] = a20 * lx + a21 * ly + a22 * lz
 
 
+# Components of the kinetic-energy tensor in LAMMPS's order (xx yy zz xy xz yz).
+KE_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
 def group_sums(state, sel, quantity, center=None):
     """Sum over the atoms in ``sel`` of one group quantity (see Backend.group_reduce)."""
     if quantity == "count":
@@ -72,6 +76,11 @@ def group_sums(state, sel, quantity, center=None):
         return np.array([float((m * (v * v).sum(axis=1)).sum())])
     if quantity == "mv":
         return (v * m[:, None]).sum(axis=0)
+    if quantity == "ke_tensor":
+        # sum m (v - c)_a (v - c)_b, xx yy zz xy xz yz (c: a velocity, compute temp/com's vcm)
+        if center is not None:
+            v = v - np.asarray(center, dtype=np.float64)
+        return np.array([float((m * v[:, a] * v[:, b]).sum()) for a, b in KE_PAIRS])
     xu = state.unwrapped()[sel]
     if quantity == "mx":
         return (xu * m[:, None]).sum(axis=0)

@@ -315,7 +315,7 @@ class Simulation:
             comp.clear()  # the state may have changed since a value was cached at this step
             comp.init(self)
         self._demanders = [c for c in (*self.fixes, *self.dumps) if hasattr(c, "demand_at")]
-        result = self._compute_forces(self._demand(self.step, True))
+        result = self._last_result = self._compute_forces(self._demand(self.step, True))
         self._check_finite(result, self.step)
         # Fixes set up through the backend's group primitives: no copy to the host first.
         for fix in self.fixes:
@@ -387,7 +387,7 @@ class Simulation:
                 self.stats.builds += 1
             c = pc()
             out = self._thermo_due(step, last_step)
-            result = self._compute_forces(self._demand(step, out))
+            result = self._last_result = self._compute_forces(self._demand(step, out))
             self.stats.force_evals += 1
             self._check_finite(result, step)
             d = pc()

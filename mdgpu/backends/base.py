@@ -130,8 +130,10 @@ class Backend:
     # Values made by :meth:`scalars`; on cuda all of them stay on the device (no transfer).
     #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
     #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
-    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce).
-    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3}
+    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce);
+    #: "ke_tensor": sum m (v - c)_a (v - c)_b (xx yy zz xy xz yz; c at ``center``, a velocity, or 0).
+    QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3,
+                  "ke_tensor": 6}
 
     def scalars(self, values, dtype=np.float64) -> Values:
         """A backend-resident copy of ``values`` (uploaded once)."""
@@ -150,6 +152,10 @@ class Backend:
 
     def group_scale_v(self, state, bit, sc, slot) -> None:
         """v *= sc[slot]."""
+        raise NotImplementedError
+
+    def group_scale_v3(self, state, bit, sc, slot) -> None:
+        """v[:, d] *= sc[slot + d], d = 0, 1, 2 (a thermostat scaling some components only)."""
         raise NotImplementedError
 
     def group_add(self, state, bit, which, sc, slot) -> None:

@@ -42,6 +42,10 @@ class HostGroupOps:
         sel = self._sel(state, bit)
         state.v[sel] *= sc.data[slot]
 
+    def group_scale_v3(self, state, bit, sc, slot):
+        sel = self._sel(state, bit)
+        state.v[sel] *= sc.data[slot:slot + 3]
+
     def group_add(self, state, bit, which, sc, slot):
         getattr(state, which)[self._sel(state, bit)] += sc.data[slot:slot + 3]
 

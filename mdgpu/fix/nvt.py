@@ -101,6 +101,8 @@ def nvt_half_step(s, t_target, final):
 @fix_style("nvt")
 class FixNVT(Fix):
     time_integrate = True
+    # f_ID in thermo: the energy the thermostat exchanged (LAMMPS's compute_scalar, extensive)
+    extscalar = True
     programs = (nvt_setup, nvt_half_step)
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, tchain=3, tloop=1, drag=0.0):
@@ -167,6 +169,9 @@ class FixNVT(Fix):
         be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
         be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 1.0)
         be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+
+    def compute_scalar(self, sim):
+        return self.ecouple()
 
     def ecouple(self):
         s = self.sc.values()

@@ -37,6 +37,8 @@ def rescale_decide(s, t_target, unused):
 
 @fix_style("temp/rescale")
 class FixTempRescale(Fix):
+    # f_ID in thermo: the energy the thermostat exchanged (LAMMPS's compute_scalar, extensive)
+    extscalar = True
     programs = (rescale_decide,)
 
     def __init__(self, fix_id, group, bit, nevery, t_start, t_stop, window, fraction):
@@ -82,6 +84,9 @@ class FixTempRescale(Fix):
     def _check(self, s):
         if s[ZERO_T] != 0.0:
             raise MdgpuError(f"fix {self.id} temp/rescale: cannot rescale a temperature of 0")
+
+    def compute_scalar(self, sim):
+        return self.ecouple()
 
     def ecouple(self):
         s = self.sc.values()

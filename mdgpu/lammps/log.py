@@ -27,13 +27,13 @@ EXTENSIVE = {"pe", "ke", "etotal", "evdwl", "epair", "emol", "enthalpy", "ecoupl
 
 
 def header_name(keyword: str) -> str:
-    if keyword.startswith("v_"):
+    if keyword.startswith(("v_", "c_", "f_")):  # LAMMPS prints references as written
         return keyword
     return THERMO_KEYWORDS[keyword][0]
 
 
 def is_int_keyword(keyword: str) -> bool:
-    return not keyword.startswith("v_") and THERMO_KEYWORDS[keyword][1]
+    return not keyword.startswith(("v_", "c_", "f_")) and THERMO_KEYWORDS[keyword][1]
 
 
 def thermo_header(keywords) -> str:

@@ -10,25 +10,114 @@ from __future__ import annotations
 import math
 import time
 
-from .. import thermo as th
-from ..errors import MdgpuError
+import re
+
+from ..compute.base import NOTHING, Demand
+from ..errors import MdgpuError, NotSupportedError
 from ..reporting import Reporter
 from . import log as lmplog
 
 VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
 ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
+TEMP_KEYWORDS = ("temp", "ke", "etotal", "econserve", "enthalpy")
+PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
+# c_ID, c_ID[I], c_ID[I][J] (f_ likewise): LAMMPS's thermo references to computes and fixes
+REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
+# Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
+# not supported rather than with LAMMPS's "does not compute" message).
+FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "setforce": "vector", "addforce": "scalar vector",
+                           "aveforce": "vector", "langevin": "scalar", "wall/reflect": "",
+                           "momentum": ""}
+
+
+def parse_reference(keyword):
+    """(kind "c"|"f", ID, index or 0, second index or 0) of a c_/f_ keyword, None otherwise."""
+    m = REFERENCE.match(keyword)
+    if m is None:
+        return None
+    return m.group(1), m.group(2), int(m.group(3) or 0), int(m.group(4) or 0)
+
+
+def _find_fix(sim, fid):
+    for f in sim.fixes:
+        if f.id == fid:
+            return f
+    return None
+
+
+def check_reference(sim, keyword):
+    """LAMMPS's checks of a c_/f_ thermo keyword at run set-up (Thermo::init); returns the
+    compute or fix it names."""
+    kind, rid, i, j = parse_reference(keyword)
+    if kind == "c":
+        comp = sim.computes.get(rid)
+        if comp is None:
+            raise MdgpuError(f"Could not find thermo custom compute ID: {rid}")
+        if j:
+            raise MdgpuError(f"Thermo custom compute {rid} does not compute an array")
+        if i == 0 and not comp.scalar_flag:
+            raise MdgpuError(f"Thermo custom compute {rid} does not compute a scalar")
+        if i and not comp.vector_flag:
+            raise MdgpuError(f"Thermo custom compute {rid} does not compute a vector")
+        if i and i > comp.size_vector:
+            raise MdgpuError(f"Thermo custom compute {rid} vector is accessed out-of-range")
+        return comp
+    fix = _find_fix(sim, rid)
+    if fix is None:
+        raise MdgpuError(f"Could not find thermo custom fix ID: {rid}")
+    want = "array" if j else "vector" if i else "scalar"
+    has = getattr(fix, f"compute_{want}", None) is not None
+    if not has and want in FIX_OUTPUT_NOT_MODELLED.get(fix.style, "").split():
+        raise NotSupportedError(f"the global {want} of fix {fix.style} (thermo keyword {keyword}) is not "
+                                "supported by mdgpu")
+    if not has:
+        raise MdgpuError(f"Thermo custom fix {rid} does not compute a{'n' if want == 'array' else ''} {want}")
+    if i and i > getattr(fix, "size_vector", 0):
+        raise MdgpuError(f"Thermo custom fix {rid} vector is accessed out-of-range")
+    return fix
+
+
+def thermo_compute(sim, role):
+    """The compute thermo uses for ``role`` ("temp", "press", "pe"): thermo_temp,
+    thermo_press, thermo_pe unless thermo_modify named others."""
+    from .commands.computes import thermo_computes
+    cid = getattr(sim.reporter, f"{role}_id", f"thermo_{role}")
+    comp = thermo_computes(sim).get(cid)
+    if comp is None:
+        raise MdgpuError(f"Could not find thermo compute with ID {cid}")
+    return comp
 
 
 class LammpsThermo(Reporter):
     """Thermo rows and run messages in LAMMPS's log format (settings: ``sim.thermo_settings``)."""
 
+    temp_id, press_id, pe_id = "thermo_temp", "thermo_press", "thermo_pe"
+
     def needs(self, sim):
+        """The Demand of the printed keywords: energy and virial for the built-in keywords
+        that read them, every v_ (a variable may read anything), and the demand of each
+        compute a keyword invokes (thermo_pe: energy; thermo_press: virial; c_ID: its own)."""
         kw = sim.thermo_settings.keywords
         energy = any(k in ENERGY_KEYWORDS or k.startswith("v_") for k in kw)
         virial = any(k in VIRIAL_KEYWORDS or k.startswith("v_") for k in kw)
-        return energy, virial
+        d = Demand(energy, virial)
+        for k in kw:
+            ref = parse_reference(k)
+            if ref is not None and ref[0] == "c" and ref[1] in sim.computes:
+                d = d | _compute_demand(sim, sim.computes[ref[1]])
+        return d
 
     def run_start(self, sim):
+        from .commands.computes import thermo_computes
+        thermo_computes(sim)
+        sim._computes_live = True
+        for k in sim.thermo_settings.keywords:
+            if parse_reference(k) is not None:
+                check_reference(sim, k)
+        for role in ("temp", "press", "pe"):
+            if any(k in keys for k in sim.thermo_settings.keywords
+                   for keys in [{"temp": TEMP_KEYWORDS, "press": VIRIAL_KEYWORDS, "pe": PE_KEYWORDS}[role]]):
+                thermo_compute(sim, role)
         out = sim.output
         out.print("Setting up Verlet run ...")
         out.print(f"  Unit style    : {sim.units.name}\n  Current step  : {sim.step}\n  Time step     : {sim.dt:g}")
@@ -81,6 +170,7 @@ class LammpsThermo(Reporter):
             sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
 
     def run_end(self, sim, info):
+        sim._computes_live = False  # between runs computes read the (synced) host state
         summary = lmplog.run_summary(**info["summary"], units=sim.units)
         sim.output.print(summary if info["post"] else summary.splitlines()[0])
         stats = sim.stats
@@ -93,6 +183,14 @@ class LammpsThermo(Reporter):
 def thermo_keyword(sim, name, result=None):
     """Value of a thermo keyword now, normalised as thermo prints it (``norm``)."""
     return ThermoContext(sim, result if result is not None else sim._last_result).value(name)
+
+
+def _compute_demand(sim, comp):
+    d = comp.demand
+    temp_id = getattr(comp, "id_temp", None)
+    if temp_id is not None and temp_id in sim.computes and sim.computes[temp_id] is not comp:
+        d = d | sim.computes[temp_id].demand
+    return d
 
 
 class ThermoContext:
@@ -129,12 +227,15 @@ class ThermoContext:
                 return 0.0
             return (sim.step - step0) * (sim.dt if k == "tpcpu" else 1.0) / wall
         if k == "temp":
-            return th.temperature(st, sim.units, sim.temp_count) if n else 0.0
+            return thermo_compute(sim, "temp").scalar(sim) if n else 0.0
         # Extensive keywords are divided by the atom count as LAMMPS's thermo does it: each
         # energy on its own, sums of them from the divided parts (same rounding).
         if k == "ke":
-            return self._norm(th.kinetic_energy(self.value("temp"), th.temperature_dof(st, sim.temp_count), sim.units))
-        if k in ("pe", "epair", "evdwl"):  # LAMMPS adds the tail energy to all three
+            temp = thermo_compute(sim, "temp")
+            return self._norm(self.value("temp") * (0.5 * temp.dof * sim.units.boltz))
+        if k == "pe":
+            return self._norm(thermo_compute(sim, "pe").scalar(sim))
+        if k in ("epair", "evdwl"):  # LAMMPS adds the tail energy to both
             e = self._energy()
             return self._norm(e + sim.tables.etail / vol)
         if k == "emol":
@@ -158,25 +259,42 @@ class ThermoContext:
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
         if k == "press":
-            w = self._virial()
-            dim = st.box.dimension
-            return th.pressure(self.value("temp"), th.temperature_dof(st, sim.temp_count), float(w[:dim].sum()),
-                               vol, sim.tables.ptail, sim.units, dim)
+            return thermo_compute(sim, "press").scalar(sim)
         if k in self.PRESSURE_INDEX:
-            w = self._virial()
-            idx = self.PRESSURE_INDEX[k]
-            if st.box.dimension == 2 and 2 in idx[1:]:
-                return 0.0  # LAMMPS reports no z components in 2-D
-            m = st.per_atom_mass()
-            kin = float((m * st.v[:, idx[1]] * st.v[:, idx[2]]).sum()) * sim.units.mvv2e
-            inv_v = 1.0 / vol
-            tail = sim.tables.ptail * inv_v if idx[0] < 3 else 0.0
-            return (kin + (float(w[idx[0]]) + tail)) * inv_v * sim.units.nktv2p
+            return float(thermo_compute(sim, "press").vector(sim)[self.PRESSURE_INDEX[k][0]])
+        if k.startswith(("c_", "f_")):
+            return self._reference(k)
         if k.startswith("v_"):
             if sim.variables is None:
                 raise MdgpuError(f"thermo keyword {k}: no variables are defined")
             return sim.variables.evaluate_formula(k)
         raise MdgpuError(f"unknown thermo keyword {k}")
+
+    def _reference(self, k):
+        """c_ID, c_ID[I], f_ID, f_ID[I] with LAMMPS's normalisation: extensive values are
+        divided by the atom count when norm is yes."""
+        sim = self.sim
+        ref = parse_reference(k)
+        if ref is None:
+            raise MdgpuError(f"unknown thermo keyword {k}")
+        kind, _, i, _ = ref
+        obj = check_reference(sim, k)
+        if kind == "c":
+            if i == 0:
+                return self._norm(obj.scalar(sim)) if obj.extscalar else obj.scalar(sim)
+            value = float(obj.vector(sim)[i - 1])
+            ext = obj.extvector
+        else:
+            if i == 0:
+                value = float(obj.compute_scalar(sim))
+                return self._norm(value) if getattr(obj, "extscalar", False) else value
+            value = float(obj.compute_vector(sim)[i - 1])
+            ext = getattr(obj, "extvector", False)
+        if ext is True or ext == 1:
+            return self._norm(value)
+        if ext not in (False, 0):  # a per-entry list (LAMMPS's extlist)
+            return self._norm(value) if ext[i - 1] else value
+        return value
 
     def _energy(self):
         if self.result is None or self.result.energy is None:

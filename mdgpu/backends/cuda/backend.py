@@ -318,6 +318,9 @@ class CUDABackend(Backend):
     def group_scale_v(self, state, bit, sc, slot):
         self._launch(self.k.group_scale, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
 
+    def group_scale_v3(self, state, bit, sc, slot):
+        self._launch(self.k.group_scale3, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
+
     def group_add(self, state, bit, which, sc, slot):
         self._launch(self.k.group_add, blocks(self.n), self.v if which == "v" else self.f, self.mask, int(bit),
                      self.n, sc.data, int(slot))

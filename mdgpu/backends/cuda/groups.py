@@ -17,10 +17,11 @@ from .precision import BLOCK
 
 GROUP_ROWS = 6
 # quantity codes of group_partial, with the number of values each sums
-Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA, Q_SUM = range(8)
+Q_COUNT, Q_MASS, Q_MVV, Q_MV, Q_MX, Q_ANGMOM, Q_INERTIA, Q_SUM, Q_KE = range(9)
 # Q_SUM sums the vector passed as ``v`` unweighted: the backend passes f for quantity "f".
 QUANTITY = {"count": (Q_COUNT, 1), "mass": (Q_MASS, 1), "mvv": (Q_MVV, 1), "mv": (Q_MV, 3), "mx": (Q_MX, 3),
-            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6), "f": (Q_SUM, 3)}
+            "angmom": (Q_ANGMOM, 3), "inertia": (Q_INERTIA, 6), "f": (Q_SUM, 3),
+            "ke_tensor": (Q_KE, 6)}
 _CACHE = {}
 
 
@@ -66,6 +67,15 @@ def make_group_kernels(prec):
                 acc[0] += m * vx
                 acc[1] += m * vy
                 acc[2] += m * vz
+            elif q == Q_KE:
+                # the KE tensor about the velocity at ``center`` (0 when none)
+                dx, dy, dz = vx - cx, vy - cy, vz - cz
+                acc[0] += m * dx * dx
+                acc[1] += m * dy * dy
+                acc[2] += m * dz * dz
+                acc[3] += m * dx * dy
+                acc[4] += m * dx * dz
+                acc[5] += m * dy * dz
             elif q == Q_SUM:
                 acc[0] += vx
                 acc[1] += vy
@@ -118,6 +128,12 @@ def make_group_kernels(prec):
             fac = S(sc[slot])
             for d in range(3):
                 v[d, i] *= fac
+
+    def group_scale3(v, mask, bit, n, sc, slot):
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            for d in range(3):
+                v[d, i] *= S(sc[slot + d])
 
     def group_add(a, mask, bit, n, sc, slot):
         i = cuda.grid(1)
@@ -177,6 +193,7 @@ def make_group_kernels(prec):
             fran[d, i] = fr
 
     out = {"group_partial": group_partial, "group_final": group_final, "group_scale": group_scale,
+           "group_scale3": group_scale3,
            "group_add": group_add, "group_set": group_set, "group_reflect": group_reflect, "group_remove_rotation": group_remove_rotation,
            "langevin_forces": langevin_forces, "ranmars_draw": ranmars_draw, "rows_partial": rows_partial}
     _CACHE[prec.mode] = out
@@ -232,6 +249,7 @@ def signatures(S, S1, S2, I1, I2, L1, i64):
         "group_partial": [(i64, i64, S2, S2, I2, S1, I1, S1, I1, i64, i64, F1, i64, F2)],
         "group_final": [(F2, i64, i64, float64, F1, i64)],
         "group_scale": [(S2, I1, i64, i64, F1, i64)],
+        "group_scale3": [(S2, I1, i64, i64, F1, i64)],
         "group_add": [(S2, I1, i64, i64, F1, i64)],
         "group_set": [(S2, I1, i64, i64, i64, S)],
         "group_reflect": [(S2, S2, I1, i64, i64, i64, i64, S)],

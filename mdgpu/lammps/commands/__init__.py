@@ -11,6 +11,7 @@ from ..lattice import Lattice
 from ..region import Region
 from .atoms import AtomCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
+from .computes import ComputeCommands
 from .data import DataCommands
 from .delete import DeleteCommands
 from .fixes import FixCommands
@@ -24,7 +25,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands):
+               DeleteCommands, ComputeCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):

@@ -4,6 +4,7 @@ from __future__ import annotations
 from ...errors import MdgpuError, NotSupportedError
 from .. import dump as dumps
 from .. import log as lmplog
+from ..thermo_output import parse_reference
 from .common import THERMO_UNSUPPORTED_PREFIX, _check_args, _int, _yesno
 
 
@@ -26,6 +27,8 @@ class OutputCommands:
         for kw in args[1:]:
             if kw.startswith("v_"):
                 continue  # checked when evaluated, as LAMMPS (the variable may be defined later)
+            if kw.startswith(("c_", "f_")) and "[*" not in kw and parse_reference(kw) is not None:
+                continue  # checked at the run's set-up, as LAMMPS (the compute may come later)
             if kw not in lmplog.THERMO_KEYWORDS:
                 if kw.startswith(THERMO_UNSUPPORTED_PREFIX):
                     raise NotSupportedError(f"thermo keyword {kw} is not supported by mdgpu")
@@ -47,11 +50,36 @@ class OutputCommands:
                 if args[k + 1] not in ("error", "warn", "ignore"):
                     raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
                 self.sim.thermo_settings.lost = args[k + 1]
-            elif key in ("lost/bond", "warn", "line", "format", "temp", "press", "every", "colname", "triclinic/general"):
+            elif key in ("temp", "press"):
+                self._thermo_modify_compute(key, args[k + 1])
+            elif key in ("lost/bond", "warn", "line", "format", "every", "colname", "triclinic/general"):
                 raise NotSupportedError(f"thermo_modify keyword {key} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown thermo_modify keyword {key}")
             k += 2
+
+    def _thermo_modify_compute(self, key, cid):
+        """thermo_modify temp|press ID (LAMMPS's Thermo::modify_params): a new temperature
+        also becomes the temperature of thermo's pressure compute."""
+        from .computes import thermo_computes
+        from ..thermo_output import thermo_compute
+        sim = self.sim
+        computes = thermo_computes(sim)
+        comp = computes.get(cid)
+        what = "temperature" if key == "temp" else "pressure"
+        if comp is None:
+            raise MdgpuError(f"Could not find thermo_modify {what} compute {cid}")
+        if not (comp.tempflag if key == "temp" else comp.pressflag):
+            raise MdgpuError(f"Thermo_modify compute {cid} does not compute {what}")
+        if key == "temp":
+            if comp.group != "all":
+                sim.reporter.warning(sim, "Temperature for thermo pressure is not for group all")
+            sim.reporter.temp_id = cid
+            press = thermo_compute(sim, "press") if sim.reporter.press_id in computes else None
+            if press is not None and hasattr(press, "reset_extra_compute_fix"):
+                press.reset_extra_compute_fix(cid)
+        else:
+            sim.reporter.press_id = cid
 
     def cmd_dump(self, args):
         _check_args(args, 5, "dump ID all atom|custom|dcd N FILE ...")
