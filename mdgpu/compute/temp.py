@@ -24,7 +24,7 @@ from .base import Compute
 
 # Slots a temperature compute may use in a scalar array, from ``base``: the kinetic sum
 # (base), then the compute's own work values (mass, vcm, KE tensor, -vcm, scale factors).
-SCRATCH = 16
+SCRATCH = 18
 KE_TENSOR = 1  # base + 1 .. base + 6: the (bias-removed) tensor sum m v_a v_b of the last reduction
 
 
@@ -119,6 +119,12 @@ class TempCompute(Compute):
         """LAMMPS's dof_compute: dof = dim N - extra_dof; tfactor = mvv2e / (dof kB)."""
         self.natoms_temp = int(sim.state.in_group(self.bit).sum())
         self._set_dof(sim, sim.dimension * self.natoms_temp - self._extra(sim))
+
+    @property
+    def dof_changes(self):
+        """True when the dof may change from one evaluation to the next (a thermostat then
+        takes it with every temperature, as LAMMPS's do)."""
+        return self.dynamic
 
     def _set_dof(self, sim, dof):
         self.dof = dof

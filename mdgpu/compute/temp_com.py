@@ -5,24 +5,35 @@ from __future__ import annotations
 from ..styles import compute_style
 from .temp import KE_TENSOR, TempCompute, sum_tensor_diagonal
 
-# From base: 0 kinetic sum, 1..6 KE tensor, 7 group mass, 8..10 vcm, 11..13 -vcm.
-MASS, VCM, NEG_VCM = 7, 8, 11
+# From base: 0 kinetic sum, 1..6 KE tensor, 7 group mass, 8..10 vcm, 11..13 and 14..16 what
+# scale_v subtracts and adds back.
+MASS, VCM, REMOVE, RESTORE = 7, 8, 11, 14
 
 
 def vcm_program(s, base, unused):
-    """vcm = (sum m v) / M when M > 0 (LAMMPS's Group::vcm), and -vcm for the bias removal."""
+    """vcm = (sum m v) / M when M > 0 (LAMMPS's Group::vcm)."""
     b = int(base)
     m = s[b + MASS]
-    for d in range(3):
-        if m > 0.0:
+    if m > 0.0:
+        for d in range(3):
             s[b + VCM + d] /= m
-        s[b + NEG_VCM + d] = -s[b + VCM + d]
+
+
+def bias_terms(s, base, factor_slot):
+    """-vcm and vcm for scale_v; zeros when the factor is 1 (temp/rescale with no rescale
+    due: LAMMPS leaves those velocities untouched, and v - c + c is not always v)."""
+    b = int(base)
+    keep = s[int(factor_slot)] == 1.0
+    for d in range(3):
+        c = 0.0 if keep else s[b + VCM + d]
+        s[b + REMOVE + d] = -c
+        s[b + RESTORE + d] = c
 
 
 @compute_style("temp/com")
 class ComputeTempCOM(TempCompute):
     tempbias = True
-    programs = TempCompute.programs + (vcm_program,)
+    programs = TempCompute.programs + (vcm_program, bias_terms)
 
     def _vcm(self, sim, sc, base, be):
         be.group_reduce(sim.state, self.bit, "mass", sc, base + MASS)
@@ -43,6 +54,7 @@ class ComputeTempCOM(TempCompute):
     def scale_v(self, sim, bit, sc, factor_slot, base, be=None):
         # v -= vcm; v *= factor; v += vcm (LAMMPS's remove_bias, scale, restore_bias)
         be = be or sim.backend
-        be.group_add(sim.state, bit, "v", sc, base + NEG_VCM)
+        be.scalar_program(bias_terms, sc, base, factor_slot)
+        be.group_add(sim.state, bit, "v", sc, base + REMOVE)
         be.group_scale_v(sim.state, bit, sc, factor_slot)
-        be.group_add(sim.state, bit, "v", sc, base + VCM)
+        be.group_add(sim.state, bit, "v", sc, base + RESTORE)

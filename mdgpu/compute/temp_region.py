@@ -37,8 +37,10 @@ class ComputeTempRegion(TempCompute):
         sim.backend.sync_to_host(st)
         return st.in_group(self.bit if bit is None else bit) & self.region.contains(st.x)
 
+    dof_changes = True
+
     def dof_compute(self, sim):
-        self.natoms_temp = int(sim.state.in_group(self.bit).sum())
+        self.natoms_temp = int(self._inside(sim).sum())
         self._set_dof(sim, sim.dimension * self.natoms_temp - self._extra(sim))
 
     def _host(self, sc, what):
@@ -54,6 +56,7 @@ class ComputeTempRegion(TempCompute):
         m = st.per_atom_mass()[sel]
         v = st.v[sel]
         t = float((m * (v * v).sum(axis=1)).sum())
+        self.natoms_temp = count
         dof = sim.dimension * count - self._extra(sim)
         if dof < 0 and count > 0:
             raise MdgpuError("Temperature compute degrees of freedom < 0")

@@ -52,6 +52,17 @@ class FixLangevin(Fix):
         zero = parse.yesno(kw["zero"][0], "zero") if "zero" in kw else False
         return cls(fix_id, group, bit, t0, t1, damp, seed, zero=zero)
 
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID: LAMMPS uses the compute only for its bias (and tally, not
+        modelled), so a compute without bias changes nothing."""
+        from . import _temp_compute as tc
+        tc.modify_temp(self, sim, cid, "Could not find fix_modify temperature compute ID: {id}",
+                       "Fix_modify temperature compute {id} does not compute temperature",
+                       "Group for fix_modify temp != fix group", lambda c: c.bit != self.bit)
+        if sim.computes[cid].tempbias:
+            raise NotSupportedError("fix langevin with a temperature compute that has a velocity bias "
+                                    "is not supported by mdgpu")
+
     def setup(self, sim):
         be, st, u = sim.backend, sim.state, sim.units
         mass = st.mass

@@ -18,12 +18,14 @@ from .. import parse
 from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
+from . import _temp_compute as tc
 from .base import Fix, group_dof, half_dtf, ramp_target
 
 # Scalar layout: constants written at set-up, then the per-step values, then the chain.
 (M, NC, DTHALF, DT4, DT8, TDRAG, TFREQ, TDOF, TFACTOR, BOLTZ,
  TCUR, TTARGET, KETARGET, FACTOR, MVV) = range(15)
 CHAIN = 16  # eta[M], eta_dot[M + 1] (the extra element stays 0), eta_dotdot[M], eta_mass[M]
+# then, with fix_modify temp, the temperature compute's scratch slots (see _temp_compute)
 
 
 def nvt_setup(s, t_target, unused):
@@ -143,32 +145,59 @@ class FixNVT(Fix):
             raise MdgpuError("drag must not be negative")
         return cls(fix_id, group, bit, t0, t1, damp, tchain=tchain, tloop=tloop, drag=drag)
 
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID (LAMMPS's FixNH::modify_param)."""
+        tc.modify_temp(self, sim, cid, "Could not find fix_modify temperature ID {id}",
+                       "Fix_modify temperature ID {id} does not compute temperature",
+                       "Temperature for fix modify is not for group all", lambda c: c.group != "all")
+
     def setup(self, sim):
-        _, tdof, tfactor = group_dof(sim, self.bit)
+        self.temperature = comp = tc.temperature(self, sim)
+        if comp is None:
+            _, tdof, tfactor = group_dof(sim, self.bit)
+        else:
+            # the compute's T goes to MVV as it is (TFACTOR 1), its dof to TDOF
+            tdof, tfactor = comp.dof, 1.0
         if tdof <= 0:
             raise MdgpuError(f"fix {self.id} nvt: group {self.group} has no degrees of freedom")
         dt, u = sim.dt, sim.units
-        s = np.array(self.sc.values(), dtype=np.float64)
+        self.base = core = CHAIN + 4 * self.mtchain + 1
+        s = tc.with_scratch(self.sc.values(), core, comp)
         s[[M, NC, DTHALF, DT4, DT8, TDRAG, TFREQ, TDOF, TFACTOR, BOLTZ]] = (
             self.mtchain, self.nc_tchain, 0.5 * dt, 0.25 * dt, 0.125 * dt,
             1.0 - (dt * self.t_freq * self.drag / self.nc_tchain), self.t_freq, tdof, tfactor, u.boltz)
         be = sim.backend
         self.sc = be.scalars(s)
-        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        self._reduce(sim)
         be.scalar_program(nvt_setup, self.sc, ramp_target(sim, self.t_start, self.t_stop))
+
+    def _reduce(self, sim):
+        comp = self.temperature
+        if comp is None:
+            sim.backend.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+            return
+        tc.reduce_temperature(comp, sim, self.sc, self.base, MVV)
+        if comp.dof_changes and self.sc.on_host:  # LAMMPS takes the dof with every temperature
+            self.sc.data[TDOF] = comp.dof
+
+    def _scale(self, sim):
+        if self.temperature is None:
+            sim.backend.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        else:
+            self.temperature.scale_v(sim, self.bit, self.sc, FACTOR, self.base)
 
     def initial_integrate(self, sim):
         be = sim.backend
         be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 0.0)
-        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        self._scale(sim)
         be.initial_integrate(sim.state, sim.dt, half_dtf(sim), self.bit)
 
     def final_integrate(self, sim):
         be = sim.backend
         be.final_integrate(sim.state, half_dtf(sim), self.bit)
-        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        self._reduce(sim)
         be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 1.0)
-        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        self._scale(sim)
 
     def compute_scalar(self, sim):
         return self.ecouple()

@@ -16,6 +16,7 @@ from .. import parse
 from ..backends.base import Values
 from ..errors import MdgpuError
 from ..styles import fix_style
+from . import _temp_compute as tc
 from .base import Fix, group_dof, ramp_target
 
 TFACTOR, EFACTOR, WINDOW, FRACTION, MVV, FACTOR, ENERGY, ZERO_T, TCUR = range(9)
@@ -61,9 +62,19 @@ class FixTempRescale(Fix):
             raise MdgpuError(f"fraction must be between 0 and 1, got {args[4]}")
         return cls(fix_id, group, bit, n, t0, t1, window, fraction)
 
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID (LAMMPS's FixTempRescale::modify_param)."""
+        tc.modify_temp(self, sim, cid, "Could not find fix_modify temperature compute {id}",
+                       "Fix_modify temperature compute {id} does not compute temperature",
+                       "Group for fix_modify temp != fix group", lambda c: c.bit != self.bit)
+
     def setup(self, sim):
-        _, self.dof, tfactor = group_dof(sim, self.bit)
-        s = np.array(self.sc.values(), dtype=np.float64)
+        self.temperature = comp = tc.temperature(self, sim)
+        if comp is None:
+            _, self.dof, tfactor = group_dof(sim, self.bit)
+        else:
+            self.dof, tfactor = comp.dof, 1.0  # the compute's T goes to MVV as it is
+        s = tc.with_scratch(self.sc.values(), 9, comp)
         self._check(s)
         s[[TFACTOR, EFACTOR, WINDOW, FRACTION, ZERO_T]] = (tfactor, 0.5 * sim.units.boltz * self.dof,
                                                            self.window, self.fraction, 0.0)
@@ -73,13 +84,23 @@ class FixTempRescale(Fix):
         if self.dof < 1:
             return
         be = sim.backend
-        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        comp = self.temperature
+        if comp is None:
+            be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
+        else:
+            tc.reduce_temperature(comp, sim, self.sc, 9, MVV)
+            if comp.dof_changes and self.sc.on_host:  # LAMMPS takes the dof with every temperature
+                self.dof = comp.dof
+                self.sc.data[EFACTOR] = 0.5 * sim.units.boltz * comp.dof
         be.scalar_program(rescale_decide, self.sc, ramp_target(sim, self.t_start, self.t_stop))
         # A zero temperature stops the run at once where the scalars are on the host; on a
         # device it is reported when the scalars are next read (ecouple, next set-up).
         if self.sc.on_host:
             self._check(self.sc.data)
-        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        if comp is None:
+            be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        else:
+            comp.scale_v(sim, self.bit, self.sc, FACTOR, 9)
 
     def _check(self, s):
         if s[ZERO_T] != 0.0:

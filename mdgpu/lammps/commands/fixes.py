@@ -35,3 +35,26 @@ class FixCommands:
         self.sim.fixes = [f for f in self.sim.fixes if f.id != args[0]]
         if len(self.sim.fixes) == n:
             raise MdgpuError(f"could not find fix ID {args[0]} to delete")
+
+    def cmd_fix_modify(self, args):
+        """``fix_modify ID temp CID ...``: thermostats take their temperature from a compute
+        (fix nvt, temp/rescale, langevin); other keywords as LAMMPS refuses them for fixes
+        that do not support them."""
+        _check_args(args, 2, "fix_modify ID keyword value ...")
+        fix = next((f for f in self.sim.fixes if f.id == args[0]), None)
+        if fix is None:
+            raise MdgpuError(f"Could not find fix_modify ID {args[0]}")
+        from .computes import thermo_computes
+        thermo_computes(self.sim)
+        k = 1
+        while k < len(args):
+            key = args[k]
+            if key == "temp" and hasattr(fix, "modify_temp"):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.modify_temp(self.sim, args[k + 1])
+            elif key in ("energy", "virial", "respa", "dynamic/dof", "bodyforces", "colname", "temp", "press"):
+                raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
+            else:
+                raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
+            k += 2
