@@ -178,7 +178,8 @@ class TempCompute(Compute):
             self.dof_compute(sim)
         be, sc = live_ops(self, sim)
         self.tensor_into(sim, sc, 0, be)
-        t = np.array(sc.values()[KE_TENSOR:KE_TENSOR + 6], dtype=np.float64) * self.tensor_weights()
+        # + 0.0: a component weighted out is +0 as LAMMPS's sum from 0 gives, not -0
+        t = np.array(sc.values()[KE_TENSOR:KE_TENSOR + 6], dtype=np.float64) * self.tensor_weights() + 0.0
         return t * sim.units.mvv2e
 
 
