@@ -146,9 +146,11 @@ class Backend:
     # Values made by :meth:`scalars`; on cuda all of them stay on the device (no transfer).
     #: (name, width) of the quantities :meth:`group_reduce` sums, LAMMPS's group.cpp ones:
     #: count, total mass, sum m v.v, momentum, sum m x_unwrapped, angular momentum and inertia
-    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce).
+    #: (xx, yy, zz, xy, yz, xz) about the point held at ``center``; "f": the force sum (fix aveforce);
+    #: "ke_tensor": sum m (v - c)_a (v - c)_b (xx yy zz xy xz yz; c at ``center``, a velocity, or 0);
+    #: "mvv6": sum m v_a v_b in the same order (the barostat's kinetic tensor).
     QUANTITIES = {"count": 1, "mass": 1, "mvv": 1, "mv": 3, "mx": 3, "angmom": 3, "inertia": 6, "f": 3,
-                  "mvv6": 6}  # mvv6: sum m v_a v_b (xx yy zz xy xz yz), compute temp's vector
+                  "ke_tensor": 6, "mvv6": 6}
 
     def scalars(self, values, dtype=np.float64) -> Values:
         """A backend-resident copy of ``values`` (uploaded once)."""

@@ -74,7 +74,6 @@ def _signatures(prec):
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
         "virial_copy": [(A2, arr(types.float64), i64)],
-        "group_scale3": [(S2, I1, i64, i64, arr(types.float64), i64)],
         "sum_rows": [(A2, i64, i64, A2)],  # also the kinetic rows: storage == accumulator dtype
     }
 
@@ -110,7 +109,6 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms,
         "update_shifts": box_change.update_shifts, "save_box": box_change.save_box,
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
-        "group_scale3": box_change.group_scale3,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
