@@ -5,8 +5,11 @@ atoms are visited in the same order. State: u[1..97] and (c, i97, j97) in one fl
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .errors import MdgpuError
 
@@ -89,3 +92,55 @@ class RanMars:
         out = np.empty(n)
         _fill_host(self.vec, out, n)
         return out
+
+
+# --- single draws inside scalar programs (fix temp/csvr) -----------------------------------
+# Plain functions over the state vector, made callable from njit and numba.cuda device code
+# (register_jitable), so a scalar program draws on the backend: on cuda, in its one thread.
+
+def mars_uniform(vec):
+    """One uniform from the RanMars state ``vec`` (layout of :func:`ranmars_fill`)."""
+    i97 = int(vec[99])
+    j97 = int(vec[100])
+    uni = vec[i97] - vec[j97]
+    if uni < 0.0:
+        uni += 1.0
+    vec[i97] = uni
+    i97 -= 1
+    if i97 == 0:
+        i97 = 97
+    j97 -= 1
+    if j97 == 0:
+        j97 = 97
+    c = vec[98] - 7654321.0 / 16777216.0
+    if c < 0.0:
+        c += 16777213.0 / 16777216.0
+    vec[98] = c
+    vec[99] = i97
+    vec[100] = j97
+    uni -= c
+    if uni < 0.0:
+        uni += 1.0
+    return uni
+
+
+def mars_gaussian(vec, save):
+    """RanMars::gaussian (polar Box-Muller, two deviates per accepted pair: the second is kept
+    in vec[save + 1], vec[save] = 1 while it is pending)."""
+    if vec[save] != 0.0:
+        vec[save] = 0.0
+        return vec[save + 1]
+    while True:
+        v1 = 2.0 * mars_uniform(vec) - 1.0
+        v2 = 2.0 * mars_uniform(vec) - 1.0
+        rsq = v1 * v1 + v2 * v2
+        if rsq < 1.0 and rsq != 0.0:
+            break
+    fac = math.sqrt(-2.0 * math.log(rsq) / rsq)
+    vec[save + 1] = v1 * fac
+    vec[save] = 1.0
+    return v2 * fac
+
+
+register_jitable(mars_uniform)
+register_jitable(mars_gaussian)

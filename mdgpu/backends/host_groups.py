@@ -13,6 +13,7 @@ from numba import njit
 
 from .. import groupmath
 from ..random_mars import _fill_host
+from ..wallmath import wall_terms
 
 
 @functools.lru_cache(maxsize=None)
@@ -78,3 +79,72 @@ class HostGroupOps:
         state.f[order] += fdrag + fran
         if zero and len(order):
             state.f[order] -= fran.sum(axis=0) / len(order)
+
+    # --- fixes14: viscous, gravity, spring, spring/self, recenter, walls ----------------------
+    def group_drag(self, state, bit, gamma):
+        """f -= gamma[type] v (fix viscous; ``gamma``: Values per type, force/velocity)."""
+        sel = self._sel(state, bit)
+        state.f[sel] -= gamma.data[state.types[sel]][:, None] * state.v[sel]
+
+    def group_add_mass(self, state, bit, which, sc, slot):
+        """``which`` += m[type] sc[slot:slot + 3] (a per-mass force: gravity, spring)."""
+        sel = self._sel(state, bit)
+        getattr(state, which)[sel] += state.mass[state.types[sel]][:, None] * sc.data[slot:slot + 3]
+
+    def group_translate(self, state, bit, sc, slot):
+        """x += sc[slot:slot + 3] (fix recenter)."""
+        state.x[self._sel(state, bit)] += sc.data[slot:slot + 3]
+
+    def group_spring_self(self, state, bit, xorig, k, flags, sc, slot):
+        """f -= k (x_unwrapped - x0) on the components with flags[d] != 0, x0 = xorig[3 id + d]
+        (a per-id table); sc[slot] = 0.5 k sum dx^2 (fix spring/self)."""
+        sc.data[slot] = _spring_self_host(state.x, state.image, state.box.lengths, state.f, state.ids,
+                                          state.mask, int(bit), xorig.data, float(k),
+                                          np.asarray(flags, dtype=np.float64))
+
+    def group_wall(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
+        """One flat wall (mdgpu.wallmath): f[dim] -= side fwall for group atoms within
+        ``cutoff`` of ``coord`` (side -1: lo wall, +1: hi wall); sc[slot] = energy,
+        sc[slot + 1] = force on the wall, sc[slot + 2] = atoms on or behind it."""
+        _wall_host(state.x, state.f, state.mask, int(bit), int(style), int(dim), float(side), float(coord),
+                   coeff.data, float(cutoff), sc.data, int(slot))
+
+
+@njit(cache=True)
+def _spring_self_host(x, image, L, f, ids, mask, bit, xorig, k, flags):
+    e = 0.0
+    for i in range(x.shape[0]):
+        if (mask[i] & bit) == 0:
+            continue
+        s = 0.0
+        for d in range(3):
+            if flags[d] != 0.0:
+                dx = (x[i, d] + image[i, d] * L[d]) - xorig[3 * ids[i] + d]
+                f[i, d] -= k * dx
+                s += dx * dx
+        e += k * s
+    return 0.5 * e
+
+
+@njit(cache=True)
+def _wall_host(x, f, mask, bit, style, dim, side, coord, c, cutoff, out, slot):
+    e = 0.0
+    fw = 0.0
+    on = 0.0
+    for i in range(x.shape[0]):
+        if (mask[i] & bit) == 0:
+            continue
+        delta = x[i, dim] - coord if side < 0.0 else coord - x[i, dim]
+        if delta >= cutoff:
+            continue
+        if delta <= 0.0:
+            on += 1.0
+            continue
+        fwall, ei = wall_terms(style, delta, c)
+        fwall = side * fwall
+        f[i, dim] -= fwall
+        e += ei
+        fw += fwall
+    out[slot] = e
+    out[slot + 1] = fw
+    out[slot + 2] = on

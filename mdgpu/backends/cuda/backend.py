@@ -24,7 +24,7 @@ from . import control as C
 from .cell_list import VARIANTS, CellList
 from .box_extent import face_codes
 from .grid import DeviceGrid
-from .groups import GROUP_ROWS, QUANTITY, program_kernel
+from .groups import GROUP_ROWS, QUANTITY, Fix14DeviceOps, program_kernel
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
@@ -33,7 +33,7 @@ FORCE_PATHS = ("list", "cells")
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
-class CUDABackend(Backend):
+class CUDABackend(Fix14DeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
 

@@ -8,6 +8,7 @@ block over the partials: same input, same bits); per-atom updates run in the sto
 with the factor read from ``sc`` and rounded to it. Nothing here reads back to the host.
 """
 import functools
+import types as pytypes
 
 import numpy as np
 from numba import cuda, float64
@@ -218,7 +219,7 @@ def rows_partial(rows, nrows, n, partial):
 @functools.lru_cache(maxsize=None)
 def program_kernel(program):
     """The one-thread kernel that runs the scalar program ``program(s, a, b)`` on the device."""
-    dev = cuda.jit(device=True, inline=True)(program)
+    dev = cuda.jit(device=True, inline=True)(with_device_calls(program))
 
     def run_program(s, a, b):
         if cuda.grid(1) == 0:
@@ -245,3 +246,158 @@ def signatures(S, S1, S2, I1, I2, L1, i64):
 def cuda_types_f64():
     from numba import types
     return types.Array(float64, 1, "C"), types.Array(float64, 2, "C")
+
+
+# --- scalar programs that call helpers (fix temp/csvr's random draws) ---------------------------
+
+def _rebind(fn, env):
+    """``fn`` with the global names in ``env`` bound to other objects."""
+    g = dict(fn.__globals__)
+    g.update(env)
+    return pytypes.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+
+
+def with_device_calls(program):
+    """``program`` with the plain helpers it names in ``program.device_calls`` (dependency
+    order: each may call those before it) bound to inline device functions. On the host the
+    helpers are register_jitable; on the device a generic overload would be compiled through a
+    GPU context, which compile_ptx (tests without a GPU) does not have, so they are inlined."""
+    calls = getattr(program, "device_calls", ())
+    if not calls:
+        return program
+    env = {}
+    for helper in calls:
+        env[helper.__name__] = cuda.jit(device=True, inline=True)(_rebind(helper, env))
+    return _rebind(program, env)
+
+
+# --- fixes14 kernels: viscous, gravity, spring, spring/self, recenter, walls ------------------
+# Layout and precision as above; per-atom energies and wall forces go to float64 rows (N
+# columns) summed by rows_partial + group_final, so the sums stay on the device.
+
+def make_fix14_kernels(prec):
+    key = ("fix14", prec.mode)
+    if key in _CACHE:
+        return _CACHE[key]
+    from ...wallmath import wall_terms
+    S = prec.store
+    terms = cuda.jit(device=True, inline=True)(wall_terms)
+
+    def group_drag(v, f, types, mask, bit, n, gamma):
+        """f -= gamma[type] v."""
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            g = S(gamma[types[i]])
+            for d in range(3):
+                f[d, i] -= g * v[d, i]
+
+    def group_add_mass(a, types, mass, mask, bit, n, sc, slot):
+        """a += m[type] sc[slot:slot+3]."""
+        i = cuda.grid(1)
+        if i < n and (mask[i] & bit) != 0:
+            m = mass[types[i]]
+            for d in range(3):
+                a[d, i] += m * S(sc[slot + d])
+
+    def spring_self(x, image, L, f, ids, mask, bit, n, xorig, k, fx, fy, fz, rows):
+        """f -= k (x_unwrapped - x0[id]) on flagged components; rows[0, i] = k dx.dx."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        rows[0, i] = 0.0
+        if (mask[i] & bit) == 0:
+            return
+        kk = S(k)
+        s = 0.0
+        for d in range(3):
+            on = fx if d == 0 else (fy if d == 1 else fz)
+            if on != 0:
+                dx = float64(x[d, i] + S(image[d, i]) * L[d]) - xorig[3 * ids[i] + d]
+                f[d, i] -= kk * S(dx)
+                s += dx * dx
+        rows[0, i] = k * s
+
+    def wall_force(x, f, mask, bit, n, style, dim, side, coord, c, cutoff, rows):
+        """One wall: f[dim] -= side fwall; rows 0, 1, 2 = energy, wall force, on-or-behind."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        rows[0, i] = 0.0
+        rows[1, i] = 0.0
+        rows[2, i] = 0.0
+        if (mask[i] & bit) == 0:
+            return
+        xi = float64(x[dim, i])
+        delta = xi - coord if side < 0.0 else coord - xi
+        if delta >= cutoff:
+            return
+        if delta <= 0.0:
+            rows[2, i] = 1.0
+            return
+        fwall, e = terms(style, delta, c)
+        fwall = side * fwall
+        f[dim, i] -= S(fwall)
+        rows[0, i] = e
+        rows[1, i] = fwall
+
+    out = {"group_drag": group_drag, "group_add_mass": group_add_mass, "spring_self": spring_self,
+           "wall_force": wall_force}
+    _CACHE[key] = out
+    return out
+
+
+def fix14_signatures(S, S1, S2, I1, I2, L1, i64):
+    F1, F2 = cuda_types_f64()
+    return {
+        "group_drag": [(S2, S2, I1, I1, i64, i64, F1)],
+        "group_add_mass": [(S2, I1, S1, I1, i64, i64, F1, i64)],
+        "spring_self": [(S2, I2, S1, S2, L1, I1, i64, i64, F1, float64, i64, i64, i64, F2)],
+        "wall_force": [(S2, S2, I1, i64, i64, i64, i64, float64, float64, F1, float64, F2)],
+    }
+
+
+class Fix14DeviceOps:
+    """The CUDABackend's primitives of fix viscous, gravity, spring, spring/self, recenter and
+    the walls (Backend's host versions: backends/host_groups.py)."""
+
+    def _rows14(self, nrows):
+        rows = getattr(self, "_fix14_rows", None)
+        if rows is None or rows.shape[1] < max(self.n, 1):
+            rows = self._fix14_rows = cuda.device_array((3, max(self.n, 1)), dtype=np.float64)
+        return rows
+
+    def _sum_rows14(self, rows, nrows, sc, slot, scale=1.0):
+        from .reduce import REDUCE_BLOCKS
+        from .precision import blocks
+        nb = min(REDUCE_BLOCKS, blocks(self.n))
+        self._launch(self.k.rows_partial, nb, rows, nrows, self.n, self.group_partials)
+        self._launch(self.k.group_final, 1, self.group_partials, nrows, nb, float(scale), sc.data, int(slot))
+
+    def group_drag(self, state, bit, gamma):
+        from .precision import blocks
+        self._launch(self.k.group_drag, blocks(self.n), self.v, self.f, self.types, self.mask, int(bit), self.n,
+                     gamma.data)
+
+    def group_add_mass(self, state, bit, which, sc, slot):
+        from .precision import blocks
+        self._launch(self.k.group_add_mass, blocks(self.n), self.v if which == "v" else self.f, self.types,
+                     self.mass, self.mask, int(bit), self.n, sc.data, int(slot))
+
+    def group_translate(self, state, bit, sc, slot):
+        from .precision import blocks
+        self._launch(self.k.group_add, blocks(self.n), self.x, self.mask, int(bit), self.n, sc.data, int(slot))
+
+    def group_spring_self(self, state, bit, xorig, k, flags, sc, slot):
+        from .precision import blocks
+        rows = self._rows14(1)
+        fx, fy, fz = (int(f != 0) for f in flags)
+        self._launch(self.k.spring_self, blocks(self.n), self.x, self.image, self.L, self.f, self.ids, self.mask,
+                     int(bit), self.n, xorig.data, float(k), fx, fy, fz, rows)
+        self._sum_rows14(rows, 1, sc, slot, 0.5)
+
+    def group_wall(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
+        from .precision import blocks
+        rows = self._rows14(3)
+        self._launch(self.k.wall_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, int(style),
+                     int(dim), float(side), float(coord), coeff.data, float(cutoff), rows)
+        self._sum_rows14(rows, 3, sc, slot)

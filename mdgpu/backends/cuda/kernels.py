@@ -35,7 +35,7 @@ def _signatures(prec):
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     pair_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     pair_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
-    group = groups.signatures(S, S1, S2, I1, I2, L1, i64)
+    group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64)}
     return {
         **group,
         "fill_int": [(*ctl, I1, i64, i64)],
@@ -106,6 +106,7 @@ def pyfuncs(prec, pair=None) -> dict:
     f.update(box_extent.make_box_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     f.update(groups.make_group_kernels(prec))
+    f.update(groups.make_fix14_kernels(prec))
     return f
 
 
