@@ -1,0 +1,135 @@
+"""What fix wall/lj93, wall/lj126, wall/lj1043 and wall/harmonic share (LAMMPS's FixWall):
+``face coord epsilon sigma cutoff`` per wall (face xlo xhi ylo yhi zlo zhi; coord EDGE, the box
+face when the fix is defined, or a number in lattice spacings by default), keywords ``units
+lattice|box``, ``fld no``, ``pbc yes|no``. After the pair forces (post_force, and at set-up) each
+wall in turn pushes the group's atoms within its cutoff along its normal; the formulas are
+mdgpu.wallmath's. f_ID is the total wall energy (compute_scalar), f_ID[m] the force on wall m
+(compute_vector); neither enters pe or the virial (fix_modify energy/virial are not modelled).
+
+An atom on or behind a wall is LAMMPS's error "Particle on or inside fix wall surface": at once
+on host backends; on cuda when the wall sums are next read (f_ID, the next set-up).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import parse
+from ..backends.base import Values
+from ..errors import MdgpuError, NotSupportedError
+from ..wallmath import wall_coefficients
+from .base import Fix
+
+FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
+
+
+class FixWallBase(Fix):
+    wall_style = -1  # mdgpu.wallmath style code of the subclass
+    conserves_energy = False  # the wall energy is not part of pe
+
+    def __init__(self, fix_id, group, bit, walls, lattice_units=True, pbc=False):
+        """walls: [(face 0-5, coord or None for EDGE, epsilon, sigma, cutoff)]."""
+        super().__init__(fix_id, group, bit)
+        self.walls, self.lattice_units, self.pbc = list(walls), lattice_units, pbc
+        self.coords = None
+        self.sc = Values(np.zeros(3 * len(self.walls)))
+
+    @classmethod
+    def usage(cls):
+        return f"fix ID GROUP {cls.style} face coord epsilon sigma cutoff ... [units lattice|box] [pbc yes|no]"
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        usage = cls.usage()
+        walls, lattice_units, pbc = [], True, False
+        k = 0
+        while k < len(args):
+            word = args[k]
+            if word in FACES:
+                if k + 5 > len(args):
+                    raise MdgpuError(f"missing values for wall {word} (usage: {usage})")
+                face = FACES.index(word)
+                if any(w[0] == face for w in walls):
+                    raise MdgpuError("Wall defined twice in fix wall command")
+                for a in args[k + 1:k + 5]:
+                    if a.startswith("v_"):
+                        raise NotSupportedError(f"fix {cls.style} with a variable ({a}) is not supported by mdgpu")
+                coord = None if args[k + 1] == "EDGE" else parse.finite(args[k + 1], f"wall {word} coordinate")
+                eps, sigma, cutoff = (parse.finite(a, f"wall {word} {what}")
+                                      for a, what in zip(args[k + 2:k + 5], ("epsilon", "sigma", "cutoff")))
+                walls.append((face, coord, eps, sigma, cutoff))
+                k += 5
+            elif word in ("units", "fld", "pbc"):
+                if k + 2 > len(args):
+                    raise MdgpuError(f"missing value for keyword {word} (usage: {usage})")
+                value = args[k + 1]
+                if word == "units":
+                    if value not in ("lattice", "box"):
+                        raise MdgpuError(f"expected lattice or box for units (usage: {usage})")
+                    lattice_units = value == "lattice"
+                elif word == "fld":
+                    if parse.yesno(value, "fld"):
+                        raise NotSupportedError(f"fix {cls.style} keyword fld yes is not supported by mdgpu")
+                else:
+                    pbc = parse.yesno(value, "pbc")
+                k += 2
+            else:
+                raise MdgpuError(f"unknown keyword {word} (usage: {usage})")
+        if not walls:
+            raise MdgpuError(f"fix {cls.style} needs at least one wall (usage: {usage})")
+        if any(w[4] <= 0.0 for w in walls):
+            raise MdgpuError("Fix wall cutoff <= 0.0")
+        return cls(fix_id, group, bit, walls, lattice_units, pbc)
+
+    def at_definition(self, sim, spacing):
+        """LAMMPS's checks and scaling when the fix is defined."""
+        box = sim.state.box
+        for face, *_ in self.walls:
+            if face >= 4 and box.dimension == 2:
+                raise MdgpuError("Cannot use fix wall zlo/zhi for a 2d simulation")
+        if not self.pbc:
+            for face, *_ in self.walls:
+                if box.periodic[face // 2]:
+                    raise MdgpuError("Cannot use fix wall in periodic dimension")
+        coords = []
+        for face, value, *_ in self.walls:
+            dim, hi = divmod(face, 2)
+            if value is None:
+                coords.append(float(box.hi[dim] if hi else box.lo[dim]))
+            else:
+                coords.append(value * float(spacing[dim]) if self.lattice_units else value)
+        self.coords = coords
+
+    def setup(self, sim):
+        be = sim.backend
+        self.coeff = [be.scalars(wall_coefficients(self.wall_style, eps, sigma, cut))
+                      for _, _, eps, sigma, cut in self.walls]
+        self.sc = be.scalars(np.zeros(3 * len(self.walls)))
+        self.post_force(sim)
+
+    def post_force(self, sim):
+        be, st = sim.backend, sim.state
+        for m, ((face, _, _, _, cutoff), coord) in enumerate(zip(self.walls, self.coords)):
+            dim, hi = divmod(face, 2)
+            be.group_wall(st, self.bit, self.wall_style, dim, 1.0 if hi else -1.0, coord, self.coeff[m], cutoff,
+                          self.sc, 3 * m)
+        if self.sc.on_host:
+            self._check(self.sc.data)
+
+    def _check(self, s):
+        if any(s[3 * m + 2] != 0.0 for m in range(len(self.walls))):
+            raise MdgpuError("Particle on or inside fix wall surface")
+
+    def compute_scalar(self, sim=None):
+        """Total energy of the walls with the group's atoms (energy units)."""
+        s = self.sc.values()
+        self._check(s)
+        e = 0.0
+        for m in range(len(self.walls)):
+            e += s[3 * m]
+        return float(e)
+
+    def compute_vector(self, i, sim=None):
+        """Force on wall i (force units), LAMMPS's sign convention."""
+        s = self.sc.values()
+        self._check(s)
+        return float(s[3 * i + 1])
