@@ -79,6 +79,9 @@ class RunStats:
     dangerous: int = 0
     energy_evals: int = 0
     force_evals: int = 0
+    # evaluations that tallied energy or virial, and per-atom energy/virial (asked by demand)
+    tally_evals: int = 0
+    peratom_evals: int = 0
     timers: dict = field(default_factory=dict)
 
 
@@ -346,6 +349,8 @@ class Simulation:
             result = self.backend.compute_forces(st, demand.energy, demand.virial)
         # Per-atom computes (pe/atom, stress/atom) read eatom/vatom of this step from here.
         self.force_result, self.force_step = result, self.step
+        self.stats.tally_evals += bool(demand.energy or demand.virial)
+        self.stats.peratom_evals += bool(demand.peratom)
         return result
 
     def _print_thermo(self, result, header=False):
@@ -435,6 +440,7 @@ class Simulation:
         self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
+        st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
         self.backend.attach(st, self.tables, self.neighbor.skin)
         if resume is None:
             self._rebuild(setup=True)
@@ -447,7 +453,7 @@ class Simulation:
             comp.clear()  # the state may have changed since a value was cached at this step
             comp.init(self)
         self._demanders = [c for c in (*self.fixes, *self.dumps) if hasattr(c, "demand_at")]
-        result = self._compute_forces(self._demand(self.step, True))
+        result = self._last_result = self._compute_forces(self._demand(self.step, True))
         self._check_finite(result, self.step)
         if resume is not None:
             resume.after_forces(self)
@@ -555,7 +561,7 @@ class Simulation:
             c = pc()
             cc = clock.seconds
             out = self._thermo_due(step, last_step)
-            result = self._compute_forces(self._demand(step, out))
+            result = self._last_result = self._compute_forces(self._demand(step, out))
             self.stats.force_evals += 1
             self._check_finite(result, step)
             d = pc()

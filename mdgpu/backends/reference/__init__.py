@@ -86,6 +86,7 @@ class ReferenceBackend(HostGroupOps, Backend):
                     vatom[i] += vw.sum(axis=0)
                     np.add.at(vatom, js, vw)
         state.f[:] = f
+        self._virial = w.copy()
         finite = bool(np.isfinite(f).all() and np.isfinite(x).all())
         return ForceResult(etot if energy else None, w if virial else None, finite=finite,
                            eatom=eatom, vatom=vatom)
@@ -100,6 +101,9 @@ class ReferenceBackend(HostGroupOps, Backend):
         sel = state.in_group(bit)
         dtfm = dtf / state.per_atom_mass()[sel]
         state.v[sel] += dtfm[:, None] * state.f[sel]
+
+    def virial_into(self, state, sc, slot):
+        sc.data[slot:slot + 6] = self._virial
 
     def closest_pair(self, state):
         x = state.x
