@@ -52,7 +52,7 @@ def test_acceptance_errors_on_the_command_line(tmp_path, case):
 
 
 ERRORS = [
-    ("fix 2 all npt temp 1 1 0.1 iso 0 0 1\n", "fix", "fix style npt is not supported by mdgpu"),
+    ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
     ("fix 2 all bogus\n", "fix", "unknown fix style bogus"),
     ("fix 2 mobile nve\n", "fix", "could not find group ID mobile"),
     ("compute 1 all temp/drude\n", "compute", "compute style temp/drude is not supported by mdgpu"),
@@ -60,7 +60,7 @@ ERRORS = [
     ("pair_style eam/alloy/omp\n", "pair_style", "pair_style eam/alloy/omp is not supported by mdgpu (supported: lj/cut, lj/smooth/linear, soft)"),
     ("pair_style lj/bogus 2.5\n", "pair_style", "unknown pair style lj/bogus"),
     ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
-    ("minimize 1e-4 1e-6 100 1000\n", "minimize", "command minimize is not supported by mdgpu"),
+    ("fix 3 all deform 1 x scale 1.1\n", "fix", "fix style deform is not supported by mdgpu"),
     ("pair_coeff 2 2 1.0 1.0\n", "pair_coeff", "atom type 2 is out of range 1-1"),
     ("pair_coeff 1 1 1.0 abc\n", "pair_coeff", "expected a number for sigma, got 'abc'"),
     ("pair_coeff 1 1 1.0 nan\n", "pair_coeff", "sigma must be a number, got 'nan'"),
