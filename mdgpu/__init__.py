@@ -2,6 +2,7 @@
 from .errors import InputError, MdgpuError
 from .simulation import Simulation
 from .lammps import script as _lammps_frontend  # noqa: F401  (registers Simulation.from_lammps)
+from .sweep import sweep  # dask is imported only when a sweep runs
 
 __version__ = "0.1.0"
-__all__ = ["Simulation", "MdgpuError", "InputError", "__version__"]
+__all__ = ["Simulation", "MdgpuError", "InputError", "sweep", "__version__"]
