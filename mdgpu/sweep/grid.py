@@ -20,6 +20,8 @@ def parse_values(spec) -> list[str]:
     text = spec.strip()
     if not text:
         raise MdgpuError("empty sweep value list")
+    if text.count(":") not in (0, 2):
+        raise MdgpuError(f"sweep range {text!r} is not a:b:n")
     if text.count(":") == 2:
         a, b, n = text.split(":")
         try:
