@@ -55,6 +55,23 @@ def test_run_key_depends_on_script_variables_and_backend():
                 run_key("run 10", {"T": "1"}, "cuda/double")}) == 4
 
 
+def test_gpu_resource_only_where_workers_advertise_one():
+    """One run per GPU: the tasks ask for a GPU only when some worker has the resource (a task
+    asking for a resource no worker has would wait forever)."""
+    from mdgpu.sweep.runner import task_resources
+
+    class Fake:
+        def __init__(self, *resources):
+            self.info = {"workers": {f"tcp://w{k}": {"resources": r} for k, r in enumerate(resources)}}
+
+        def scheduler_info(self):
+            return self.info
+    assert task_resources(Fake({}, {"GPU": 1}), "cuda") == {"GPU": 1}
+    assert task_resources(Fake({}, {"GPU": 1}), "auto") == {"GPU": 1}
+    assert task_resources(Fake({}, {"GPU": 1}), "cpu") is None
+    assert task_resources(Fake({}, {}), "cuda") is None
+
+
 def test_cluster_slurm_without_jobqueue_is_one_line(tmp_path, capsys):
     pytest.importorskip("distributed")
     try:
@@ -78,10 +95,13 @@ class TcpCluster:
         self.procs = [subprocess.Popen(dask + ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                                "--scheduler-file", sched_file], env=ENV, cwd=tmp,
                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-        t0 = time.time()
-        while not os.path.exists(sched_file) and time.time() - t0 < 60:
-            time.sleep(0.1)
-        self.address = json.load(open(sched_file))["address"]
+        self.address, t0 = None, time.time()
+        while self.address is None and time.time() - t0 < 60:
+            try:
+                with open(sched_file) as fh:
+                    self.address = json.load(fh)["address"]
+            except (OSError, ValueError, KeyError):  # not written yet, or half written
+                time.sleep(0.1)
         assert self.address.startswith("tcp://127.0.0.1:")
         self.workers = [subprocess.Popen(dask + ["worker", self.address, "--nthreads", "1", "--no-nanny",
                                                  "--no-dashboard", "--name", f"w{k}"], env=ENV, cwd=tmp,

@@ -47,7 +47,7 @@ def open_client(client=None, cluster="local", workers=None):
         # One thread per worker process: a run changes the working directory and numba's
         # threads are the run's own (--threads); processes keep the GIL out of the way.
         made = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, worker_dashboard_address=None,
+                                        dashboard_address=":0", worker_dashboard_address=":0",
                                         silence_logs=logging.ERROR)
     elif cluster in JOBQUEUE:
         try:

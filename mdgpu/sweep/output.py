@@ -74,7 +74,9 @@ def plot(rows: list[dict], names: list[str], x: str, y: str, path: str) -> str |
     ok = [r for r in rows if r.get("status") == "ok" and isinstance(r.get(y), float) and isinstance(r.get(x), (int, float))]
     if not ok:
         return None
-    others = [n for n in names if n != x]
+    # lines by the other variables that take more than one value (constants go in the title)
+    others = [n for n in names if n != x and len({r[n] for r in rows}) > 1]
+    fixed = [n for n in names if n != x and n not in others]
     groups: dict = {}
     for r in ok:
         groups.setdefault(tuple(r[n] for n in others), []).append(r)
@@ -86,6 +88,8 @@ def plot(rows: list[dict], names: list[str], x: str, y: str, path: str) -> str |
         ax.errorbar([r[x] for r in rs], [r[y] for r in rs], yerr=[r.get(y + "_err") or 0.0 for r in rs],
                     marker="o", capsize=3, label=", ".join(f"{n}={v}"
                                                           for n, v in zip(others, label)) or None)
+    if fixed:
+        ax.set_title(", ".join(f"{n}={rows[0][n]}" for n in fixed), fontsize="small")
     ax.set_xlabel(x)
     ax.set_ylabel(f"{y} (block mean +- s.e.)")
     if others:

@@ -27,6 +27,16 @@ def _load(path: str):
         return None
 
 
+def task_resources(client, backend):
+    """{"GPU": 1} when some worker advertises a GPU resource (``dask worker --resources GPU=1``,
+    one worker per device) and the runs may use CUDA: one run per GPU at a time. Else None
+    (asking for a resource no worker has would leave the task waiting forever)."""
+    if backend not in ("auto", "cuda"):
+        return None
+    workers = client.scheduler_info().get("workers", {}).values()
+    return {"GPU": 1} if any(w.get("resources", {}).get("GPU") for w in workers) else None
+
+
 def sweep(input, variables: dict, client=None, workers=None, out="sweep_out", backend="auto",
           precision="double", threads=1, cluster="local", nblocks=5, plot_x=None, plot_y=None,
           resume=True, echo=print):
@@ -74,7 +84,9 @@ def sweep(input, variables: dict, client=None, workers=None, out="sweep_out", ba
     if todo:
         distributed = need_distributed()
         with open_client(client, cluster=cluster, workers=workers) as c:
-            futures = {c.submit(run_one, spec, key=f"mdgpu-run-{spec['key']}"): spec for spec in todo}
+            res = task_resources(c, backend)
+            futures = {c.submit(run_one, spec, key=f"mdgpu-run-{spec['key']}", resources=res): spec
+                       for spec in todo}
             for k, fut in enumerate(distributed.as_completed(futures), 1):
                 spec = futures[fut]
                 try:
@@ -83,6 +95,8 @@ def sweep(input, variables: dict, client=None, workers=None, out="sweep_out", ba
                     rec = {"key": spec["key"], "variables": spec["variables"], "status": "failed",
                            "error": f"dask: {type(exc).__name__}: {exc}".splitlines()[0], "thermo": {}}
                 rec["executed"] = True
+                if str(rec.get("log", "")).startswith(out + os.sep):
+                    rec["log"] = os.path.relpath(rec["log"], out)  # the out folder may move
                 rec["summary"] = summarize(rec["thermo"], nblocks) if rec["status"] == "ok" else {}
                 os.makedirs(spec["run_dir"], exist_ok=True)
                 _save(os.path.join(spec["run_dir"], "result.json"), rec)
