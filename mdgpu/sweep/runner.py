@@ -95,8 +95,6 @@ def sweep(input, variables: dict, client=None, workers=None, out="sweep_out", ba
                     rec = {"key": spec["key"], "variables": spec["variables"], "status": "failed",
                            "error": f"dask: {type(exc).__name__}: {exc}".splitlines()[0], "thermo": {}}
                 rec["executed"] = True
-                if str(rec.get("log", "")).startswith(out + os.sep):
-                    rec["log"] = os.path.relpath(rec["log"], out)  # the out folder may move
                 rec["summary"] = summarize(rec["thermo"], nblocks) if rec["status"] == "ok" else {}
                 os.makedirs(spec["run_dir"], exist_ok=True)
                 _save(os.path.join(spec["run_dir"], "result.json"), rec)
@@ -106,8 +104,11 @@ def sweep(input, variables: dict, client=None, workers=None, out="sweep_out", ba
                     echo(f"sweep: [{k}/{len(todo)}] " + " ".join(f"{n}={v}" for n, v in spec["variables"].items())
                          + f": {what}")
     ordered = [records[run_key(text, combo, tag)] for combo in combos]
+    for rec in ordered:
+        if str(rec.get("log", "")).startswith(out + os.sep):
+            rec["log"] = os.path.relpath(rec["log"], out)  # the table stays right when DIR moves
     rows = output.table_rows(ordered, names)
-    meta = {"input": os.path.abspath(input), "variables": {n: list(dict.fromkeys(c[n] for c in combos)) for n in names},
+    meta = {"input": str(input), "variables": {n: list(dict.fromkeys(c[n] for c in combos)) for n in names},
             "backend": tag, "nblocks": nblocks,
             "averages": "rows of the script's last run after its first; mean of nblocks contiguous block "
                         "means, error = their std (ddof=1) / sqrt(nblocks)"}
