@@ -190,7 +190,7 @@ def test_worker_killed_mid_sweep_the_task_reruns(tmp_path):
     cluster = TcpCluster(tmp_path)
     try:
         out = tmp_path / "out"
-        grid = {"rho": "0.8,0.9", "seed": "1,2", "steps": "3000"}
+        grid = {"rho": "0.8,0.9", "seed": "1,2", "steps": "2000"}
         box = {}
         th = threading.Thread(target=lambda: box.setdefault("t", mdgpu.sweep(
             ISOTHERM, grid, client=cluster.address, out=str(out), backend="cpu", echo=None)))
@@ -220,7 +220,7 @@ def test_interrupted_sweep_resumes_and_skips_finished_runs(tmp_path, tcp_cluster
     """Acceptance 2b: Ctrl-C the client (SIGINT to ``mdgpu sweep``) after the two short runs
     finished; the rerun executes only the two others."""
     out = tmp_path / "out"
-    argv = ["sweep", ISOTHERM, "-var", "steps", "100,4000", "-var", "seed", "1,2", "--workers", "2",
+    argv = ["sweep", ISOTHERM, "-var", "steps", "100,2000", "-var", "seed", "1,2", "--workers", "2",
             "--backend", "cpu", "--out", str(out)]
     proc = subprocess.Popen([sys.executable, "-m", "mdgpu"] + argv, env=ENV, cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -235,7 +235,7 @@ def test_interrupted_sweep_resumes_and_skips_finished_runs(tmp_path, tcp_cluster
     assert "ERROR: interrupted" in said
     finished = sorted(p.parent.name for p in out.glob("runs/*/result.json"))
     assert len(finished) == 2
-    t = _records(mdgpu.sweep(ISOTHERM, {"steps": "100,4000", "seed": "1,2"}, client=tcp_cluster.address,
+    t = _records(mdgpu.sweep(ISOTHERM, {"steps": "100,2000", "seed": "1,2"}, client=tcp_cluster.address,
                              out=str(out), backend="cpu", echo=None))
     assert [r["executed"] for r in t] == [False, False, True, True]
     assert sorted(r["key"] for r in t if not r["executed"]) == finished
