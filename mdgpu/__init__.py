@@ -3,6 +3,7 @@ from .errors import InputError, MdgpuError
 from .simulation import Simulation
 from .builders import lj_fluid, lj_fluid_script
 from .lammps import script as _lammps_frontend  # noqa: F401  (registers Simulation.from_lammps)
+from .sweep import sweep  # dask is imported only when a sweep runs
 
 __version__ = "0.1.0"
-__all__ = ["Simulation", "lj_fluid", "lj_fluid_script", "MdgpuError", "InputError", "__version__"]
+__all__ = ["Simulation", "lj_fluid", "lj_fluid_script", "MdgpuError", "InputError", "sweep", "__version__"]
