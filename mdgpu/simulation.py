@@ -109,6 +109,8 @@ class Simulation:
         self.computes: dict = {}
         self.groups = Groups()
         self.variables = None  # the script's Variables, for v_ thermo keywords
+        self.running = False  # inside run(): set-up and steps
+        self.step_result = None  # ForceResult of the last force evaluation
         self._last_result = None
         self._run_start = 0
         self._loop_t0 = None
@@ -218,8 +220,11 @@ class Simulation:
     def _compute_forces(self, demand: Demand):
         st = self.state
         if demand.peratom:
-            return self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
-        return self.backend.compute_forces(st, demand.energy, demand.virial)
+            result = self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
+        else:
+            result = self.backend.compute_forces(st, demand.energy, demand.virial)
+        self.step_result = result  # this step's energy/virial for consumers off thermo steps
+        return result
 
     def _print_thermo(self, result, header=False):
         self.reporter.row(self, result, header)
@@ -348,6 +353,7 @@ class Simulation:
         self._run_start = self.step
         self._loop_t0 = None
         self.reporter.run_start(self)
+        self.running = True  # LAMMPS's whichflag: fixes' values are read only at their times
         result = self.setup()
         self.stats.force_evals += 1
         self.stats.energy_evals += 1
@@ -410,6 +416,7 @@ class Simulation:
             timers["Pair"] += d - c
             timers["Output"] += f - e
         loop_time = pc() - t0
+        self.running = False
         if bar is not None:
             bar.close()
         if device_decides:

@@ -47,6 +47,7 @@ class ScriptRunner:
         sim.reporter = LammpsThermo()
         sim.order_tracker = LammpsStorageOrder()
         sim.variables = self.vars
+        self.vars.sim = sim  # computes, fixes and groups for c_/f_ references and group functions
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
         # run every M "cmd" ...: the commands go through execute(), located at the run line
         self.commands.run_script_line = lambda text: self.execute(Line(self._line.file, self._line.number, text))
@@ -62,7 +63,7 @@ class ScriptRunner:
             raise MdgpuError(f"invalid thermo keyword {name!r} in variable formula")
         # During thermo output: this step's values; otherwise the keywords the state alone
         # gives (the same ThermoContext computes them), and energies from the last printed row.
-        ctx = getattr(sim, "_thermo_ctx", None) or ThermoContext(sim, None)
+        ctx = getattr(sim, "_thermo_ctx", None) or ThermoContext(sim, getattr(sim, "step_result", None))
         try:
             return float(ctx.value(name))
         except MdgpuError:
