@@ -41,7 +41,7 @@ SPECIAL_FUNCS = ("sum", "min", "max", "ave", "trap", "slope")
 # LAMMPS's BIG: what slope() returns for fewer than two points and bound() of an empty group.
 BIG = 1.0e20
 MAXBIGINT = float(2 ** 63)  # stride() past its last step: LAMMPS's largest step, as a double
-TOKEN_RE = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_][A-Za-z0-9_\[\]]*)"
+TOKEN_RE = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_][A-Za-z0-9_]*(?:\[[^\]\[]*\])*)"
                       r"|(\*\*|==|!=|<=|>=|&&|\|\||\|\^|[-+*/^%()<>!,\[\]]))")
 REF_RE = re.compile(r"^([cfv])_([A-Za-z0-9_]+)((?:\[[^\]]*\])*)$")
 DIMS = {"x": 0, "y": 1, "z": 2}
@@ -583,7 +583,7 @@ class Variables:
                 return float(fix.compute_scalar())
             raise self._error("Mismatched fix in variable formula")
         if len(idx) == 1 and getattr(fix, "vector_flag", False):
-            if idx[0] > fix.size_vector:
+            if idx[0] > fix.size_vector and not getattr(fix, "size_vector_variable", False):
                 raise self._error("Variable formula fix vector is accessed out-of-range")
             return float(fix.compute_vector(idx[0] - 1))
         if len(idx) == 2 and getattr(fix, "array_flag", False):

@@ -1,0 +1,187 @@
+"""Global inputs of the averaging fixes (ave/time, vector, ave/histo): ``c_ID``, ``c_ID[i]``,
+``f_ID``, ``f_ID[i]``, ``v_name``, ``v_name[i]``, parsed and checked with LAMMPS's messages.
+
+A value reads a compute through its once-per-step cache (``Compute.scalar/vector``), a fix
+through its ``compute_scalar/compute_vector/compute_array`` (LAMMPS's 0-based indices), and a
+variable through ``sim.variables`` (the front end's Variables; the engine never imports it).
+Variables may name thermo keywords, which read the host state: :func:`sync_for` copies it
+from the backend first (sampling steps only).
+"""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..compute.base import NOTHING, Demand
+from ..errors import MdgpuError, NotSupportedError
+
+VALUE_RE = re.compile(r"^([cfv])_([A-Za-z0-9_]+)(?:\[([^\]]*)\])?$")
+KIND_NAME = {"c": "Compute", "f": "Fix", "v": "Variable"}
+
+
+def is_value(word: str) -> bool:
+    return word[:2] in ("c_", "f_", "v_")
+
+
+def find_fix(sim, fid):
+    for f in sim.fixes:
+        if f.id == fid:
+            return f
+    return None
+
+
+class Value:
+    """One input: kind 'c' | 'f' | 'v', id, index (1-based; 0 = none), the word as given."""
+
+    def __init__(self, word: str, style: str):
+        m = VALUE_RE.match(word)
+        if not m:
+            raise MdgpuError(f"Invalid fix {style} argument: {word}")
+        self.kind, self.id, idx = m.group(1), m.group(2), m.group(3)
+        self.word = word
+        if idx is None:
+            self.index = 0
+        elif "*" in idx:
+            raise NotSupportedError(f"wildcard {word} in fix {style} is not supported by mdgpu")
+        else:
+            try:
+                self.index = int(idx)
+            except ValueError:
+                raise MdgpuError(f"Illegal fix {style} command: invalid value {word}") from None
+            if self.index <= 0:
+                raise MdgpuError(f"Illegal fix {style} command: index of {word} must be positive")
+
+    # --- checks at the fix command (LAMMPS's constructor) ------------------------------
+    def check(self, sim, style, nevery, mode="scalar"):
+        """LAMMPS's refusals for this input in fix ``style`` (``mode``: scalar or vector)."""
+        what = "an array" if mode == "vector" and self.index else "a vector" if (self.index or mode == "vector") \
+            else "a scalar"
+        if self.kind == "c":
+            comp = sim.computes.get(self.id)
+            if comp is None:
+                raise MdgpuError(f"Compute ID {self.id} for fix {style} does not exist")
+            flag = {"a scalar": comp.scalar_flag, "a vector": comp.vector_flag,
+                    "an array": getattr(comp, "array_flag", False)}[what]
+            if not flag:
+                raise MdgpuError(f"Fix {style} compute {self.id} does not calculate {what}")
+            if mode == "scalar" and self.index and comp.size_vector and self.index > comp.size_vector:
+                raise MdgpuError(f"Fix {style} compute {self.id} vector is accessed out-of-range")
+        elif self.kind == "f":
+            fix = find_fix(sim, self.id)
+            if fix is None:
+                raise MdgpuError(f"Fix ID {self.id} for fix {style} does not exist")
+            flag = {"a scalar": getattr(fix, "scalar_flag", False), "a vector": getattr(fix, "vector_flag", False),
+                    "an array": getattr(fix, "array_flag", False)}[what]
+            if not flag:
+                raise MdgpuError(f"Fix {style} fix {self.id} does not calculate {what}")
+            if mode == "scalar" and self.index and self.index > fix.size_vector:
+                raise MdgpuError(f"Fix {style} fix {self.id} vector is accessed out-of-range")
+            if nevery % (getattr(fix, "global_freq", 1) or 1):
+                raise MdgpuError(f"Fix {self.id} for fix {style} not computed at compatible time")
+        else:
+            vs = sim.variables
+            if vs is None or not vs.exists(self.id):
+                raise MdgpuError(f"Variable name {self.id} for fix {style} does not exist")
+            if mode == "scalar" and not self.index and not vs.is_equal_style(self.id):
+                raise MdgpuError(f"Fix {style} variable {self.id} is not equal-style variable")
+            if (self.index or mode == "vector") and vs.style(self.id) != "vector":
+                raise MdgpuError(f"Fix {style} variable {self.id} is not vector-style variable")
+            if mode == "vector" and self.index:
+                raise MdgpuError(f"Fix {style} mode vector variable {self.id} cannot be indexed")
+
+    def extensive(self, sim) -> bool:
+        """Whether the value is extensive (thermo divides it by the atom count with norm)."""
+        if self.kind == "c":
+            comp = sim.computes[self.id]
+            return bool(comp.extvector if self.index else comp.extscalar)
+        if self.kind == "f":
+            fix = find_fix(sim, self.id)
+            if not self.index:
+                return bool(getattr(fix, "extscalar", False))
+            ext = getattr(fix, "extvector", False)
+            if ext == -1:
+                return bool(fix.extlist[self.index - 1])
+            return bool(ext)
+        return False
+
+    def demand(self, sim) -> Demand:
+        """What the step's force evaluation must produce for this value: a compute's demand;
+        a variable may name pe or press, so energy and virial."""
+        if self.kind == "c":
+            comp = sim.computes.get(self.id)
+            return comp.demand if comp is not None else NOTHING
+        if self.kind == "v":
+            return Demand(energy=True, virial=True)
+        return NOTHING
+
+    # --- evaluation on a sampling step ---------------------------------------------------
+    def _source(self, sim, style):
+        if self.kind == "c":
+            comp = sim.computes.get(self.id)
+            if comp is None:
+                raise MdgpuError(f"Compute ID {self.id} for fix {style} does not exist")
+            return comp
+        if self.kind == "f":
+            fix = find_fix(sim, self.id)
+            if fix is None:
+                raise MdgpuError(f"Fix ID {self.id} for fix {style} does not exist")
+            return fix
+        if sim.variables is None or not sim.variables.exists(self.id):
+            raise MdgpuError(f"Variable name {self.id} for fix {style} does not exist")
+        return sim.variables
+
+    def scalar(self, sim, style) -> float:
+        src = self._source(sim, style)
+        if self.kind == "c":
+            if not self.index:
+                return float(src.scalar(sim))
+            vec = src.vector(sim)
+            return float(vec[self.index - 1]) if self.index <= len(vec) else 0.0
+        if self.kind == "f":
+            return float(src.compute_vector(self.index - 1) if self.index else src.compute_scalar())
+        if self.index:
+            vec = src.vector(self.id)
+            return float(vec[self.index - 1]) if self.index <= len(vec) else 0.0
+        return float(src.equal(self.id))
+
+    def column(self, sim, style, nrows=None) -> np.ndarray:
+        """The global vector (no index) or array column (index) this value names."""
+        src = self._source(sim, style)
+        if self.kind == "c":
+            if self.index:
+                return np.asarray(src.array(sim), dtype=float)[:, self.index - 1]
+            return np.asarray(src.vector(sim), dtype=float)
+        if self.kind == "f":
+            n = nrows if nrows is not None else (src.size_array_rows if self.index else src.size_vector)
+            if self.index:
+                return np.array([src.compute_array(i, self.index - 1) for i in range(n)], dtype=float)
+            return np.array([src.compute_vector(i) for i in range(n)], dtype=float)
+        return np.asarray(src.vector(self.id), dtype=float)
+
+    def length(self, sim) -> int:
+        """Rows of the vector or array column (vector mode)."""
+        if self.kind == "c":
+            comp = sim.computes[self.id]
+            return int(getattr(comp, "size_array_rows", 0) if self.index else comp.size_vector)
+        if self.kind == "f":
+            fix = find_fix(sim, self.id)
+            return int(fix.size_array_rows if self.index else fix.size_vector)
+        return len(sim.variables.vector(self.id))
+
+
+def parse_values(args, start, style):
+    """(values, index of the first word after them): the c_/f_/v_ words from ``start``."""
+    values = []
+    k = start
+    while k < len(args) and is_value(args[k]):
+        values.append(Value(args[k], style))
+        k += 1
+    return values, k
+
+
+def sync_for(sim, values) -> None:
+    """Thermo keywords in variables read the host state: copy it from the backend (a no-op on
+    host backends; a device-to-host copy on cuda, on sampling steps only)."""
+    if any(v.kind == "v" for v in values):
+        sim.backend.sync_to_host(sim.state)
