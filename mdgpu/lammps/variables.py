@@ -347,6 +347,7 @@ class Variables:
         self.sim = None
         self._depth = 0
         self._names = []  # variables being evaluated, innermost last (LAMMPS's "Variable NAME:")
+        self._modes = []  # whether each of them is a vector-style formula
 
     # --- definition ------------------------------------------------------------------------
     def define(self, name: str, style: str, args: list[str], from_command_line: bool = False) -> None:
@@ -503,6 +504,7 @@ class Variables:
     def _evaluate(self, formula, name, vector=False):
         self._depth += 1
         self._names.append(name)
+        self._modes.append(vector)
         try:
             if self._depth > 50:
                 raise MdgpuError("variable formulas refer to each other in a loop")
@@ -513,6 +515,7 @@ class Variables:
         finally:
             self._depth -= 1
             self._names.pop()
+            self._modes.pop()
 
     def _error(self, msg):
         """LAMMPS's error of the innermost named variable being evaluated."""
@@ -520,26 +523,28 @@ class Variables:
         return MdgpuError(f"Variable {name}: {msg}" if name else msg)
 
     def _value_of(self, vname, indexed):
+        # LAMMPS names the referenced variable in these errors, not the one being evaluated.
         style, vals = self.vars[vname]
         if style == "equal":
             if indexed:
-                raise self._error(f"Invalid variable reference v_{vname}[{indexed[0]}] in variable formula")
+                raise MdgpuError(f"Variable {vname}: Invalid index into variable {vname} in variable formula")
             return self._evaluate(vals[0], vname)
         if style == "vector":
+            if not indexed and self._modes and self._modes[-1]:
+                return self.vector(vname)  # a vector in a vector-style formula
+            if not indexed:
+                raise MdgpuError(f"Variable {vname}: Vector-style variable in equal-style variable formula")
             v = self.vector(vname)
-            if indexed:
-                k = indexed[0]
-                if k > len(v):
-                    raise self._error("Variable formula vector is accessed out-of-range")
-                return float(v[k - 1])
-            return v
+            if indexed[0] > len(v):
+                raise MdgpuError(f"Variable {vname}: Invalid index into vector-style variable")
+            return float(v[indexed[0] - 1])
         if style == "timer" or style == "internal":
             return float(vals[0])
         text = self.text(vname)
         try:
             return float(text)
         except ValueError:
-            raise self._error("Non-numeric variable value in variable formula") from None
+            raise MdgpuError(f"Variable {vname}: Non-numeric variable value in variable formula") from None
 
     def _resolve(self, name: str):
         m = REF_RE.match(name)
@@ -612,31 +617,33 @@ class Variables:
         vector-style variable, or one column of a fix's global array."""
         m = REF_RE.match(arg)
         if not m:
-            raise self._error("Invalid special function in variable formula")
+            raise MdgpuError("Invalid special function in variable formula")
         kind, rid, idx = m.group(1), m.group(2), _indices(m.group(3), 1)
         if kind == "v":
             if rid not in self.vars:
-                raise MdgpuError(f"invalid variable name {arg} in variable formula")
+                raise MdgpuError("Invalid special function in variable formula")
             if self.vars[rid][0] != "vector" or idx:
-                raise self._error("Mis-matched special function variable in variable formula")
+                raise MdgpuError("Mis-matched special function variable in variable formula")
             return self.vector(rid)
         sim = self._need_sim()
         if kind == "c":
             comp = getattr(sim, "computes", {}).get(rid)
             if comp is None:
-                raise self._error(f"Invalid compute ID '{rid}' in variable formula")
+                raise MdgpuError(f"Invalid compute ID '{rid}' in variable formula")
             if not idx and comp.vector_flag:
                 return np.asarray(comp.vector(sim), dtype=float)
-            raise self._error("Mismatched compute in variable formula")
-        fix = self._find_fix(rid)
+            raise MdgpuError("Mismatched compute in variable formula")
+        fix = next((f for f in sim.fixes if f.id == rid), None)
+        if fix is None:
+            raise MdgpuError(f"Invalid fix ID '{rid}' in variable formula")
         self._fix_time_check(fix)
         if not idx and getattr(fix, "vector_flag", False):
             return np.array([fix.compute_vector(i) for i in range(fix.size_vector)], dtype=float)
         if idx and getattr(fix, "array_flag", False):
             if idx[0] > fix.size_array_cols:
-                raise self._error("Variable formula fix array is accessed out-of-range")
+                raise MdgpuError("Variable formula fix array is accessed out-of-range")
             return np.array([fix.compute_array(i, idx[0] - 1) for i in range(fix.size_array_rows)], dtype=float)
-        raise self._error("Mismatched fix in variable formula")
+        raise MdgpuError("Mismatched fix in variable formula")
 
     # --- group and special functions ------------------------------------------------------
     def _call(self, func, args):
