@@ -130,9 +130,12 @@ thermo_style custom step v_r v_s v_l v_l2 v_st v_vd v_cw v_e1 v_ff
 thermo 1
 run 30
 print "step vv ${vv} vs ${vs} f ${f}"
+variable ra equal random(0,10,12345)
+variable rn equal normal(1,2,999)
+print "step random $(v_ra:%.12f) $(v_rn:%.12f) $(v_rn:%.12f) $(v_ra:%.12f) $(v_rn:%.12f)"
 """
     ref, ours = _run_both(tmp_path, monkeypatch, text)
-    assert len(ref) == 33
+    assert len(ref) == 34 and ref[-1].startswith("step random")
     assert ours == ref
 
 

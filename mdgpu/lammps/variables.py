@@ -314,6 +314,31 @@ class Evaluator:
         delta = (iz - 1) * lower / iy
         return float(min(math.ceil(lower + ((step - lower) // delta + 1) * delta), iz * lower))
 
+    def _random(self, x, y, z, normal=False):
+        """LAMMPS's random(lo,hi,seed) and normal(mu,sigma,seed): one RanMars per script,
+        seeded by the first call of either."""
+        owner = self.resolve.__self__
+        if owner._ranmars is None:
+            seed = int(z)
+            if seed <= 0:
+                raise MdgpuError("Invalid math function in variable formula")
+            from ..random_mars import RanMars
+            owner._ranmars, owner._gauss_saved = RanMars(seed), None
+        rng = owner._ranmars
+        if not normal:
+            return rng.uniform(1)[0] * (y - x) + x
+        if owner._gauss_saved is not None:  # polar Box-Muller: the second value of a pair
+            g, owner._gauss_saved = owner._gauss_saved, None
+            return x + y * g
+        while True:
+            v1, v2 = 2.0 * rng.uniform(1)[0] - 1.0, 2.0 * rng.uniform(1)[0] - 1.0
+            rsq = v1 * v1 + v2 * v2
+            if 0.0 < rsq < 1.0:
+                break
+        fac = math.sqrt(-2.0 * math.log(rsq) / rsq)
+        owner._gauss_saved = v1 * fac
+        return x + y * v2 * fac
+
     def _stride(self, x, y, z):
         step = self._sim().step
         ix, iy, iz = int(x), int(y), int(z)
@@ -332,6 +357,8 @@ STEP_FUNCS = {  # name: (method, number of arguments)
     "stagger": (Evaluator._stagger, 2), "logfreq": (Evaluator._logfreq, 3),
     "logfreq2": (lambda self, x, y, z: self._logfreq(x, y, z, 2), 3),
     "stride": (Evaluator._stride, 3),
+    "random": (Evaluator._random, 3),
+    "normal": (lambda self, x, y, z: self._random(x, y, z, True), 3),
 }
 
 
@@ -348,6 +375,7 @@ class Variables:
         self._depth = 0
         self._names = []  # variables being evaluated, innermost last (LAMMPS's "Variable NAME:")
         self._modes = []  # whether each of them is a vector-style formula
+        self._ranmars = None  # random() and normal() draw from one RanMars, as LAMMPS's
 
     # --- definition ------------------------------------------------------------------------
     def define(self, name: str, style: str, args: list[str], from_command_line: bool = False) -> None:
