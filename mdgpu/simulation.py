@@ -69,8 +69,8 @@ class ThermoTable(dict):
         return thermo_panel(self, list(columns) or None, x=x, axes=axes)
 
     def to_pandas(self):
-        import pandas as pd
-        return pd.DataFrame(dict(self))
+        from .errors import optional_import
+        return optional_import("pandas", "analysis", "ThermoTable.to_pandas").DataFrame(dict(self))
 
 
 @dataclass
@@ -115,7 +115,6 @@ class Simulation:
         self.groups = Groups()
         self.variables = None  # the script's Variables, for v_ thermo keywords
         self.running = False  # inside run(): set-up and steps
-        self.step_result = None  # ForceResult of the last force evaluation
         self._last_result = None
         self._run_start = 0
         self._loop_t0 = None
@@ -330,7 +329,8 @@ class Simulation:
             result = self.backend.compute_forces(st, demand.energy, demand.virial, peratom=True)
         else:
             result = self.backend.compute_forces(st, demand.energy, demand.virial)
-        self.step_result = result  # this step's energy/virial for consumers off thermo steps
+        # Per-atom computes (pe/atom, stress/atom) read eatom/vatom of this step from here.
+        self.force_result, self.force_step = result, self.step
         return result
 
     def _print_thermo(self, result, header=False):

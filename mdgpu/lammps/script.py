@@ -69,7 +69,7 @@ class ScriptRunner:
             raise MdgpuError(f"invalid thermo keyword {name!r} in variable formula")
         # During thermo output: this step's values; otherwise the keywords the state alone
         # gives (the same ThermoContext computes them), and energies from the last printed row.
-        ctx = getattr(sim, "_thermo_ctx", None) or ThermoContext(sim, getattr(sim, "step_result", None))
+        ctx = getattr(sim, "_thermo_ctx", None) or ThermoContext(sim, getattr(sim, "force_result", None))
         try:
             return float(ctx.value(name))
         except MdgpuError:

@@ -70,6 +70,9 @@ class LammpsThermo(Reporter):
     def row(self, sim, result, header=False):
         kw = sim.thermo_settings.keywords
         if header:
+            # LAMMPS's line before each thermo header (log parsers key on it), with our memory
+            mb = sim.backend.memory_bytes(sim.state) / 1048576.0
+            sim.output.print(f"Per MPI rank memory allocation (min/avg/max) = {mb:.4g} | {mb:.4g} | {mb:.4g} Mbytes")
             sim.output.print(lmplog.thermo_header(kw))
         self.lost_check(sim)
         sim._last_result = result
@@ -79,6 +82,14 @@ class LammpsThermo(Reporter):
         sim.output.print(lmplog.thermo_row(kw, [values[k] for k in kw]))
         for k in kw:
             sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
+
+    def min_start(self, sim, mz):
+        from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        min_start(sim, mz)
+
+    def min_end(self, sim, mz):
+        from .min_output import min_end
+        min_end(sim, mz)
 
     def run_end(self, sim, info):
         summary = lmplog.run_summary(**info["summary"], units=sim.units)
