@@ -100,6 +100,8 @@ class Value:
             if not self.index:
                 return bool(getattr(fix, "extscalar", False))
             ext = getattr(fix, "extvector", False)
+            if isinstance(ext, (list, tuple)):
+                return bool(ext[self.index - 1])
             if ext == -1:
                 return bool(fix.extlist[self.index - 1])
             return bool(ext)

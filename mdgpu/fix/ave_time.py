@@ -167,8 +167,9 @@ class FixAveTime(Fix):
             if nv == 1:
                 self.scalar_flag, self.extscalar = True, ext[0]
             else:
+                # LAMMPS's extvector -1 + extlist: here the list itself (what thermo reads)
                 self.vector_flag, self.size_vector = True, nv
-                self.extvector, self.extlist = -1, ext
+                self.extvector, self.extlist = list(ext), list(ext)
             self.total = np.zeros(nv)
             self.window = np.zeros((self.nwindow, nv)) if self.ave == "window" else None
         else:
@@ -300,7 +301,11 @@ class FixAveTime(Fix):
     def compute_scalar(self, sim=None):
         return float(self.total[0] / self.norm) if self.norm else 0.0
 
-    def compute_vector(self, i, sim=None):
+    def compute_vector(self, i=None, sim=None):
+        """Entry i (0-based, LAMMPS's); called with the simulation instead of an index, the
+        whole global vector."""
+        if not isinstance(i, (int, np.integer)):
+            return [self.compute_vector(k) for k in range(self.size_vector)]
         if self.mode == "scalar":
             if i >= len(self.values):
                 return 0.0

@@ -82,7 +82,10 @@ class FixVector(Fix):
         self.rows.append([v.scalar(sim, "vector") for v in self.values])
         self.nextstep += self.nevery
 
-    def compute_vector(self, i, sim=None):
+    def compute_vector(self, i=None, sim=None):
+        """Entry i (0-based, LAMMPS's); called with the simulation instead, the whole vector."""
+        if not isinstance(i, (int, np.integer)):
+            return [float(r[0]) for r in self.rows]
         return float(self.rows[i][0])
 
     def compute_array(self, i, j, sim=None):
