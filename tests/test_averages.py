@@ -139,6 +139,23 @@ print "step random $(v_ra:%.12f) $(v_rn:%.12f) $(v_rn:%.12f) $(v_ra:%.12f) $(v_r
     assert ours == ref
 
 
+def test_ave_atom_dump_equals_lammps(tmp_path, monkeypatch):
+    """fix ave/atom of x vy fz in a sub-group, and an ave/atom of its column, dumped by
+    dump custom f_ columns every Nfreq steps: the same file as LAMMPS's."""
+    text = HEAD + """
+fix av lower ave/atom 2 3 10 x vy fz
+fix av1 all ave/atom 10 2 20 f_av[2]
+dump 1 all custom 20 dump.txt id f_av[1] f_av[2] f_av[3] f_av1
+dump_modify 1 sort id format float %.10g
+thermo 10
+run 40
+"""
+    _run_both(tmp_path, monkeypatch, text)
+    ref = (tmp_path / "lammps" / "dump.txt").read_text()
+    assert ref.count("ITEM: TIMESTEP") == 3 and " 0 0 0 0\n" in ref  # atoms outside the group
+    assert (tmp_path / "mdgpu" / "dump.txt").read_text() == ref
+
+
 HEAD = """
 units lj
 lattice fcc 0.8442
@@ -189,6 +206,18 @@ REFUSALS = [
     "fix 2 all vector 5",
     "fix 2 all vector 5 c_foo",
     "fix 2 all vector 5 v_t zz",
+    # fix ave/atom
+    "fix 2 all ave/atom 0 2 4 x",
+    "fix 2 all ave/atom 2 3 4 x",
+    "fix 2 all ave/atom 2 0 4 x",
+    "fix 2 all ave/atom 2 2 0 x",
+    "fix 2 all ave/atom 2 2 4",
+    "fix 2 all ave/atom 2 2 4 bogus",
+    "fix 2 all ave/atom 2 2 4 xu",
+    "fix 2 all ave/atom 2 2 4 c_foo",
+    "fix 2 all ave/atom 2 2 4 v_t",
+    "fix 2 all ave/atom 2 2 4 f_1",
+    "fix 2 all ave/atom 2 2 4 x\nfix 3 all ave/atom 2 2 4 f_2",
     # references in equal-style variables, refused when the run evaluates them
     "variable a equal c_zz",
     "variable a equal f_zz",

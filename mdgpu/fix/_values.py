@@ -183,7 +183,8 @@ def parse_values(args, start, style):
 
 
 def sync_for(sim, values) -> None:
-    """Thermo keywords in variables read the host state: copy it from the backend (a no-op on
-    host backends; a device-to-host copy on cuda, on sampling steps only)."""
-    if any(v.kind == "v" for v in values):
+    """Thermo keywords in variables and the per-atom computes (msd, ...) read the host state:
+    copy it from the backend (a no-op on host backends; a device-to-host copy on cuda, on
+    sampling steps only)."""
+    if any(v.kind in "cv" for v in values):
         sim.backend.sync_to_host(sim.state)
