@@ -156,6 +156,44 @@ run 40
     assert (tmp_path / "mdgpu" / "dump.txt").read_text() == ref
 
 
+HISTO = """
+variable e equal pe
+fix h1 all ave/histo 2 5 10 0.5 2.0 6 v_t v_t file h1.txt
+fix h2 all ave/histo 5 2 10 -3 3 10 vx vy mode vector file h2.txt ave running
+fix h3 all ave/histo 10 1 10 -2 2 4 vz mode vector file h3.txt beyond extra
+variable a1 equal f_h1[1]+f_h1[2]
+variable a2 equal f_h2[3][3]
+thermo_style custom step temp pe v_a1 v_a2
+thermo 10
+run 30
+fix h4 lower ave/histo 5 2 10 -2 0.5 5 vz ave window 2 beyond end mode vector file h4.txt
+fix h5 all ave/histo 5 1 5 -1 1 4 vx mode vector file h5.txt title1 "# velocities" overwrite ave running
+run 20
+"""
+
+
+def test_ave_histo_files_equal_lammps(tmp_path, monkeypatch):
+    """Histograms of global scalars, per-atom velocities (running, beyond extra/end, window,
+    overwrite, title): LAMMPS's files; min/max are printed with all 17 digits, which carry the
+    1e-15 rounding of the dynamics, so those two fields are compared to 1e-12."""
+    text = HEAD + HISTO
+    ref, ours = _run_both(tmp_path, monkeypatch, text)
+    assert len(ref) == 5 + 4  # two runs: header and rows 0-30, header and rows 30-50
+    assert ours == ref
+    for name in ("h1.txt", "h2.txt", "h3.txt", "h4.txt", "h5.txt"):
+        lmp = (tmp_path / "lammps" / name).read_text().splitlines()
+        our = (tmp_path / "mdgpu" / name).read_text().splitlines()
+        assert len(lmp) > 4 and len(our) == len(lmp), name
+        for a, b in zip(lmp, our):
+            wa, wb = a.split(), b.split()
+            if len(wa) == 6 and not a.startswith("#"):
+                assert wa[:4] == wb[:4], (name, a, b)
+                assert all(abs(float(x) - float(y)) <= 1e-12 * max(1.0, abs(float(x)))
+                           for x, y in zip(wa[4:], wb[4:])), (name, a, b)
+            else:
+                assert a == b, (name, a, b)
+
+
 HEAD = """
 units lj
 lattice fcc 0.8442
@@ -218,6 +256,17 @@ REFUSALS = [
     "fix 2 all ave/atom 2 2 4 v_t",
     "fix 2 all ave/atom 2 2 4 f_1",
     "fix 2 all ave/atom 2 2 4 x\nfix 3 all ave/atom 2 2 4 f_2",
+    # fix ave/histo
+    "fix 2 all ave/histo 0 2 4 0 1 5 v_t",
+    "fix 2 all ave/histo 2 3 4 0 1 5 vx",
+    "fix 2 all ave/histo 2 0 4 0 1 5 vx mode vector",
+    "fix 2 all ave/histo 2 2 4 1 0 5 vx",
+    "fix 2 all ave/histo 2 2 4 0 1 5 vx mode vector beyond foo",
+    "fix 2 all ave/histo 2 2 4 0 1 5 bogus",
+    "fix 2 all ave/histo 2 2 4 0 1 5",
+    "fix 2 all ave/histo 2 2 4 0 1 5 c_foo",
+    "fix 2 all ave/histo 2 2 4 0 1 5 vx bogus 2",
+    "fix 2 all ave/histo 2 2 4 0 1 5 v_t mode vector",
     # references in equal-style variables, refused when the run evaluates them
     "variable a equal c_zz",
     "variable a equal f_zz",
