@@ -1,5 +1,5 @@
-"""cuda backend under the CUDA simulator with fix ave/time, fix vector, fix print and group
-functions in variables, against the cpu backend (run by test_averages.py in a subprocess with
+"""cuda backend under the CUDA simulator with fix ave/time, vector, print, ave/histo, ave/atom,
+ave/correlate and group functions in variables, against the cpu backend (run by test_averages.py in a subprocess with
 NUMBA_ENABLE_CUDASIM=1). 32 atoms, 20 steps: the simulator runs each thread as Python."""
 import os
 
@@ -34,6 +34,11 @@ fix a all ave/time 2 3 10 v_t v_e v_xc v_kl v_g file ave.txt format " %.8g"
 fix b all ave/time 5 2 10 v_kl ave running file run.txt format " %.8g"
 fix v all vector 5 v_kl
 fix p all print 10 "step $(step) $(v_g:%.8f)" file print.txt screen no
+fix h all ave/histo 5 2 10 -2 2 8 vx vz mode vector file histo.txt beyond end
+fix at left ave/atom 5 2 10 vy fx
+fix cr all ave/correlate 2 3 10 v_kl v_xc type full file corr.txt
+dump d all custom 10 atoms.txt id f_at[1] f_at[2]
+dump_modify d sort id format float %.8g
 variable s equal slope(f_v)
 variable a1 equal f_a[2]
 thermo_style custom step temp pe v_s v_a1 v_xc v_g
@@ -51,7 +56,7 @@ def test_cuda_averages_equal_cpu(tmp_path, monkeypatch):
         (d / "in.case").write_text(CASE)
         sims[backend] = mdgpu.Simulation.from_lammps(str(d / "in.case"), backend=backend)
         sims[backend].close()
-        files[backend] = {n: (d / n).read_text() for n in ("ave.txt", "run.txt", "print.txt")}
+        files[backend] = {n: (d / n).read_text() for n in ("ave.txt", "run.txt", "print.txt", "histo.txt", "corr.txt", "atoms.txt")}
     cpu, gpu = sims["cpu"], sims["cuda"]
     for key in cpu.thermo:
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)

@@ -194,6 +194,36 @@ def test_ave_histo_files_equal_lammps(tmp_path, monkeypatch):
                 assert a == b, (name, a, b)
 
 
+CORRELATE = """
+variable px equal pxy
+variable py equal pxz
+variable pz equal pyz
+fix c1 all ave/correlate 2 4 10 v_t v_px file c1.txt
+fix c2 all ave/correlate 1 5 10 v_px v_py v_pz type upper ave running file c2.txt overwrite
+fix c3 all ave/correlate 5 2 10 v_px v_py v_pz type lower file c3.txt prefactor 2.5
+fix c4 all ave/correlate 5 2 10 v_px v_py v_pz type auto/upper file c4.txt start 10
+fix c5 all ave/correlate 5 2 10 v_px v_py v_pz type auto/lower file c5.txt title2 "# two"
+fix c6 all ave/correlate 2 5 10 v_px v_py type full file c6.txt ave running
+variable a equal f_c1[2][3]+f_c2[3][4]+f_c6[4][5]
+thermo_style custom step temp pxy pxz v_a
+thermo 10
+run 40
+"""
+
+
+def test_ave_correlate_files_equal_lammps(tmp_path, monkeypatch):
+    """Each correlation type, ave one/running, overwrite, prefactor, start, titles; the global
+    array through a variable in thermo."""
+    ref, ours = _run_both(tmp_path, monkeypatch, HEAD + CORRELATE)
+    assert len(ref) == 6
+    assert ours == ref
+    for k in range(1, 7):
+        name = f"c{k}.txt"
+        lmp = (tmp_path / "lammps" / name).read_text()
+        assert lmp.count("\n") > 5, name
+        assert (tmp_path / "mdgpu" / name).read_text() == lmp, name
+
+
 HEAD = """
 units lj
 lattice fcc 0.8442
@@ -267,6 +297,19 @@ REFUSALS = [
     "fix 2 all ave/histo 2 2 4 0 1 5 c_foo",
     "fix 2 all ave/histo 2 2 4 0 1 5 vx bogus 2",
     "fix 2 all ave/histo 2 2 4 0 1 5 v_t mode vector",
+    # fix ave/correlate
+    "fix 2 all ave/correlate 0 2 4 v_t",
+    "fix 2 all ave/correlate 2 0 4 v_t",
+    "fix 2 all ave/correlate 2 2 0 v_t",
+    "fix 2 all ave/correlate 3 2 4 v_t",
+    "fix 2 all ave/correlate 2 5 4 v_t",
+    "fix 2 all ave/correlate 2 2 4 v_t type foo",
+    "fix 2 all ave/correlate 2 2 4 v_t ave window 2",
+    "fix 2 all ave/correlate 2 2 4 v_t bogus",
+    "fix 2 all ave/correlate 2 2 4",
+    "fix 2 all ave/correlate 2 2 4 c_foo",
+    "fix 2 all ave/correlate 2 2 4 v_t overwrite",
+    "fix 2 all ave/correlate 2 2 4 zz",
     # references in equal-style variables, refused when the run evaluates them
     "variable a equal c_zz",
     "variable a equal f_zz",
