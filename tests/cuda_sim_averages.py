@@ -62,4 +62,14 @@ def test_cuda_averages_equal_cpu(tmp_path, monkeypatch):
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
     for name, text in files["cpu"].items():
         assert text.count("\n") >= 3, name
-        assert files["cuda"][name] == text, name
+        if name != "histo.txt":
+            assert files["cuda"][name] == text, name
+            continue
+        # the histogram's min/max carry all 17 digits: compared to 1e-12, the rest exactly
+        for a, b in zip(text.splitlines(), files["cuda"][name].splitlines(), strict=True):
+            wa, wb = a.split(), b.split()
+            if len(wa) == 6 and not a.startswith("#"):
+                assert wa[:4] == wb[:4]
+                np.testing.assert_allclose([float(x) for x in wb[4:]], [float(x) for x in wa[4:]], rtol=1e-12)
+            else:
+                assert a == b
