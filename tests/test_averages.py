@@ -58,6 +58,26 @@ def test_averages_input_rows_and_files_equal_lammps(tmp_path, monkeypatch):
         assert (tmp_path / "mdgpu" / name).read_text() == lmp, name
 
 
+def test_diffusion_input_with_computes_equals_lammps(tmp_path, monkeypatch):
+    """c_ values (thermo_temp, a group temp, pe, thermo_press entries, msd, ke/atom) in fix
+    ave/time, ave/histo, vector and variables; f_ keywords in thermo."""
+    text = open(os.path.join(INPUTS, "in.diffusion")).read()
+    ref, ours = _run_both(tmp_path, monkeypatch, text)
+    assert len(ref) == 7
+    assert ours == ref
+    for name in ("cave.txt", "cvec.txt", "cke.txt", "chisto.txt"):
+        lmp = (tmp_path / "lammps" / name).read_text().splitlines()
+        our = (tmp_path / "mdgpu" / name).read_text().splitlines()
+        assert len(lmp) > 4 and len(our) == len(lmp), name
+        for a, b in zip(lmp, our):
+            wa, wb = a.split(), b.split()
+            if name == "chisto.txt" and len(wa) == 6 and not a.startswith("#"):  # 17-digit min/max
+                assert wa[:4] == wb[:4] and all(abs(float(x) - float(y)) <= 1e-12 * max(1, abs(float(x)))
+                                                for x, y in zip(wa[4:], wb[4:])), (a, b)
+            else:
+                assert a == b, (name, a, b)
+
+
 def test_group_functions_equal_lammps(tmp_path, monkeypatch):
     text = open(os.path.join(INPUTS, "in.group_functions")).read()
     ref, ours = _run_both(tmp_path, monkeypatch, text)
@@ -310,6 +330,16 @@ REFUSALS = [
     "fix 2 all ave/correlate 2 2 4 c_foo",
     "fix 2 all ave/correlate 2 2 4 v_t overwrite",
     "fix 2 all ave/correlate 2 2 4 zz",
+    # computes as inputs
+    "compute k all ke/atom\nfix 2 all ave/time 2 2 4 c_k",
+    "fix 2 all ave/time 2 2 4 c_thermo_temp[9]",
+    "fix 2 all ave/time 2 2 4 c_thermo_press[2] mode vector",
+    "compute k all ke/atom\nfix 2 all ave/atom 2 2 4 c_k[2]",
+    "fix 2 all ave/atom 2 2 4 c_thermo_temp",
+    "compute k all ke/atom\nvariable a equal c_k",          # per-atom compute, no index
+    "variable a equal c_thermo_temp[7]",
+    "variable a equal c_thermo_temp[0]",
+    "compute k all ke/atom\nvariable a equal c_k[5]",
     # references in equal-style variables, refused when the run evaluates them
     "variable a equal c_zz",
     "variable a equal f_zz",

@@ -159,7 +159,7 @@ class FixAveTime(Fix):
         if self.mode == "vector":
             lengths = [v.length(sim) for v in self.values]
             if any(n != lengths[0] for n in lengths):
-                raise MdgpuError("Fix ave/time columns are inconsistent lengths")
+                raise MdgpuError("Fix ave/time columns have inconsistent lengths")
             self.nrows = lengths[0]
             if self.global_rows is None:
                 self.global_rows = self.nrows

@@ -590,6 +590,8 @@ class Variables:
     def _need_sim(self):
         if self.sim is None or self.sim.state is None:
             raise self._error("Variable formula references computes, fixes or groups before the box is defined")
+        from .commands.computes import thermo_computes
+        thermo_computes(self.sim)  # LAMMPS's thermo_temp/press/pe exist from the box on
         return self.sim
 
     # --- computes and fixes -------------------------------------------------------------------

@@ -20,6 +20,8 @@ class FixCommands:
         bit = self._group(group)
         fix = cls.from_args(fid, group, bit, args[3:])
         if hasattr(fix, "at_definition"):  # checks and lattice scaling LAMMPS makes at the fix command
+            from .computes import thermo_computes
+            thermo_computes(self.sim)  # fix ave/* may name thermo_temp/press/pe, which exist from the start
             fix.at_definition(self.sim, self._lattice_scale("fix"))
         for k, f in enumerate(self.sim.fixes):
             if f.id == fid:
