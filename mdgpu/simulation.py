@@ -117,6 +117,7 @@ class Simulation:
         self.computes: dict = {}
         self.groups = Groups()
         self.variables = None  # the script's Variables, for v_ thermo keywords
+        self.running = False  # inside run(): set-up and steps
         self._last_result = None
         self._run_start = 0
         self._loop_t0 = None
@@ -491,6 +492,7 @@ class Simulation:
             with CompileClock() as clock:
                 return self._run(nsteps, start, stop, post, every, callback, clock)
         finally:
+            self.running = False
             self._run_lock.release()
 
     def _run(self, nsteps, start, stop, post, every, callback, clock):
@@ -513,6 +515,7 @@ class Simulation:
         self._run_start = self.step
         self._loop_t0 = None
         self.reporter.run_start(self)
+        self.running = True  # LAMMPS's whichflag: fixes' values are read only at their times
         resume, self.resume = self.resume, None
         result = self.setup(resume)
         self.stats.force_evals += 1
