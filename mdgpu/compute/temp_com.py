@@ -2,6 +2,8 @@
 velocity (LAMMPS's compute temp/com); the vcm is its bias. dof as compute temp."""
 from __future__ import annotations
 
+import numpy as np
+
 from ..styles import compute_style
 from .temp import KE_TENSOR, TempCompute, sum_tensor_diagonal
 
@@ -58,3 +60,14 @@ class ComputeTempCOM(TempCompute):
         be.group_add(sim.state, bit, "v", sc, base + REMOVE)
         be.group_scale_v(sim.state, bit, sc, factor_slot)
         be.group_add(sim.state, bit, "v", sc, base + RESTORE)
+
+    def bias_all(self, sim):
+        """The group's centre-of-mass velocity for each of its atoms (host state)."""
+        st = sim.state
+        sel = st.in_group(self.bit)
+        m = st.per_atom_mass()[sel]
+        mass = float(m.sum())
+        b = np.zeros_like(st.v)
+        if mass > 0.0:
+            b[sel] = (m[:, None] * st.v[sel]).sum(axis=0) / mass
+        return b

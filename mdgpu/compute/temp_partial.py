@@ -67,3 +67,23 @@ class ComputeTempPartial(TempCompute):
         be = be or sim.backend
         be.scalar_program(partial_factors, sc, factor_slot, self.code + 8 * base)
         be.group_scale_v3(sim.state, bit, sc, base + FACTORS)
+
+    # --- the velocity command's bias (host state) ---------------------------------------
+    def bias_all(self, sim):
+        """The unflagged components of the group's velocities (LAMMPS's remove_bias_all)."""
+        st = sim.state
+        b = np.zeros_like(st.v)
+        sel = st.in_group(self.bit)
+        for d, f in enumerate(self.flags):
+            if not f:
+                b[sel, d] = st.v[sel, d]
+        return b
+
+    def reapply_bias_all(self, sim):
+        """Zero the unflagged components the velocity command just drew (LAMMPS's
+        reapply_bias_all), so restoring the bias gives them back their old values."""
+        st = sim.state
+        sel = st.in_group(self.bit)
+        for d, f in enumerate(self.flags):
+            if not f:
+                st.v[sel, d] = 0.0

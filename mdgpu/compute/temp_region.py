@@ -84,3 +84,11 @@ class ComputeTempRegion(TempCompute):
         st = sim.state
         inside = st.in_group(bit) & self.region.contains(st.x)
         st.v[inside] *= data[factor_slot]
+
+    def bias_all(self, sim):
+        """The whole velocity of the group's atoms outside the region (host state)."""
+        st = sim.state
+        out = st.in_group(self.bit) & ~self.region.contains(st.x)
+        b = np.zeros_like(st.v)
+        b[out] = st.v[out]
+        return b

@@ -4,6 +4,12 @@
 ``loop local``, per coordinate for ``loop geom``), are scaled by 1/sqrt(m), optionally
 stripped of linear and angular momentum, then rescaled to temperature T with the group's
 dof = dim N - dim (2-D: vz set to 0), with the unit style's kB and mvv2e (velocities in distance/time units).
+
+``temp CID`` / ``bias yes`` (LAMMPS's semantics): ``create`` and ``scale`` take the temperature
+from compute CID; with ``bias yes`` its velocity bias (the flow a temp/partial, temp/com,
+temp/region, temp/ramp or temp/profile compute subtracts) is removed from the compute's group
+before and restored after, so only the thermal part is drawn or scaled (``create``: measured
+by a plain temp compute of the velocity group, the draw not touching the bias).
 """
 from __future__ import annotations
 
@@ -42,13 +48,42 @@ def scale_to(state, sel, t_target, what="velocity", units=LJ):
     state.v[sel] *= np.sqrt(t_target / t)
 
 
+class Bias:
+    """A temperature compute's velocity bias over its group (host arrays), removed from and
+    restored to the velocities as LAMMPS's remove_bias_all / restore_bias_all."""
+
+    def __init__(self, comp, sim):
+        self.comp, self.sim = comp, sim
+        self.sel = sim.state.in_group(comp.bit)
+        self.b = comp.bias_all(sim)
+
+    def remove(self):
+        self.sim.state.v[self.sel] -= self.b[self.sel]
+
+    def reapply(self):
+        if hasattr(self.comp, "reapply_bias_all"):
+            self.comp.reapply_bias_all(self.sim)
+
+    def restore(self):
+        self.sim.state.v[self.sel] += self.b[self.sel]
+
+
+def rescale(state, sel, t_old, t_new):
+    """v *= sqrt(t_new / t_old) for the selected atoms (LAMMPS's Velocity::rescale)."""
+    if t_old == 0.0:
+        raise MdgpuError("Attempting to rescale a 0.0 temperature")
+    state.v[sel] *= np.sqrt(t_new / t_old)
+
+
 def velocity_create(state: State, t_target: float, seed: int, dist: str = "uniform",
                     loop: str = "all", mom: bool = True, rot: bool = False, sel=None,
-                    storage_order=None, units=LJ) -> None:
+                    storage_order=None, units=LJ, temperature=None, bias=None) -> None:
     """Assign random velocities at temperature ``t_target`` (temperature units) to the selected atoms.
 
     ``storage_order``: storage indices in LAMMPS's storage order (``loop local`` walks it);
-    default: the order atoms are stored in ``state``."""
+    default: the order atoms are stored in ``state``. ``temperature``: a callable giving the
+    temperature to rescale from (default: the group's, dof = dim N - dim); ``bias``: a
+    :class:`Bias` removed before the draw and restored after the rescale."""
     if seed <= 0:
         raise MdgpuError(f"seed must be a positive integer, got {seed}")
     if t_target < 0.0:
@@ -57,6 +92,8 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
     if n == 0:
         return
     sel = _sel(state, sel)
+    if bias is not None:
+        bias.remove()
     gauss = dist == "gaussian"
     if loop == "all":
         # One stream over ids 1..max id; atom with id k takes the k-th triple.
@@ -79,7 +116,13 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
         zero_momentum(state, sel)
     if rot:
         zero_rotation(state, sel)
-    scale_to(state, sel, t_target, what="random", units=units)
+    if temperature is None:
+        scale_to(state, sel, t_target, what="random", units=units)
+    else:
+        rescale(state, sel, temperature(), t_target)
+    if bias is not None:
+        bias.reapply()
+        bias.restore()
 
 
 def velocity_set(state, sel, values, scale, sum_=False):

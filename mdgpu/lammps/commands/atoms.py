@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import MdgpuError, NotSupportedError
-from ..velocity import (scale_to, velocity_create, velocity_ramp, velocity_set, zero_momentum,
+from ..velocity import (Bias, rescale, scale_to, velocity_create, velocity_ramp, velocity_set, zero_momentum,
                         zero_rotation)
 from .common import _check_args, _finite, _int, _yesno, type_bounds
 
@@ -96,7 +96,8 @@ class AtomCommands:
         self.out.print(f"{int(st.in_group(bit).sum())} atoms in group {name}")
 
     def _velocity_options(self, args, style):
-        opts = {"dist": "uniform", "loop": "all", "mom": True, "rot": False, "sum": False, "units": "lattice"}
+        opts = {"dist": "uniform", "loop": "all", "mom": True, "rot": False, "sum": False, "units": "lattice",
+                "temp": None, "bias": False}
         k = 0
         while k < len(args):
             key = args[k]
@@ -117,17 +118,42 @@ class AtomCommands:
                 if val not in ("box", "lattice"):
                     raise MdgpuError(f"expected box or lattice, got {val!r}")
                 opts["units"] = val
-            elif key in ("temp", "bias", "rigid"):
+            elif key == "temp":
+                from .computes import thermo_computes
+                comp = thermo_computes(self.sim).get(val)
+                if comp is None:
+                    raise MdgpuError(f"Could not find velocity temperature compute ID: {val}")
+                if not comp.tempflag:
+                    raise MdgpuError(f"Velocity temperature compute {val} does not compute temperature")
+                opts["temp"] = comp
+            elif key == "bias":
+                opts["bias"] = _yesno(val, key)
+            elif key == "rigid":
                 raise NotSupportedError(f"velocity keyword {key} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown velocity keyword {key}")
             k += 2
+        if opts["bias"] and opts["temp"] is None:
+            raise MdgpuError("Cannot use velocity bias command without temp keyword")
+        if opts["bias"] and not opts["temp"].tempbias:
+            raise MdgpuError("Velocity temperature ID does calculate a velocity bias")
         if opts["sum"] and style in ("create", "scale"):
             raise NotSupportedError(f"velocity {style} with sum yes is not supported by mdgpu")
         return opts
 
     def _velocity_scale(self, units):
         return np.ones(3) if units == "box" else self._lattice_scale("velocity")
+
+    def _velocity_temp(self, opts, group):
+        """The ``temp`` compute, set up as LAMMPS's init/setup before use (its dof now), with
+        LAMMPS's warning when its group is not the velocity group."""
+        comp = opts["temp"]
+        if comp is None:
+            return None
+        if comp.group != group:
+            self.sim.reporter.warning(self.sim, "Mismatch between velocity and compute groups")
+        comp.dof_compute(self.sim)
+        return comp
 
     def cmd_velocity(self, args):
         _check_args(args, 2, "velocity GROUP create|set|scale|ramp|zero ...")
@@ -142,8 +168,16 @@ class AtomCommands:
             t = _finite(args[2], "temperature")
             seed = _int(args[3], "random seed")
             o = self._velocity_options(args[4:], style)
+            comp, temperature, bias = self._velocity_temp(o, args[0]), None, None
+            if comp is not None and o["bias"]:
+                comp.compute_scalar(self.sim)
+                bias = Bias(comp, self.sim)  # the thermal part is then measured by a plain temp
+            elif comp is not None:
+                def temperature():
+                    return comp.compute_scalar(self.sim)
             velocity_create(st, t, seed, dist=o["dist"], loop=o["loop"], mom=o["mom"], rot=o["rot"], sel=sel,
-                            storage_order=self.sim.stream_order(), units=self.sim.units)
+                            storage_order=self.sim.stream_order(), units=self.sim.units,
+                            temperature=temperature, bias=bias)
         elif style == "set":
             _check_args(args, 5, "velocity GROUP set VX VY VZ")
             values = [None if w == "NULL" else _finite(w, "velocity") for w in args[2:5]]
@@ -155,8 +189,18 @@ class AtomCommands:
             t = _finite(args[2], "temperature")
             if t < 0.0:
                 raise MdgpuError(f"temperature must not be negative, got {args[2]}")
-            self._velocity_options(args[3:], style)
-            scale_to(st, sel, t, what="current", units=self.sim.units)
+            o = self._velocity_options(args[3:], style)
+            comp = self._velocity_temp(o, args[0])
+            if comp is None:
+                scale_to(st, sel, t, what="current", units=self.sim.units)
+            else:
+                t_now = comp.compute_scalar(self.sim)
+                bias = Bias(comp, self.sim) if o["bias"] else None
+                if bias is not None:
+                    bias.remove()
+                rescale(st, sel, t_now, t)
+                if bias is not None:
+                    bias.restore()
         elif style == "ramp":
             _check_args(args, 8, "velocity GROUP ramp VDIM VLO VHI DIM CLO CHI")
             if args[2] not in VDIMS:

@@ -54,6 +54,8 @@ class ComputeCommands:
             raise MdgpuError(f"Unrecognized compute style '{style}'")
         self.sim.regions = self.regions  # temp/region, reduce/region find their region here
         comp = cls.from_args(cid, group, self._group(group), list(args[3:]), self.sim)
+        if hasattr(comp, "at_definition"):  # lattice scaling LAMMPS makes at the compute command
+            comp.at_definition(self.sim, self._lattice_scale("compute"))
         computes[cid] = comp
 
     def cmd_uncompute(self, args):

@@ -18,6 +18,9 @@ class OutputCommands:
 
     def cmd_thermo_style(self, args):
         _check_args(args, 1, "thermo_style one|custom KEYWORDS")
+        # LAMMPS makes a new Thermo: thermo_modify temp/press go back to thermo's own computes
+        self.sim.reporter.__dict__.pop("temp_id", None)
+        self.sim.reporter.__dict__.pop("press_id", None)
         if args[0] == "one":
             self.sim.thermo_settings.keywords = lmplog.ONE
             return
