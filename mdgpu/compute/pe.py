@@ -1,7 +1,7 @@
 """``compute ID all pe [pair bond angle dihedral improper kspace fix]``: potential energy
 (energy units, extensive) as LAMMPS's compute pe: the pair energy of the step's force
 evaluation plus the tail correction etail / V. mdgpu models atomic systems without kspace
-or fix energies, so the other contributions LAMMPS accepts are zero."""
+energies; the ``fix`` term is the energy of the fixes given ``fix_modify ID energy yes``."""
 from __future__ import annotations
 
 from ..errors import MdgpuError
@@ -34,14 +34,20 @@ class ComputePE(Compute):
         for a in args:
             if a not in KEYWORDS:
                 raise MdgpuError(f"Unknown compute pe keyword {a}")
-        return cls(compute_id, group, bit, pairflag=not args or "pair" in args)
+        self = cls(compute_id, group, bit, pairflag=not args or "pair" in args)
+        self.fixflag = not args or "fix" in args
+        return self
 
     def compute_scalar(self, sim):
+        # fixes whose energy fix_modify energy yes put into pe (LAMMPS's energy_global)
+        efix = 0.0
+        if getattr(self, "fixflag", True):
+            efix = sum(float(f.compute_scalar(sim)) for f in sim.fixes if getattr(f, "thermo_energy", False))
         if not self.pairflag:
-            return 0.0
+            return efix
         res = step_result(sim)
         if res is None or res.energy is None:
             raise MdgpuError("Energy was not tallied on needed timestep")
         box = sim.state.box
         lx, ly, lz = (float(v) for v in box.lengths)
-        return res.energy + sim.tables.etail / (lx * ly * lz)
+        return res.energy + sim.tables.etail / (lx * ly * lz) + efix

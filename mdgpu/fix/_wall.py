@@ -23,6 +23,17 @@ FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
 
 
 class FixWallBase(Fix):
+    # fix_modify energy yes puts compute_scalar into pe (off by default, as LAMMPS)
+    energy_global_flag = True
+    thermo_energy = False
+    # f_ID (energy) and f_ID[m] (force on wall m) are extensive, as LAMMPS's
+    extscalar = True
+    extvector = True
+
+    @property
+    def size_vector(self):
+        return len(self.walls)
+
     wall_style = -1  # mdgpu.wallmath style code of the subclass
     conserves_energy = False  # the wall energy is not part of pe
 

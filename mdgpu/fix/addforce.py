@@ -25,7 +25,10 @@ class FixAddForce(Fix):
         if every <= 0:
             raise MdgpuError("fix addforce every must be a positive integer")
         self.force, self.every = list(force), every
-        self.sc = Values(np.array(self.force, dtype=np.float64))
+        self.sc = Values(np.array(self.force + [0.0] * 3, dtype=np.float64))
+
+    size_vector = 3
+    extvector = True
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
@@ -48,10 +51,16 @@ class FixAddForce(Fix):
         return cls(fix_id, group, bit, force, every=every)
 
     def setup(self, sim):
-        self.sc = sim.backend.scalars(np.array(self.force, dtype=np.float64))
+        # 0..2 the added force, 3..5 the group's force before it (f_ID[1..3])
+        self.sc = sim.backend.scalars(np.array(self.force + [0.0] * 3, dtype=np.float64))
         self.post_force(sim)
 
     def post_force(self, sim):
         if sim.step % self.every:
             return
+        sim.backend.group_reduce(sim.state, self.bit, "f", self.sc, 3)
         sim.backend.group_add(sim.state, self.bit, "f", self.sc, 0)
+
+    def compute_vector(self, i, sim=None):
+        """f_ID[i+1]: component i of the group's total force before the addition (force units)."""
+        return float(self.sc.values()[3 + i])

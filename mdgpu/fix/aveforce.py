@@ -51,6 +51,9 @@ class FixAveForce(Fix):
             raise MdgpuError(f"unknown keyword {args[k]} (usage: {USAGE})")
         return cls(fix_id, group, bit, force)
 
+    size_vector = 3
+    extvector = True
+
     def setup(self, sim):
         s = np.zeros(SIZE)
         for d, value in enumerate(self.force):
@@ -70,3 +73,7 @@ class FixAveForce(Fix):
             if value is not None:
                 be.group_set(st, bit, "f", dim, 0.0)
         be.group_add(st, bit, "f", sc, FAVE)
+
+    def compute_vector(self, i, sim=None):
+        """f_ID[i+1]: component i of the group's total force before averaging (force units)."""
+        return float(self.sc.values()[FSUM + i])

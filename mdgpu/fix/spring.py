@@ -72,6 +72,12 @@ spring_force.device_calls = (_separation,)
 
 @fix_style("spring")
 class FixSpring(Fix):
+    # fix_modify energy yes puts compute_scalar into pe (off by default, as LAMMPS)
+    energy_global_flag = True
+    thermo_energy = False
+    extscalar = True
+    extvector = True
+    size_vector = 4
     programs = (spring_force,)
 
     def __init__(self, fix_id, group, bit, k, center, r0, group2=None):

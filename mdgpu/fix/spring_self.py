@@ -22,6 +22,10 @@ CHOICES = ("xyz", "xy", "xz", "yz", "x", "y", "z")
 
 @fix_style("spring/self")
 class FixSpringSelf(Fix):
+    # fix_modify energy yes puts compute_scalar into pe (off by default, as LAMMPS)
+    energy_global_flag = True
+    thermo_energy = False
+    extscalar = True
 
     def __init__(self, fix_id, group, bit, k, flags=(1, 1, 1)):
         super().__init__(fix_id, group, bit)

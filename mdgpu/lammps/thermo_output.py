@@ -25,8 +25,7 @@ PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
 # not supported rather than with LAMMPS's "does not compute" message).
-FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "setforce": "vector", "addforce": "scalar vector",
-                           "aveforce": "vector", "langevin": "scalar", "wall/reflect": "",
+FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "langevin": "scalar", "wall/reflect": "",
                            "momentum": ""}
 
 
@@ -36,6 +35,16 @@ def parse_reference(keyword):
     if m is None:
         return None
     return m.group(1), m.group(2), int(m.group(3) or 0), int(m.group(4) or 0)
+
+
+def fix_vector_value(fix, sim, i):
+    """Entry i (1-based) of a fix's global vector: fixes give it as compute_vector(index
+    from 0, sim) (one entry) or as compute_vector(sim) (the whole vector)."""
+    import inspect
+    params = list(inspect.signature(fix.compute_vector).parameters)
+    if params and params[0] == "i":
+        return float(fix.compute_vector(i - 1, sim))
+    return float(fix.compute_vector(sim)[i - 1])
 
 
 def _find_fix(sim, fid):
@@ -305,7 +314,7 @@ class ThermoContext:
             if i == 0:
                 value = float(obj.compute_scalar(sim))
                 return self._norm(value) if getattr(obj, "extscalar", False) else value
-            value = float(obj.compute_vector(sim)[i - 1])
+            value = fix_vector_value(obj, sim, i)
             ext = getattr(obj, "extvector", False)
         if ext is True or ext == 1:
             return self._norm(value)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ... import styles
 from ...errors import MdgpuError, NotSupportedError
-from .common import LAMMPS_FIXES, _check_args
+from .common import LAMMPS_FIXES, _check_args, _yesno
 
 
 class FixCommands:
@@ -38,8 +38,10 @@ class FixCommands:
 
     def cmd_fix_modify(self, args):
         """``fix_modify ID temp CID ...``: thermostats take their temperature from a compute
-        (fix nvt, temp/rescale, langevin); other keywords as LAMMPS refuses them for fixes
-        that do not support them."""
+        (fix nvt, temp/rescale, langevin); ``energy yes|no`` for the fixes whose energy LAMMPS
+        lets into pe (walls, spring, spring/self: ``energy_global_flag``); other keywords as
+        LAMMPS refuses them for fixes that do not support them (``virial yes`` of the walls
+        is not modelled: NotSupportedError)."""
         _check_args(args, 2, "fix_modify ID keyword value ...")
         fix = next((f for f in self.sim.fixes if f.id == args[0]), None)
         if fix is None:
@@ -53,6 +55,12 @@ class FixCommands:
                 if k + 1 >= len(args):
                     raise MdgpuError("Illegal fix_modify command")
                 fix.modify_temp(self.sim, args[k + 1])
+            elif key == "energy" and getattr(fix, "energy_global_flag", False):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.thermo_energy = _yesno(args[k + 1], "energy")
+            elif key == "virial" and getattr(fix, "energy_global_flag", False) and fix.style.startswith("wall/"):
+                raise NotSupportedError(f"fix_modify virial of fix {fix.style} is not supported by mdgpu")
             elif key in ("energy", "virial", "respa", "dynamic/dof", "bodyforces", "colname", "temp", "press"):
                 raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
             else:

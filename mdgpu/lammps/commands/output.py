@@ -27,6 +27,7 @@ class OutputCommands:
         if args[0] != "custom":
             raise NotSupportedError(f"thermo_style {args[0]} is not supported by mdgpu (one or custom)")
         _check_args(args, 2, "thermo_style custom KEYWORDS")
+        args = [args[0]] + [k for kw in args[1:] for k in self._expand_thermo_wildcard(kw)]
         for kw in args[1:]:
             if kw.startswith("v_"):
                 continue  # checked when evaluated, as LAMMPS (the variable may be defined later)
@@ -37,6 +38,27 @@ class OutputCommands:
                     raise NotSupportedError(f"thermo keyword {kw} is not supported by mdgpu")
                 raise MdgpuError(f"unknown thermo keyword {kw}")
         self.sim.thermo_settings.keywords = tuple(args[1:])
+
+    def _expand_thermo_wildcard(self, kw):
+        """c_ID[*] / f_ID[n*m] as LAMMPS's expand_args: one keyword per entry of the global
+        vector of a compute or fix that exists now; LAMMPS's refusal otherwise."""
+        import re
+        m = re.match(r"^([cf])_([A-Za-z0-9_]+)\[(\d*)\*(\d*)\]$", kw)
+        if m is None:
+            return [kw]
+        from .computes import thermo_computes
+        kind, rid = m.group(1), m.group(2)
+        if kind == "c":
+            obj = thermo_computes(self.sim).get(rid)
+            n = obj.size_vector if obj is not None and obj.vector_flag else 0
+        else:
+            obj = next((f for f in self.sim.fixes if f.id == rid), None)
+            n = int(getattr(obj, "size_vector", 0) or 0) if obj is not None else 0
+        if n == 0:
+            raise MdgpuError(f"Unknown keyword '{kw}' in thermo_style custom command")
+        lo = int(m.group(3)) if m.group(3) else 1
+        hi = int(m.group(4)) if m.group(4) else n
+        return [f"{kind}_{rid}[{k}]" for k in range(max(lo, 1), min(hi, n) + 1)]
 
     def cmd_thermo_modify(self, args):
         _check_args(args, 2, "thermo_modify norm yes|no")
