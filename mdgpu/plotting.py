@@ -48,3 +48,21 @@ def rdf_overlay(curves, labels, ax=None, diff=True):
     else:
         ax.set_xlabel("r (sigma)")
     return ax
+
+
+class offscreen:
+    """The two pyplot calls the report writers use, on figures that belong to no pyplot
+    backend: writing a PNG never switches a notebook's backend (inline plots stay inline) and
+    never opens a window."""
+
+    _FIGURE_KEYS = ("figsize", "dpi", "layout", "constrained_layout")
+
+    @staticmethod
+    def subplots(nrows=1, ncols=1, **kwargs):
+        from matplotlib.figure import Figure
+        fig = Figure(**{k: kwargs.pop(k) for k in offscreen._FIGURE_KEYS if k in kwargs})
+        return fig, fig.subplots(nrows, ncols, **kwargs)
+
+    @staticmethod
+    def close(fig):
+        fig.clear()

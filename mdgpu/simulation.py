@@ -60,6 +60,18 @@ class ThermoSettings:
 FRONTENDS: dict = {}
 
 
+def _in_notebook() -> bool:
+    """True inside a Jupyter kernel (where tqdm.auto draws a widget bar with speed and ETA)."""
+    import sys
+    if "ipykernel" not in sys.modules:
+        return False
+    try:
+        from IPython import get_ipython
+        return getattr(get_ipython(), "kernel", None) is not None
+    except Exception:  # IPython absent or not started: a plain interpreter
+        return False
+
+
 class ThermoTable(dict):
     """Thermo columns (LAMMPS header names) as numpy arrays; ``plot`` draws them directly,
     ``to_pandas`` gives a DataFrame when pandas is installed."""
@@ -617,7 +629,10 @@ class Simulation:
         return self
 
     def _progress_bar(self, nsteps):
-        show = self.progress if self.progress is not None else (self.output.screen is not None and nsteps >= 1000)
+        if self.progress is not None:
+            show = self.progress
+        else:  # by default on long runs printed to a terminal, and in a notebook (tqdm.auto's widget)
+            show = nsteps >= 1000 and (self.output.screen is not None or _in_notebook())
         if not show or nsteps == 0:
             return None
         import sys

@@ -1,7 +1,7 @@
 """fix ave/time, fix print, fix vector and equal-style variables of computes, fixes and groups
 against LAMMPS (the lammps module, same process): printed thermo rows, fix print lines and
 every fix ave/time file equal LAMMPS's; LAMMPS's refusals as the same one-line errors; the
-cuda backend under the CUDA simulator against cpu (cuda_sim_averages.py, in a subprocess)."""
+cuda backend under the CUDA simulator against cpu (cuda_sim_averages.py, run by test_cuda_simulator.py)."""
 import os
 import re
 import subprocess
@@ -380,11 +380,3 @@ def test_refusals_equal_lammps(tmp_path, extra):
     assert ours.split(": ", 2)[2] == expected
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_averages_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_averages.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "1 passed" in proc.stdout

@@ -181,16 +181,6 @@ def test_boundary_refusals_like_lammps(tmp_path, text, message):
     assert script_error(write(tmp_path, text)).endswith(message)
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_2d_and_boundaries_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_boundary_cases.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "7 passed" in proc.stdout
-
-
 def test_reference_backend_follows_the_shrink_wrapped_box_like_lammps(tmp_path):
     text = GAS_2D.format(boundary="s m p").replace("run 100", "run 40")
     ref, ours = _rows_both(tmp_path, text, backend="reference")

@@ -184,10 +184,3 @@ def test_ave_chunk_refusals_are_lammps_one_liners(tmp_path, args, message):
     assert str(lerr.value).startswith(f"ERROR: {message} (")
 
 
-def test_cuda_backend_chunks_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_chunks.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "1 passed" in proc.stdout

@@ -3,7 +3,7 @@ ke, pe, pressure, count/type) against LAMMPS (the lammps module, same process): 
 rows of inputs/in.computes (thermostats through fix_modify temp, thermo_modify temp, c_/f_
 keywords), each style's scalar and vector against extract_compute, LAMMPS's refusals as
 one-line errors, the cost rule (no energy or virial for a thermo that prints none), and the
-cuda backend under the CUDA simulator (cuda_sim_compute_core.py, in a subprocess)."""
+cuda backend under the CUDA simulator (cuda_sim_compute_core.py, run by test_cuda_simulator.py)."""
 import os
 import subprocess
 import sys
@@ -221,11 +221,3 @@ def test_compute_programs_compile_for_the_device():
         assert ".entry" in ptx, p.__name__
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_computes_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_compute_core.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "3 passed" in proc.stdout

@@ -3,7 +3,7 @@ walls (wall/lj93, lj126, lj1043, harmonic) against LAMMPS (the lammps module, sa
 printed thermo rows character for character (ecouple and econserve included), the fixes'
 global scalars and vectors (f_ID) against LAMMPS's, the refusals as one-line errors, the
 reference backend against cpu, and the cuda backend under the CUDA simulator against cpu
-(cuda_sim_fixes14.py, in a subprocess)."""
+(cuda_sim_fixes14.py, run by test_cuda_simulator.py)."""
 import os
 import subprocess
 import sys
@@ -246,11 +246,3 @@ def test_reference_backend_equals_cpu(tmp_path):
     np.testing.assert_allclose(runs[0].positions, runs[1].positions, rtol=0, atol=1e-10)
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_fixes14_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_fixes14.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "3 passed" in proc.stdout

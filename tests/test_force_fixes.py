@@ -1,7 +1,7 @@
 """fix setforce, addforce and aveforce against LAMMPS (the lammps module, same process): the
 printed thermo rows of a 3-D LJ liquid with a frozen bottom layer, a driven top layer and an
 averaged slab, and of a 2-D sheet; the refusals as one-line errors; and the cuda backend under
-the CUDA simulator against cpu (cuda_sim_force_fixes.py, in a subprocess)."""
+the CUDA simulator against cpu (cuda_sim_force_fixes.py, run by test_cuda_simulator.py)."""
 import os
 import subprocess
 import sys
@@ -281,11 +281,3 @@ def test_reference_backend_walls_equal_cpu(tmp_path):
     np.testing.assert_allclose(runs[0].positions, runs[1].positions, rtol=0, atol=1e-10)
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_force_fixes_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_force_fixes.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "6 passed" in proc.stdout

@@ -170,10 +170,3 @@ def test_not_supported(tmp_path):
     assert script_error(path).endswith("min_style hftn is not supported by mdgpu")
 
 
-def test_cuda_simulator_minimize():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(ROOT, "tests", "cuda_sim_minimize.py")],
-                          env=env, cwd=ROOT, capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "2 passed" in proc.stdout

@@ -161,10 +161,3 @@ run 200
     assert len(ref) == 21 and ours == ref
 
 
-def test_cuda_simulator_npt_matches_cpu():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-                           os.path.join(ROOT, "tests", "cuda_sim_npt.py")],
-                          env=env, cwd=ROOT, capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "3 passed" in proc.stdout

@@ -326,11 +326,3 @@ def test_refusals(tmp_path):
     assert str(err.value).endswith("Compute coord/atom cutoff is longer than pairwise cutoff")
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_peratom_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_peratom.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "3 passed" in proc.stdout

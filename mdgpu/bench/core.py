@@ -371,9 +371,7 @@ def markdown(res):
 
 
 def plot(res, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import offscreen as plt
     rows = [r for r in res["rows"] if "error" in r]
     if not rows:
         return None
@@ -407,9 +405,7 @@ def plot(res, path):
 
 
 def size_plot(res, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import offscreen as plt
     fig, ax = plt.subplots(figsize=(6, 4.5))
     labels = sorted({(r["engine"], r["variant"], r["precision"]) for r in res["rows"]})
     dt = min(r["dt"] for r in res["rows"])
@@ -432,9 +428,7 @@ def long_drift_plot(series, dt, path):
     """TotEng per atom minus its start against time (tau), one line per precision.
 
     ``series``: {precision: (steps, etotal)}."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import offscreen as plt
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for p, (step, e) in series.items():
         ax.plot(np.asarray(step) * dt, np.asarray(e) - e[0], lw=0.8, label=p)

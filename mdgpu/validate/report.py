@@ -101,9 +101,7 @@ def markdown(rep) -> str:
 
 
 def plots(rep):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import offscreen as plt
     d = rep.details
     sa, sb = d["series"]["lammps"], d["series"]["mdgpu"]
     fig, axes = plt.subplots(3, 2, figsize=(11, 9))
