@@ -126,6 +126,12 @@ def test_kill_9_then_read_restart(tmp_cwd, fixes):
     k = list(whole.thermo["Step"]).index(s)
     for col in ("Temp", "E_pair", "Press"):
         assert resumed.thermo[col][0] == whole.thermo[col][k]
+    # The bitwise path from the same file written by the killed run: Simulation.load keeps the
+    # fixes as they were (langevin's random stream included) and continues exactly.
+    loaded = Simulation.load(f"tmp.restart.{s}", backend="cpu")
+    loaded.run(200)
+    assert np.array_equal(loaded.positions, whole.positions)
+    assert np.array_equal(loaded.velocities, whole.velocities)
     if fixes == "langevin":
         assert not np.array_equal(resumed.positions, whole.positions)
         assert abs(resumed.thermo["Temp"][-1] - 1.0) < 0.3
