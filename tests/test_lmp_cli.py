@@ -14,7 +14,7 @@ from mdgpu import cli
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 IN_LJ = os.path.join(HERE, "..", "inputs", "in.lj")
-TIMING = re.compile(r"^(Loop time|Performance:|\d+(\.\d+)?% CPU use|(Pair|Neigh|Comm|Output|Modify|Other)\s+\|)")
+TIMING = re.compile(r"^(mdgpu: numba compiled|Loop time|Performance:|\d+(\.\d+)?% CPU use|(Pair|Neigh|Comm|Output|Modify|Other)\s+\|)")
 
 
 @pytest.fixture
