@@ -40,6 +40,8 @@ def _run(args):
         raise MdgpuError("--screen takes only 'none'")
     if args.threads is not None and args.threads < 1:
         raise MdgpuError("--threads must be at least 1")
+    if os.path.isdir(args.input):
+        raise MdgpuError(f"cannot open input script {args.input}: is a directory")
     if not os.path.isfile(args.input):
         raise MdgpuError(f"cannot open input script {args.input}: no such file")
     log = None if args.log == "none" else args.log
@@ -51,6 +53,19 @@ def _run(args):
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    from . import errors, signals
+    # An unexpected exception leaves its traceback in a file; SIGTERM/SIGHUP/SIGINT close every
+    # output on whole records, then exit. Both only for this call (tests call main in-process).
+    crash, errors.CRASH_REPORTS = errors.CRASH_REPORTS, True
+    previous = signals.install()
+    try:
+        return _main(argv)
+    finally:
+        errors.CRASH_REPORTS = crash
+        signals.restore(previous)
+
+
+def _main(argv) -> int:
     from . import lmp_cli
     if lmp_cli.looks_like_lmp(argv):  # lmp's own command line: mdgpu -in in.lj, mdgpu < in.lj
         return _report_errors(lambda: lmp_cli.main(argv))
@@ -61,15 +76,42 @@ def main(argv=None) -> int:
     return _report_errors(lambda: _dispatch(args))
 
 
+def _error_line(text):
+    """``ERROR: text`` on its own line of the screen (stderr), after whatever was printed."""
+    try:
+        # A progress bar leaves the cursor on its own line: clear it first.
+        from tqdm import tqdm
+        for bar in list(getattr(tqdm, "_instances", ())):
+            bar.close()
+    except Exception:
+        pass
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    try:
+        sys.stderr.write(f"ERROR: {text}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
 def _report_errors(call) -> int:
+    from .errors import InputError, internal_error_line
+    from .signals import Interrupted, Terminated
     try:
         return call()
-    except MdgpuError as exc:
-        sys.stdout.flush()
-        print(f"ERROR: {exc}", file=sys.stderr)
+    except InputError as exc:
+        _error_line(str(exc))
         return 1
+    except MdgpuError as exc:
+        _error_line(f"mdgpu: {exc}")  # not located in a script
+        return 1
+    except (Interrupted, Terminated) as exc:  # SIGINT, SIGTERM, SIGHUP: the runner named the line and the step
+        _error_line(str(exc))
+        return exc.exit_code
     except KeyboardInterrupt:
-        print("ERROR: interrupted", file=sys.stderr)
+        _error_line("mdgpu: interrupted")
         return 130
     except BrokenPipeError:
         # The reader went away (mdgpu ... | head): stop quietly as a Unix tool does on SIGPIPE;
@@ -77,6 +119,9 @@ def _report_errors(call) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except Exception as exc:  # a bug: one line for the user, the traceback in a file
+        _error_line(internal_error_line(exc))
+        return 1
 
 
 def _dispatch(args) -> int:

@@ -137,7 +137,7 @@ def test_before_box_errors(tmp_path):
 def test_missing_input_file(tmp_path):
     res = cli(str(tmp_path / "nope.in"))
     assert res.returncode == 1
-    assert res.stderr == f"ERROR: cannot open input script {tmp_path / 'nope.in'}: no such file\n"
+    assert res.stderr == f"ERROR: mdgpu: cannot open input script {tmp_path / 'nope.in'}: no such file\n"
 
 
 def test_dump_onto_the_input_file_is_refused(tmp_cwd):
@@ -150,5 +150,5 @@ def test_log_onto_the_input_file_is_refused(tmp_cwd):
     path = write(tmp_cwd, HEAD)
     res = cli(path, "--log", path)
     assert res.returncode == 1
-    assert res.stderr == f"ERROR: log file {path} is an input file; refusing to overwrite it\n"
+    assert res.stderr == f"ERROR: mdgpu: log file {path} is an input file; refusing to overwrite it\n"
     assert open(path).read() == HEAD

@@ -86,14 +86,14 @@ def test_help_and_subcommand_help(capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["-in"], "ERROR: Invalid command-line argument: -in needs a file name"),
-    (["-in", "in.lj", "-echo", "loud"], "ERROR: Invalid command-line argument: -echo loud (none, screen, log or both)"),
-    (["-in", "in.lj", "-bogus"], "ERROR: Invalid command-line argument: -bogus"),
-    (["-in", "in.lj", "-pk", "omp"], "ERROR: Invalid command-line argument: -pk omp needs a thread count"),
+    (["-in"], "ERROR: mdgpu: Invalid command-line argument: -in needs a file name"),
+    (["-in", "in.lj", "-echo", "loud"], "ERROR: mdgpu: Invalid command-line argument: -echo loud (none, screen, log or both)"),
+    (["-in", "in.lj", "-bogus"], "ERROR: mdgpu: Invalid command-line argument: -bogus"),
+    (["-in", "in.lj", "-pk", "omp"], "ERROR: mdgpu: Invalid command-line argument: -pk omp needs a thread count"),
     (["-partition", "2x1", "-in", "in.lj"],
-     "ERROR: command-line switch -partition is not supported by mdgpu (one process, no MPI partitions)"),
-    (["-in", "nothere.lj"], "ERROR: cannot open input script nothere.lj: No such file or directory"),
-    (["-in", "in.lj", "-pk", "omp", "999"], "ERROR: 999 threads asked for, but numba allows at most"),
+     "ERROR: mdgpu: command-line switch -partition is not supported by mdgpu (one process, no MPI partitions)"),
+    (["-in", "nothere.lj"], "ERROR: mdgpu: cannot open input script nothere.lj: No such file or directory"),
+    (["-in", "in.lj", "-pk", "omp", "999"], "ERROR: mdgpu: 999 threads asked for, but numba allows at most"),
 ])
 def test_refusals_are_one_line(short_lj, capsys, argv, message):
     assert cli.main(argv) == 1
@@ -108,7 +108,7 @@ def test_cuda_without_a_gpu_is_one_line(short_lj, capsys):
     if cuda_available():
         pytest.skip("a GPU is present")
     assert cli.main(["-in", short_lj, "-sf", "gpu", "-log", "none"]) == 1
-    assert capsys.readouterr().err.strip() == ("ERROR: backend cuda: no usable GPU here (numba.cuda found no "
+    assert capsys.readouterr().err.strip() == ("ERROR: mdgpu: backend cuda: no usable GPU here (numba.cuda found no "
                                                "CUDA driver or device); use the cpu backend")
 
 

@@ -3,11 +3,14 @@ and write. Numbers are written in shortest round-trip form, so a file read back 
 same doubles."""
 from __future__ import annotations
 
+import os
+import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MdgpuError
+from ..errors import MdgpuError, OutputError, os_reason, read_text
+from ..signals import critical
 
 HEADER_COUNTS = ("atoms", "atom types", "bonds", "angles", "dihedrals", "impropers", "bond types",
                  "angle types", "dihedral types", "improper types", "extra bond per atom",
@@ -38,11 +41,7 @@ def _strip(line):
 
 
 def read_data_file(path: str) -> DataFile:
-    try:
-        with open(path) as fh:
-            lines = fh.read().splitlines()
-    except OSError as exc:
-        raise MdgpuError(f"cannot open data file {path}: {exc.strerror}") from None
+    lines = read_text(path, "data file").splitlines()
     d = DataFile()
     k = 1  # the first line is a title
     seen_box = [False, False, False]
@@ -222,8 +221,40 @@ def write_data_file(path, state, step, pair=None, units="lj"):
     for i in order:
         v = state.v[i]
         out.append(f"{state.ids[i]} {_num(v[0])} {_num(v[1])} {_num(v[2])}")
+    write_atomically(path, "\n".join(out) + "\n", "data file")
+
+
+def write_atomically(path, text, what):
+    """Write ``text`` to ``path`` through a temporary file in the same folder, renamed over
+    the old file only once complete: a full disk or a signal leaves the old file as it was."""
+    target = os.path.realpath(path)  # a symbolic link keeps pointing at the new file
+    folder = os.path.dirname(target) or "."
     try:
-        with open(path, "w") as fh:
-            fh.write("\n".join(out) + "\n")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(target) + ".", suffix=".tmp")
     except OSError as exc:
-        raise MdgpuError(f"cannot write data file {path}: {exc.strerror}") from None
+        raise OutputError(f"cannot write {what} {path}: {os_reason(exc)}") from None
+    try:
+        with critical(), os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+            try:
+                mode = os.stat(target).st_mode & 0o7777
+            except OSError:
+                umask = os.umask(0)
+                os.umask(umask)
+                mode = 0o666 & ~umask
+            os.chmod(tmp, mode)
+            os.replace(tmp, target)
+    except OSError as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise OutputError(f"cannot write {what} {path}: {os_reason(exc)}") from None
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise

@@ -8,6 +8,7 @@ need from the force evaluation on the steps it writes, and only those.
 """
 from __future__ import annotations
 
+import io
 import operator
 import os
 import re
@@ -17,7 +18,9 @@ import time
 import numpy as np
 
 from ..compute.base import NOTHING
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError, NotSupportedError, OutputError, os_reason
+from ..signals import critical
+from ..textout import is_input, open_output
 
 CUSTOM_FIELDS = ("id", "type", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu",
                  "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz")
@@ -32,15 +35,16 @@ class Dump:
     def __init__(self, dump_id, every, path, protect=()):
         if every <= 0:
             raise MdgpuError(f"dump interval must be a positive integer, got {every}")
-        for p in protect:
-            if os.path.exists(path) and os.path.samefile(path, p):
-                raise MdgpuError(f"dump file {path} is an input file; refusing to overwrite it")
+        if is_input(path, protect):
+            raise OutputError(f"dump file {path} is an input file; refusing to overwrite it")
+        self.protect = protect  # checked again when the file opens (an input read since)
         self.id, self.every, self.path = dump_id, every, path
         self.sort_id = False
         self.bit = 1  # group mask bit (1 = all)
         self.last_step = None
         self.first = False  # dump_modify first yes: also the first set-up step, whatever N
         self._fp = None
+        self._opened = False  # once written, a reopen (run after close()) appends
 
     def due(self, step: int) -> bool:
         # A run's set-up step repeats the previous run's last step: write it once, as LAMMPS.
@@ -48,13 +52,39 @@ class Dump:
             return True
         return step % self.every == 0 and step != self.last_step
 
-    def _open(self, mode):
+    def _open(self):
         if self._fp is None:
-            try:
-                self._fp = open(self.path, mode)
-            except OSError as exc:
-                raise MdgpuError(f"cannot open dump file {self.path}: {exc.strerror}") from None
+            # Unbuffered binary: a frame goes to the file in one piece or is taken back whole.
+            # A run after close() keeps the frames written and adds to them (DCD's header
+            # counts are rewritten in place, so it opens for update).
+            mode = ("r+b" if self.style == "dcd" else "ab") if self._opened else "wb"
+            self._fp = open_output(self.path, "dump", self.protect, mode, buffering=0)
+            self._fp.seek(0, io.SEEK_END)
+            self._opened = True
         return self._fp
+
+    def _emit(self, data: bytes, patch=()):
+        """Append one frame (``data``), then rewrite ``patch`` ((offset, bytes), a header's
+        counts): signals wait until it is on disk; a failed write (disk full, file too large)
+        takes the partial frame back and is a one-line error."""
+        with critical():
+            fp = self._open()
+            start = fp.seek(0, io.SEEK_END)
+            try:
+                view = memoryview(data)
+                while view:
+                    n = fp.write(view)
+                    view = view[n:]
+                for offset, raw in patch:
+                    fp.seek(offset)
+                    fp.write(raw)
+                fp.seek(0, io.SEEK_END)
+            except OSError as exc:
+                try:
+                    os.ftruncate(fp.fileno(), start)
+                except OSError:
+                    pass
+                raise OutputError(f"cannot write dump file {self.path}: {os_reason(exc)}") from None
 
     def _order(self, state):
         idx = np.flatnonzero(state.in_group(self.bit)) if self.bit != 1 else np.arange(state.natoms)
@@ -64,8 +94,11 @@ class Dump:
 
     def close(self):
         if self._fp is not None:
-            self._fp.close()
-            self._fp = None
+            fp, self._fp = self._fp, None
+            try:
+                fp.close()
+            except OSError as exc:
+                raise OutputError(f"cannot write dump file {self.path}: {os_reason(exc)}") from None
 
 
 def _field(state, name, order):
@@ -228,7 +261,6 @@ class TextDump(Dump):
 
     def write(self, state, step):
         self.last_step = step
-        fp = self._open("w")
         order = self._order(state)
         for col, cmp, value in self.thresholds:
             order = order[cmp(col.values(self.sim, state, order), value)]
@@ -239,7 +271,8 @@ class TextDump(Dump):
         for d in range(3):
             head.append(f"{box.lo[d]:-1.16e} {box.hi[d]:-1.16e}\n")
         head.append("ITEM: ATOMS " + " ".join(self.fields) + "\n")
-        fp.write("".join(head))
+        frame = io.StringIO()  # the whole frame first: the file only ever gets whole frames
+        frame.write("".join(head))
         cols = [c.values(self.sim, state, order) for c in self.columns]
         if "line" in self.formats:
             fmts = self.formats["line"].split()
@@ -250,8 +283,8 @@ class TextDump(Dump):
             table = np.empty((len(order), len(cols)), dtype=object)
             for c, col in enumerate(cols):
                 table[:, c] = col
-            np.savetxt(fp, table, fmt=" ".join(fmts))
-        fp.flush()
+            np.savetxt(frame, table, fmt=" ".join(fmts))
+        self._emit(frame.getvalue().encode())
 
 
 class DCDDump(Dump):
@@ -283,24 +316,20 @@ class DCDDump(Dump):
 
     def write(self, state, step):
         self.last_step = step
-        fp = self._open("wb")
         order = self._order(state)
         n = len(order)
+        frame = io.BytesIO()
         if self.nframes == 0:
-            self._header(fp, n, step)
+            self._header(frame, n, step)
         L = state.box.lengths
         # Unit cell as (A, cos gamma, B, cos beta, cos alpha, C), the form readers accept.
         cell = struct.pack("<6d", L[0], 0.0, L[1], 0.0, 0.0, L[2])
-        fp.write(struct.pack("<i", 48) + cell + struct.pack("<i", 48))
+        frame.write(struct.pack("<i", 48) + cell + struct.pack("<i", 48))
         for d in range(3):
-            fp.write(struct.pack("<i", 4 * n))
-            fp.write(np.ascontiguousarray(state.x[order, d], dtype="<f4").tobytes())
-            fp.write(struct.pack("<i", 4 * n))
-        self.nframes += 1
-        end = fp.tell()
-        fp.seek(8)
-        fp.write(struct.pack("<i", self.nframes))
-        fp.seek(20)
-        fp.write(struct.pack("<i", step))
-        fp.seek(end)
-        fp.flush()
+            frame.write(struct.pack("<i", 4 * n))
+            frame.write(np.ascontiguousarray(state.x[order, d], dtype="<f4").tobytes())
+            frame.write(struct.pack("<i", 4 * n))
+        nframes = self.nframes + 1
+        # The header's frame count (offset 8) and last step (offset 20) follow every frame.
+        self._emit(frame.getvalue(), ((8, struct.pack("<i", nframes)), (20, struct.pack("<i", step))))
+        self.nframes = nframes

@@ -9,7 +9,9 @@ from __future__ import annotations
 import os
 
 from ..backends import make_backend
-from ..errors import InputError, MdgpuError
+from .. import signals
+from .. import errors
+from ..errors import InputError, MdgpuError, internal_error_line, os_reason, read_text
 from ..simulation import FRONTENDS, Simulation
 from . import log as lmplog
 from .storage_order import LammpsStorageOrder
@@ -36,7 +38,9 @@ class ScriptRunner:
     def __init__(self, sim: Simulation, variables: Variables, skip_runs=False, protect=()):
         self.vars = variables
         self.skip_runs = skip_runs
-        self.protect = list(protect)
+        # Every file the script has read (scripts, includes, data files): no output may open
+        # one of them. One list, shared with the commands and the simulation, kept across clear.
+        self.protect = list(os.path.abspath(p) for p in protect)
         self._attach(sim)
         variables.thermo = self._thermo_keyword
         self.frames: list[_Frame] = []
@@ -47,6 +51,7 @@ class ScriptRunner:
         sim.reporter = LammpsThermo()
         sim.order_tracker = LammpsStorageOrder()
         sim.variables = self.vars
+        sim.protect = self.protect  # fixes that write files open them through textout.open_output
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
         # run every M "cmd" ...: the commands go through execute(), located at the run line
         self.commands.run_script_line = lambda text: self.execute(Line(self._line.file, self._line.number, text))
@@ -77,15 +82,16 @@ class ScriptRunner:
         raise MdgpuError(f"thermo keyword {name} in a variable is only available after a run prints it")
 
     # --- reading ---------------------------------------------------------------------
-    def _load(self, path):
-        try:
-            with open(path) as fh:
-                text = fh.read()
-        except OSError as exc:
-            raise MdgpuError(f"cannot open input script {path}: {exc.strerror}") from None
-        self.protect.append(os.path.abspath(path))
-        self.commands.protect = tuple(self.protect)
+    def _load(self, path, what="input script"):
+        text = read_text(path, what)
+        self.protect_file(path)
         return list(logical_lines(text, path))
+
+    def protect_file(self, path):
+        """Add a file the script reads to the files no output may overwrite."""
+        path = os.path.abspath(path)
+        if path not in self.protect:
+            self.protect.append(path)
 
     def run_text(self, text: str, file: str):
         self._run_frames([_Frame(file, list(logical_lines(text, file)))])
@@ -139,6 +145,11 @@ class ScriptRunner:
             raise
         except MdgpuError as exc:
             raise InputError(line.file, line.number, cmd, str(exc)) from None
+        except BrokenPipeError:
+            raise
+        except OSError as exc:  # a write the command's own checks did not expect to fail
+            where = f" ({exc.filename})" if exc.filename else ""
+            raise InputError(line.file, line.number, cmd, f"I/O error{where}: {os_reason(exc)}") from None
 
     # --- flow commands ---------------------------------------------------------------
     def flow_include(self, args, line):
@@ -184,19 +195,7 @@ class ScriptRunner:
     def flow_log(self, args, line):
         if not 1 <= len(args) <= 2 or (len(args) == 2 and args[1] != "append"):
             raise MdgpuError("usage: log FILE|none [append]")
-        out = self.sim.output
-        if out.log is not None:
-            out.log.close()
-            out.log = None
-        if args[0] == "none":
-            return
-        for p in self.protect:
-            if os.path.exists(args[0]) and os.path.samefile(args[0], p):
-                raise MdgpuError(f"log file {args[0]} is an input file; refusing to overwrite it")
-        try:
-            out.log = open(args[0], "a" if len(args) == 2 else "w")
-        except OSError as exc:
-            raise MdgpuError(f"cannot open log file {args[0]}: {exc.strerror}") from None
+        self.sim.output.open_log(None if args[0] == "none" else args[0], len(args) == 2, self.protect)
 
     def flow_clear(self, args, line):
         if args:
@@ -207,6 +206,7 @@ class ScriptRunner:
         old = self.sim
         for d in old.dumps:
             d.close()
+        old.output.flush_lines = False  # thermo_modify flush is a setting clear resets
         fresh = Simulation(None, old.backend, output=old.output)
         fresh.progress = old.progress
         self.cleared = getattr(self, "cleared", []) + [old]
@@ -222,6 +222,57 @@ def _command_line_vars(variables: Variables, given):
         variables.define(name, "index", [str(v) for v in values])
 
 
+def completed_step(sim) -> int:
+    """The last step whose thermo row and dump frames are all written (a signal can stop a
+    step half way: its outputs then are not promised)."""
+    step = sim.step
+    if sim.state is None:
+        return step
+    if any(d.due(step) for d in sim.dumps if hasattr(d, "due")):
+        return step - 1
+    try:
+        due = sim._thermo_due(step, sim.end_step)
+    except Exception:
+        due = False
+    if due and getattr(sim, "_last_output", (None,))[0] != step:
+        return step - 1
+    return step
+
+
+def _where(runner):
+    line = getattr(runner, "_line", None)
+    if line is None:
+        return "mdgpu"
+    words = strip_comment(line.text).split()
+    return f"{line.file}:{line.number}: {words[0] if words else ''}"
+
+
+def _record_failure(runner, output, exc):
+    """Before a failing script's outputs close: its ERROR line into the log (the command line
+    prints the same line on the screen); a signal is told where and at which step it came."""
+    if isinstance(exc, signals.Stop):
+        sig = signals.NAMES.get(exc.signum, str(exc.signum))
+        exc.message = f"{_where(runner)}: {exc.verb} by {sig} at step {completed_step(runner.sim)}"
+        output.error(exc.message)
+    elif isinstance(exc, KeyboardInterrupt):
+        output.error(f"{_where(runner)}: interrupted at step {completed_step(runner.sim)}")
+    elif isinstance(exc, MdgpuError):
+        output.error(str(exc))
+    elif isinstance(exc, BrokenPipeError):
+        output.error("mdgpu: standard output closed (broken pipe)")
+    elif isinstance(exc, Exception) and errors.CRASH_REPORTS:
+        output.error(internal_error_line(exc))
+
+
+def _close_after_failure(runner, output):
+    # Closing flushes: on a full disk that fails too, and must not hide the first error.
+    for close in (runner.sim.close, output.close):
+        try:
+            close()
+        except (MdgpuError, OSError):
+            pass
+
+
 def run_script(path, variables=None, backend="auto", precision="double", threads=None,
                screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False):
     """Run the script at ``path`` and return its Simulation (see Simulation.from_lammps).
@@ -229,7 +280,9 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
     ones are in ``sim.script_runner.cleared``."""
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path], echo=echo, unbuffered=unbuffered)
+    # The log opens before the script runs: it must not be a file the script will read.
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path, *files_read(path)], echo=echo,
+                                unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
@@ -237,9 +290,9 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs, protect=[os.path.abspath(path)])
     try:
         runner.run_file(path)
-    except BaseException:
-        runner.sim.close()
-        output.close()
+    except BaseException as exc:
+        _record_failure(runner, output, exc)
+        _close_after_failure(runner, output)
         raise
     output.flush()
     runner.sim.script_runner = runner
@@ -253,7 +306,8 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, echo=echo, unbuffered=unbuffered)
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=files_read(None, text), echo=echo,
+                                unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
@@ -261,13 +315,43 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
     try:
         runner.run_text(text if text.endswith("\n") else text + "\n", label)
-    except BaseException:
-        runner.sim.close()
-        output.close()
+    except BaseException as exc:
+        _record_failure(runner, output, exc)
+        _close_after_failure(runner, output)
         raise
     output.flush()
     runner.sim.script_runner = runner
     return runner.sim
+
+
+READS = {"include": 0, "read_data": 0, "read_restart": 0, "read_dump": 0, "jump": 0, "molecule": 1}
+
+
+def files_read(path, text=None, depth=0, seen=None):
+    """The files a script names literally in include / read_data / jump ... (and, through the
+    includes, theirs): what a log opened before the script runs must not truncate. Names
+    built from variables are known only when read; the outputs opened later check those."""
+    seen = set() if seen is None else seen
+    if text is None:
+        if depth > 20 or path in seen:
+            return []
+        seen.add(path)
+        try:
+            text = read_text(path, "input script")
+        except MdgpuError:
+            return []
+    found = []
+    for line in logical_lines(text, path or "<string>"):
+        words = strip_comment(line.text).split()
+        if len(words) < 2 or words[0] not in READS or len(words) <= 1 + READS[words[0]]:
+            continue
+        name = words[1 + READS[words[0]]].strip("'\"")
+        if "$" in name or name == "SELF" or not os.path.isfile(name):
+            continue
+        found.append(os.path.abspath(name))
+        if words[0] in ("include", "jump"):
+            found += files_read(name, None, depth + 1, seen)
+    return found
 
 
 def runner_for(sim):

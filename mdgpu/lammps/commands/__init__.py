@@ -34,7 +34,8 @@ class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionComm
         self.lattice = Lattice("none", 1.0)  # LAMMPS's default lattice
         self.regions: dict[str, Region] = {}
         self.skip_runs = skip_runs
-        self.protect = tuple(protect)
+        # The runner's list of files read (shared: a read_data adds to it for every output)
+        self.protect = protect if isinstance(protect, list) else list(protect)
 
     def _box_created(self):
         """Called once the box exists: apply settings that needed the type count."""

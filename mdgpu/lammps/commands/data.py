@@ -6,8 +6,9 @@ import os
 import numpy as np
 
 from ...domain import reset_box
-from ...errors import MdgpuError, NotSupportedError
+from ...errors import MdgpuError, NotSupportedError, OutputError
 from ...state import State
+from ...textout import is_input
 from ..data_file import read_data_file, write_data_file
 from .common import _check_args
 
@@ -20,7 +21,8 @@ class DataCommands:
         if len(args) > 1:
             raise NotSupportedError(f"read_data keyword {args[1]} is not supported by mdgpu")
         d = read_data_file(args[0])
-        self.protect = self.protect + (os.path.abspath(args[0]),)
+        if os.path.abspath(args[0]) not in self.protect:
+            self.protect.append(os.path.abspath(args[0]))
         st = State(box=self._new_box(d.lo, d.hi, "Read_data"), ntypes=d.ntypes)
         order = np.argsort(d.ids, kind="stable")
         st.x = d.x[order].copy()
@@ -64,8 +66,7 @@ class DataCommands:
             else:
                 raise MdgpuError(f"unknown write_data keyword {word}")
         path = args[0]
-        for p in self.protect:
-            if os.path.exists(path) and os.path.samefile(path, p):
-                raise MdgpuError(f"data file {path} is an input file; refusing to overwrite it")
+        if is_input(path, self.protect):
+            raise OutputError(f"data file {path} is an input file; refusing to overwrite it")
         self.sim.backend.sync_to_host(st)
         write_data_file(path, st, self.sim.step, self.sim.pair if coeff else None, self.sim.units.name)
