@@ -1,5 +1,8 @@
 """mdgpu: Lennard-Jones molecular dynamics from LAMMPS input scripts on numba backends."""
 from .errors import InputError, MdgpuError
+from . import numba_cache as _numba_cache
+
+_numba_cache.install()  # a corrupt numba cache entry is rebuilt, never a failure of every run
 from .simulation import Simulation
 from .builders import lj_fluid, lj_fluid_script
 from .lammps import script as _lammps_frontend  # noqa: F401  (registers Simulation.from_lammps)

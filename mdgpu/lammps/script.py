@@ -239,6 +239,31 @@ def completed_step(sim) -> int:
     return step
 
 
+def _in_run(exc):
+    """True when ``exc`` came out of a run's loop (Simulation._run is on its traceback)."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if tb.tb_frame.f_code is Simulation._run.__code__:
+            return True
+        tb = tb.tb_next
+    return False
+
+
+def _close_run_block(sim, step):
+    """A run stopped by a signal: its ``Loop time of`` line, so log readers (LAMMPS's
+    lammps.formats.LogFile, lammps-logfile) take the rows written as a run."""
+    t0 = getattr(sim, "_loop_t0", None)
+    if t0 is None or sim.state is None:
+        return
+    import time
+    nsteps = max(step - getattr(sim, "_run_start", step), 0)
+    try:
+        sim.output.print(f"Loop time of {time.perf_counter() - t0:.6g} on {sim.backend.nthreads} procs "
+                         f"for {nsteps} steps with {sim.state.natoms} atoms (stopped by a signal)")
+    except (MdgpuError, OSError):
+        pass
+
+
 def _where(runner):
     line = getattr(runner, "_line", None)
     if line is None:
@@ -250,12 +275,17 @@ def _where(runner):
 def _record_failure(runner, output, exc):
     """Before a failing script's outputs close: its ERROR line into the log (the command line
     prints the same line on the screen); a signal is told where and at which step it came."""
-    if isinstance(exc, signals.Stop):
-        sig = signals.NAMES.get(exc.signum, str(exc.signum))
-        exc.message = f"{_where(runner)}: {exc.verb} by {sig} at step {completed_step(runner.sim)}"
-        output.error(exc.message)
-    elif isinstance(exc, KeyboardInterrupt):
-        output.error(f"{_where(runner)}: interrupted at step {completed_step(runner.sim)}")
+    if isinstance(exc, KeyboardInterrupt) or isinstance(exc, signals.Stop):
+        sim = runner.sim
+        step = completed_step(sim)
+        if _in_run(exc):
+            _close_run_block(sim, step)
+        if isinstance(exc, signals.Stop):
+            sig = signals.NAMES.get(exc.signum, str(exc.signum))
+            exc.message = f"{_where(runner)}: {exc.verb} by {sig} at step {step}"
+            output.error(exc.message)
+        else:
+            output.error(f"{_where(runner)}: interrupted at step {step}")
     elif isinstance(exc, MdgpuError):
         output.error(str(exc))
     elif isinstance(exc, BrokenPipeError):

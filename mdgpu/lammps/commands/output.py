@@ -42,7 +42,9 @@ class OutputCommands:
             if key == "norm":
                 self.sim.thermo_settings.norm = _yesno(args[k + 1], key)
             elif key == "flush":
-                _yesno(args[k + 1], key)  # mdgpu flushes the log after every run anyway
+                # Every line (so every thermo row) reaches screen and log at once: a kill -9
+                # then loses nothing printed (LAMMPS flushes after each row).
+                self.sim.output.flush_lines = _yesno(args[k + 1], key)
             elif key == "lost":
                 if args[k + 1] not in ("error", "warn", "ignore"):
                     raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
