@@ -13,6 +13,24 @@ class InputError(MdgpuError):
         super().__init__(f"{file}:{line}: {command}: {reason}")
 
 
+def located(file: str, line: int, command: str, exc: MdgpuError) -> InputError:
+    """``exc`` located in a script: an InputError that is still of ``exc``'s kind, so
+    ``except OutputError`` (or PhysicsError, NotSupportedError) catches it from a script too."""
+    kind = type(exc)
+    if kind is MdgpuError or issubclass(kind, InputError):
+        return InputError(file, line, command, str(exc))
+    return _located_class(kind)(file, line, command, str(exc))
+
+
+_LOCATED = {}
+
+
+def _located_class(kind):
+    if kind not in _LOCATED:
+        _LOCATED[kind] = type(kind.__name__, (InputError, kind), {"__module__": __name__})
+    return _LOCATED[kind]
+
+
 class NotSupportedError(MdgpuError):
     """A LAMMPS feature that mdgpu knows by name but does not model."""
 

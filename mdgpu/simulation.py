@@ -23,7 +23,7 @@ import numpy as np
 from . import domain
 from .compile_clock import CompileClock
 from .compute.base import NOTHING, Demand
-from .errors import MdgpuError
+from .errors import MdgpuError, PhysicsError
 from .fix.nve import FixNVE  # noqa: F401  (re-exported: Simulation users build runs from Python)
 from .groups import Groups
 from .reporting import OrderTracker, Reporter
@@ -297,13 +297,13 @@ class Simulation:
         rsq, i, j = self.backend.closest_pair(self.state)
         if i >= 0 and rsq == 0.0:
             a, b = sorted((int(self.state.ids[i]), int(self.state.ids[j])))
-            raise MdgpuError(f"atoms {a} and {b} are at the same position "
+            raise PhysicsError(f"atoms {a} and {b} are at the same position "
                              f"({', '.join(f'{c:g}' for c in self.state.x[i])}): the pair force is infinite")
 
     def _check_finite(self, result, step):
         # Every step, from a probe the force kernels fuse in (ForceResult.finite).
         if not getattr(result, "finite", True):
-            raise MdgpuError(f"step {step}: a force or position is not finite; the system blew up "
+            raise PhysicsError(f"step {step}: a force or position is not finite; the system blew up "
                              "(timestep too large or atoms too close)")
 
     # --- output steps -------------------------------------------------------------------

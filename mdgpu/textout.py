@@ -121,12 +121,13 @@ class Output:
     def error(self, text: str) -> None:
         """The ``ERROR: ...`` line into the log (the command line prints it on the screen);
         a log that cannot take it any more is left as it is."""
-        if self.log is not None:
-            try:
-                self.log.write(f"ERROR: {text}\n")
-                self.log.flush()
-            except (OSError, ValueError):
-                pass
+        for stream in (self.log, self._screen_file):  # a screen file (lmp -screen F) too
+            if stream is not None:
+                try:
+                    stream.write(f"ERROR: {text}\n")
+                    stream.flush()
+                except (OSError, ValueError):
+                    pass
 
     def flush(self):
         for s, what in ((self.screen, "screen"), (self.log, "log")):

@@ -336,3 +336,27 @@ def test_thermo_modify_flush_yes_reaches_the_log_before_the_run_ends(tmp_cwd):
         .run(5, every=1, callback=peek)
     assert rows == [1, 2, 3, 4, 5, 6]
     assert np.all(np.diff(rows) == 1)
+
+
+def test_error_of_a_command_from_python_is_in_the_log_once(tmp_cwd):
+    sim = mdgpu.Simulation.from_string(BOX, backend="cpu", log="py.log")
+    with pytest.raises(mdgpu.MdgpuError) as err:
+        sim.command("timestep -1")
+    sim.close()
+    lines = (tmp_cwd / "py.log").read_text().splitlines()
+    assert [ln for ln in lines if ln.startswith("ERROR")] == [f"ERROR: {err.value}"]
+    assert lines[-1] == f"ERROR: {err.value}"
+
+
+def test_errors_from_a_script_keep_their_kind(tmp_cwd):
+    from mdgpu.errors import InputError, OutputError, PhysicsError
+    _inputs(tmp_cwd)
+    path = write(tmp_cwd, "include setup.in\nwrite_data a.data\n", "in.k")
+    with pytest.raises(OutputError) as err:
+        mdgpu.Simulation.from_lammps(path, backend="cpu")
+    assert isinstance(err.value, InputError) and err.value.line == 2 and err.value.command == "write_data"
+    path = write(tmp_cwd, "include setup.in\ncreate_atoms 1 single 1.0 1.0 1.0 units box\n" + PAIR + "run 1\n", "in.o")
+    with pytest.raises(PhysicsError) as err:
+        mdgpu.Simulation.from_lammps(path, backend="cpu")
+    assert str(err.value) == (f"{path}:5: run: atoms 1 and 3 are at the same position (1, 1, 1): "
+                              "the pair force is infinite")

@@ -21,6 +21,8 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..compute.chunk_atom import find_chunk
 from ..errors import MdgpuError, NotSupportedError
+from ..errors import OutputError
+from ..textout import is_input
 from ..parse import integer, number
 from ..styles import fix_style
 from .base import Fix
@@ -178,6 +180,8 @@ class FixAveChunk(Fix):
         if self.nrepeat > 1 or self.ave in ("running", "window"):
             self.chunk.lockcount += 1
         if self.path is not None:
+            if is_input(self.path, getattr(sim, "protect", ())):
+                raise OutputError(f"fix ave/chunk file {self.path} is an input file; refusing to overwrite it")
             self._open_file()
         self.nvalid = self._nextvalid(sim.step)
 

@@ -11,7 +11,7 @@ import os
 from ..backends import make_backend
 from .. import signals
 from .. import errors
-from ..errors import InputError, MdgpuError, internal_error_line, os_reason, read_text
+from ..errors import InputError, MdgpuError, internal_error_line, located, os_reason, read_text
 from ..simulation import FRONTENDS, Simulation
 from . import log as lmplog
 from .storage_order import LammpsStorageOrder
@@ -112,6 +112,13 @@ class ScriptRunner:
                 self.execute(line)
         except _Quit:
             self.frames = []
+        except MdgpuError as exc:
+            # The ERROR line goes into the log whoever drives the script (command line or
+            # Simulation.command / file from Python), once.
+            if not getattr(exc, "_mdgpu_logged", False):
+                self.sim.output.error(str(exc))
+                exc._mdgpu_logged = True
+            raise
 
     def execute(self, line):
         self._line = line
@@ -127,7 +134,7 @@ class ScriptRunner:
                 self.sim.output.echo(text)
             words = split_words(text)
         except MdgpuError as exc:
-            raise InputError(line.file, line.number, first, str(exc)) from None
+            raise located(line.file, line.number, first, exc) from None
         if not words:
             return
         cmd, args = words[0], words[1:]
@@ -144,7 +151,7 @@ class ScriptRunner:
         except (InputError, _Quit):
             raise
         except MdgpuError as exc:
-            raise InputError(line.file, line.number, cmd, str(exc)) from None
+            raise located(line.file, line.number, cmd, exc) from None
         except BrokenPipeError:
             raise
         except OSError as exc:  # a write the command's own checks did not expect to fail
@@ -287,7 +294,8 @@ def _record_failure(runner, output, exc):
         else:
             output.error(f"{_where(runner)}: interrupted at step {step}")
     elif isinstance(exc, MdgpuError):
-        output.error(str(exc))
+        if not getattr(exc, "_mdgpu_logged", False):
+            output.error(str(exc))
     elif isinstance(exc, BrokenPipeError):
         output.error("mdgpu: standard output closed (broken pipe)")
     elif isinstance(exc, Exception) and errors.CRASH_REPORTS:
