@@ -92,6 +92,7 @@ def test_signal_during_a_run_keeps_every_row_and_frame(tmp_path, sig, code, word
     err = proc.stderr.read()
     assert rc == code
     assert "Traceback" not in err
+    assert "step/s" in err  # the progress bar was on the screen
     last = err.splitlines()[-1].split("\r")[-1]  # the bar is cleared: ERROR starts the line
     m = re.fullmatch(rf"ERROR: {re.escape(path.split(os.sep)[-1])}:\d+: run: {words} at step (\d+)", last)
     assert m, err
