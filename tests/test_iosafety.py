@@ -219,6 +219,10 @@ PAIR = "pair_style lj/cut 2.5\npair_coeff 1 1 1.0 1.0\n"
     ("include setup.in\nclear\nread_data b.data\ndump 1 all atom 1 a.data\n", 4, "dump",
      "dump file a.data is an input file; refusing to overwrite it"),
     ("include setup.in\nclear\nlog setup.in\n", 3, "log", "log file setup.in is an input file; refusing to overwrite it"),
+    ("include setup.in\nfix 2 all print 10 \"hi\" file a.data\n", 2, "fix",
+     "fix print file a.data is an input file; refusing to overwrite it"),
+    ("include setup.in\nfix 3 all ave/time 1 1 1 c_thermo_temp file setup.in\n", 2, "fix",
+     "fix ave/time file setup.in is an input file; refusing to overwrite it"),
 ])
 def test_outputs_never_overwrite_a_file_the_script_read(tmp_cwd, text, line, cmd, reason):
     before = _inputs(tmp_cwd)
@@ -361,3 +365,13 @@ def test_errors_from_a_script_keep_their_kind(tmp_cwd):
         mdgpu.Simulation.from_lammps(path, backend="cpu")
     assert str(err.value) == (f"{path}:5: run: atoms 1 and 3 are at the same position (1, 1, 1): "
                               "the pair force is infinite")
+
+
+def test_a_read_restart_file_is_protected(tmp_cwd):
+    mdgpu.Simulation.from_string(BOX + "run 0\nwrite_restart r.rst\n", backend="cpu")
+    before = (tmp_cwd / "r.rst").read_bytes()
+    for line in ("write_data r.rst", "write_restart r.rst", "dump 1 all atom 1 r.rst", "log r.rst"):
+        path = write(tmp_cwd, f"read_restart r.rst\n{line}\n", "in.r")
+        cmd, what = line.split()[0], {"write_data": "data", "write_restart": "restart", "dump": "dump", "log": "log"}
+        assert script_error(path) == f"{path}:2: {cmd}: {what[cmd]} file r.rst is an input file; refusing to overwrite it"
+        assert (tmp_cwd / "r.rst").read_bytes() == before
