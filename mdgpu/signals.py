@@ -9,7 +9,6 @@ closes every output and the command line exits 130, 143 or 129 (128 + signal num
 """
 from __future__ import annotations
 
-import contextlib
 import signal
 import threading
 
@@ -48,25 +47,41 @@ class Terminated(Stop, BaseException):
         self._init(signum, message)
 
 
-_state = threading.local()
+class _Local(threading.local):
+    depth = 0        # nesting of critical blocks in this thread
+    pending = None   # a signal held until the outermost block ends
+
+
+_state = _Local()
+
+
+class _Critical:
+    """A class, not a generator context manager: this is entered for every output line."""
+
+    __slots__ = ()
+
+    def __enter__(self):
+        _state.depth += 1
+
+    def __exit__(self, *exc):
+        st = _state
+        st.depth -= 1
+        if st.depth == 0 and st.pending is not None:
+            signum, st.pending = st.pending, None
+            raise _stop(signum)
+        return False
+
+
+_CRITICAL = _Critical()
+
+
+def critical():
+    """Hold SIGINT/SIGTERM/SIGHUP until the block (one output record) is written."""
+    return _CRITICAL
 
 
 def _depth():
-    return getattr(_state, "depth", 0)
-
-
-@contextlib.contextmanager
-def critical():
-    """Hold SIGINT/SIGTERM/SIGHUP until the block (one output record) is written."""
-    _state.depth = _depth() + 1
-    try:
-        yield
-    finally:
-        _state.depth -= 1
-        pending = getattr(_state, "pending", None)
-        if _state.depth == 0 and pending is not None:
-            _state.pending = None
-            raise _stop(pending)
+    return _state.depth
 
 
 def _stop(signum):

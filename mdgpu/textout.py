@@ -10,6 +10,8 @@ import sys
 from .errors import MdgpuError, OutputError, os_reason
 from .signals import critical
 
+_CRITICAL = critical()
+
 
 def is_input(path, protect) -> bool:
     """True when ``path`` names one of the files in ``protect`` (the script's inputs)."""
@@ -102,11 +104,20 @@ class Output:
     def print(self, text: str) -> None:
         if self._reopen:
             self._reopen_closed()
-        with critical():  # a signal waits until the row is in both files
-            if self.screen is not None:
-                self._write(self.screen, text + "\n", "screen")
-            if self.log is not None:
-                self._write(self.log, text + "\n", "log")
+        line = text + "\n"
+        with _CRITICAL:  # a signal waits until the row is in both files
+            stream, what = self.screen, "screen"
+            try:
+                if stream is not None:
+                    stream.write(line)
+                stream, what = self.log, "log"
+                if stream is not None:
+                    stream.write(line)
+            except BrokenPipeError:
+                raise
+            except OSError as exc:
+                name = self.log_path if what == "log" else getattr(stream, "name", what)
+                raise OutputError(f"cannot write {what} file {name}: {os_reason(exc)}") from None
             if self.unbuffered or self.flush_lines:
                 self.flush()
 

@@ -105,7 +105,8 @@ def test_signal_during_a_run_keeps_every_row_and_frame(tmp_path, sig, code, word
     assert log.errors[-1].strip() == last
     frames = _dump_steps(str(tmp_path / "x.dump"))
     assert frames[:step + 1] == list(range(step + 1)) and len(frames) <= step + 2
-    assert _dcd_frames(str(tmp_path / "x.dump"), str(tmp_path / "x.dcd")) == len(frames)
+    # The signal may come between the two dumps of one step: both hold every frame up to it.
+    assert step + 1 <= _dcd_frames(str(tmp_path / "x.dump"), str(tmp_path / "x.dcd")) <= step + 2
 
 
 def test_kill_9_with_flush_yes_keeps_every_row_of_the_dumped_steps(tmp_path):
