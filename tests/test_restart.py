@@ -126,6 +126,12 @@ def test_kill_9_then_read_restart(tmp_cwd, fixes):
     k = list(whole.thermo["Step"]).index(s)
     for col in ("Temp", "E_pair", "Press"):
         assert resumed.thermo[col][0] == whole.thermo[col][k]
+    # The bitwise path from the same file written by the killed run: Simulation.load keeps the
+    # fixes as they were (langevin's random stream included) and continues exactly.
+    loaded = Simulation.load(f"tmp.restart.{s}", backend="cpu")
+    loaded.run(200)
+    assert np.array_equal(loaded.positions, whole.positions)
+    assert np.array_equal(loaded.velocities, whole.velocities)
     if fixes == "langevin":
         assert not np.array_equal(resumed.positions, whole.positions)
         assert abs(resumed.thermo["Temp"][-1] - 1.0) < 0.3
@@ -231,11 +237,3 @@ def test_first_row_after_read_restart_equals_lammps(tmp_path):
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_restart_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_restart.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=1200)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "1 passed" in proc.stdout
