@@ -81,7 +81,7 @@ def test_cluster_slurm_without_jobqueue_is_one_line(tmp_path, capsys):
         pass
     rc = cli_main(["sweep", ISOTHERM, "-var", "rho", "0.8", "--cluster", "slurm", "--out", str(tmp_path)])
     assert rc == 1
-    assert capsys.readouterr().err == "ERROR: --cluster slurm needs dask-jobqueue: pip install 'mdgpu[jobqueue]'\n"
+    assert capsys.readouterr().err == "ERROR: mdgpu: --cluster slurm needs dask-jobqueue: pip install 'mdgpu[jobqueue]'\n"
 
 
 # --- a real scheduler and workers on localhost TCP -----------------------------------------
@@ -232,7 +232,7 @@ def test_interrupted_sweep_resumes_and_skips_finished_runs(tmp_path, tcp_cluster
         time.sleep(0.005)
     said = proc.communicate(timeout=120)[0]
     assert proc.returncode == 130, said
-    assert "ERROR: interrupted" in said
+    assert "ERROR: mdgpu: interrupted by SIGINT" in said
     finished = sorted(p.parent.name for p in out.glob("runs/*/result.json"))
     assert len(finished) == 2
     t = _records(mdgpu.sweep(ISOTHERM, {"steps": "100,2000", "seed": "1,2"}, client=tcp_cluster.address,
@@ -322,7 +322,7 @@ def test_check_refuses_where_the_engines_disagree(tmp_cwd, capfd):
     assert rc == 1
     lines = err.splitlines()
     assert len(lines) == 3
-    assert lines[0].startswith("ERROR: --check 20: LAMMPS and mdgpu disagree at step 1 (")
+    assert lines[0].startswith("ERROR: mdgpu: --check 20: LAMMPS and mdgpu disagree at step 1 (")
     assert lines[0].endswith("): the script does not mean the same in both engines")
     assert lines[1].startswith("  LAMMPS: Step 1 Temp ") and lines[2].startswith("  mdgpu:  Step 1 Temp ")
     assert not os.path.exists("log.lammps")  # refused before the real run

@@ -9,7 +9,9 @@ from __future__ import annotations
 import os
 
 from ..backends import make_backend
-from ..errors import InputError, MdgpuError
+from .. import signals
+from .. import errors
+from ..errors import InputError, MdgpuError, internal_error_line, located, os_reason, read_text
 from ..simulation import FRONTENDS, Simulation
 from . import log as lmplog
 from .storage_order import LammpsStorageOrder
@@ -36,7 +38,9 @@ class ScriptRunner:
     def __init__(self, sim: Simulation, variables: Variables, skip_runs=False, protect=()):
         self.vars = variables
         self.skip_runs = skip_runs
-        self.protect = list(protect)
+        # Every file the script has read (scripts, includes, data files): no output may open
+        # one of them. One list, shared with the commands and the simulation, kept across clear.
+        self.protect = list(os.path.abspath(p) for p in protect)
         self._attach(sim)
         variables.thermo = self._thermo_keyword
         self.frames: list[_Frame] = []
@@ -47,6 +51,7 @@ class ScriptRunner:
         sim.reporter = LammpsThermo()
         sim.order_tracker = LammpsStorageOrder()
         sim.variables = self.vars
+        sim.protect = self.protect  # fixes that write files open them through textout.open_output
         self.vars.sim = sim  # computes, fixes and groups for c_/f_ references and group functions
         self.commands = Commands(sim, self.vars, skip_runs=self.skip_runs, protect=self.protect)
         # run every M "cmd" ...: the commands go through execute(), located at the run line
@@ -78,15 +83,16 @@ class ScriptRunner:
         raise MdgpuError(f"thermo keyword {name} in a variable is only available after a run prints it")
 
     # --- reading ---------------------------------------------------------------------
-    def _load(self, path):
-        try:
-            with open(path) as fh:
-                text = fh.read()
-        except OSError as exc:
-            raise MdgpuError(f"cannot open input script {path}: {exc.strerror}") from None
-        self.protect.append(os.path.abspath(path))
-        self.commands.protect = tuple(self.protect)
+    def _load(self, path, what="input script"):
+        text = read_text(path, what)
+        self.protect_file(path)
         return list(logical_lines(text, path))
+
+    def protect_file(self, path):
+        """Add a file the script reads to the files no output may overwrite."""
+        path = os.path.abspath(path)
+        if path not in self.protect:
+            self.protect.append(path)
 
     def run_text(self, text: str, file: str):
         self._run_frames([_Frame(file, list(logical_lines(text, file)))])
@@ -107,6 +113,13 @@ class ScriptRunner:
                 self.execute(line)
         except _Quit:
             self.frames = []
+        except MdgpuError as exc:
+            # The ERROR line goes into the log whoever drives the script (command line or
+            # Simulation.command / file from Python), once.
+            if not getattr(exc, "_mdgpu_logged", False):
+                self.sim.output.error(str(exc))
+                exc._mdgpu_logged = True
+            raise
 
     def execute(self, line):
         self._line = line
@@ -122,7 +135,7 @@ class ScriptRunner:
                 self.sim.output.echo(text)
             words = split_words(text)
         except MdgpuError as exc:
-            raise InputError(line.file, line.number, first, str(exc)) from None
+            raise located(line.file, line.number, first, exc) from None
         if not words:
             return
         cmd, args = words[0], words[1:]
@@ -139,7 +152,12 @@ class ScriptRunner:
         except (InputError, _Quit):
             raise
         except MdgpuError as exc:
-            raise InputError(line.file, line.number, cmd, str(exc)) from None
+            raise located(line.file, line.number, cmd, exc) from None
+        except BrokenPipeError:
+            raise
+        except OSError as exc:  # a write the command's own checks did not expect to fail
+            where = f" ({exc.filename})" if exc.filename else ""
+            raise InputError(line.file, line.number, cmd, f"I/O error{where}: {os_reason(exc)}") from None
 
     # --- flow commands ---------------------------------------------------------------
     def flow_include(self, args, line):
@@ -185,19 +203,7 @@ class ScriptRunner:
     def flow_log(self, args, line):
         if not 1 <= len(args) <= 2 or (len(args) == 2 and args[1] != "append"):
             raise MdgpuError("usage: log FILE|none [append]")
-        out = self.sim.output
-        if out.log is not None:
-            out.log.close()
-            out.log = None
-        if args[0] == "none":
-            return
-        for p in self.protect:
-            if os.path.exists(args[0]) and os.path.samefile(args[0], p):
-                raise MdgpuError(f"log file {args[0]} is an input file; refusing to overwrite it")
-        try:
-            out.log = open(args[0], "a" if len(args) == 2 else "w")
-        except OSError as exc:
-            raise MdgpuError(f"cannot open log file {args[0]}: {exc.strerror}") from None
+        self.sim.output.open_log(None if args[0] == "none" else args[0], len(args) == 2, self.protect)
 
     def flow_clear(self, args, line):
         if args:
@@ -208,6 +214,7 @@ class ScriptRunner:
         old = self.sim
         for d in old.dumps:
             d.close()
+        old.output.flush_lines = False  # thermo_modify flush is a setting clear resets
         fresh = Simulation(None, old.backend, output=old.output)
         fresh.progress = old.progress
         self.cleared = getattr(self, "cleared", []) + [old]
@@ -223,6 +230,88 @@ def _command_line_vars(variables: Variables, given):
         variables.define(name, "index", [str(v) for v in values])
 
 
+def completed_step(sim) -> int:
+    """The last step whose thermo row and dump frames are all written (a signal can stop a
+    step half way: its outputs then are not promised)."""
+    step = sim.step
+    if sim.state is None:
+        return step
+    if any(d.due(step) for d in sim.dumps if hasattr(d, "due")):
+        return step - 1
+    try:
+        due = sim._thermo_due(step, sim.end_step)
+    except Exception:
+        due = False
+    if due and getattr(sim, "_last_output", (None,))[0] != step:
+        return step - 1
+    return step
+
+
+def _in_run(exc):
+    """True when ``exc`` came out of a run's loop (Simulation._run is on its traceback)."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if tb.tb_frame.f_code is Simulation._run.__code__:
+            return True
+        tb = tb.tb_next
+    return False
+
+
+def _close_run_block(sim, step):
+    """A run stopped by a signal: its ``Loop time of`` line, so log readers (LAMMPS's
+    lammps.formats.LogFile, lammps-logfile) take the rows written as a run."""
+    t0 = getattr(sim, "_loop_t0", None)
+    if t0 is None or sim.state is None:
+        return
+    import time
+    nsteps = max(step - getattr(sim, "_run_start", step), 0)
+    try:
+        sim.output.print(f"Loop time of {time.perf_counter() - t0:.6g} on {sim.backend.nthreads} procs "
+                         f"for {nsteps} steps with {sim.state.natoms} atoms (stopped by a signal)")
+    except (MdgpuError, OSError):
+        pass
+
+
+def _where(runner):
+    line = getattr(runner, "_line", None)
+    if line is None:
+        return "mdgpu"
+    words = strip_comment(line.text).split()
+    return f"{line.file}:{line.number}: {words[0] if words else ''}"
+
+
+def _record_failure(runner, output, exc):
+    """Before a failing script's outputs close: its ERROR line into the log (the command line
+    prints the same line on the screen); a signal is told where and at which step it came."""
+    if isinstance(exc, KeyboardInterrupt) or isinstance(exc, signals.Stop):
+        sim = runner.sim
+        step = completed_step(sim)
+        if _in_run(exc):
+            _close_run_block(sim, step)
+        if isinstance(exc, signals.Stop):
+            sig = signals.NAMES.get(exc.signum, str(exc.signum))
+            exc.message = f"{_where(runner)}: {exc.verb} by {sig} at step {step}"
+            output.error(exc.message)
+        else:
+            output.error(f"{_where(runner)}: interrupted at step {step}")
+    elif isinstance(exc, MdgpuError):
+        if not getattr(exc, "_mdgpu_logged", False):
+            output.error(str(exc))
+    elif isinstance(exc, BrokenPipeError):
+        output.error("mdgpu: standard output closed (broken pipe)")
+    elif isinstance(exc, Exception) and errors.CRASH_REPORTS:
+        output.error(internal_error_line(exc))
+
+
+def _close_after_failure(runner, output):
+    # Closing flushes: on a full disk that fails too, and must not hide the first error.
+    for close in (runner.sim.close, output.close):
+        try:
+            close()
+        except (MdgpuError, OSError):
+            pass
+
+
 def run_script(path, variables=None, backend="auto", precision="double", threads=None,
                screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False):
     """Run the script at ``path`` and return its Simulation (see Simulation.from_lammps).
@@ -230,7 +319,9 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
     ones are in ``sim.script_runner.cleared``."""
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path], echo=echo, unbuffered=unbuffered)
+    # The log opens before the script runs: it must not be a file the script will read.
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path, *files_read(path)], echo=echo,
+                                unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
@@ -238,9 +329,9 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs, protect=[os.path.abspath(path)])
     try:
         runner.run_file(path)
-    except BaseException:
-        runner.sim.close()
-        output.close()
+    except BaseException as exc:
+        _record_failure(runner, output, exc)
+        _close_after_failure(runner, output)
         raise
     output.flush()
     runner.sim.script_runner = runner
@@ -254,7 +345,8 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, echo=echo, unbuffered=unbuffered)
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=files_read(None, text), echo=echo,
+                                unbuffered=unbuffered)
     sim = Simulation(None, be, output=output)
     sim.progress = progress
     vs = Variables()
@@ -262,13 +354,43 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
     try:
         runner.run_text(text if text.endswith("\n") else text + "\n", label)
-    except BaseException:
-        runner.sim.close()
-        output.close()
+    except BaseException as exc:
+        _record_failure(runner, output, exc)
+        _close_after_failure(runner, output)
         raise
     output.flush()
     runner.sim.script_runner = runner
     return runner.sim
+
+
+READS = {"include": 0, "read_data": 0, "read_restart": 0, "read_dump": 0, "jump": 0, "molecule": 1}
+
+
+def files_read(path, text=None, depth=0, seen=None):
+    """The files a script names literally in include / read_data / jump ... (and, through the
+    includes, theirs): what a log opened before the script runs must not truncate. Names
+    built from variables are known only when read; the outputs opened later check those."""
+    seen = set() if seen is None else seen
+    if text is None:
+        if depth > 20 or path in seen:
+            return []
+        seen.add(path)
+        try:
+            text = read_text(path, "input script")
+        except MdgpuError:
+            return []
+    found = []
+    for line in logical_lines(text, path or "<string>"):
+        words = strip_comment(line.text).split()
+        if len(words) < 2 or words[0] not in READS or len(words) <= 1 + READS[words[0]]:
+            continue
+        name = words[1 + READS[words[0]]].strip("'\"")
+        if "$" in name or name == "SELF" or not os.path.isfile(name):
+            continue
+        found.append(os.path.abspath(name))
+        if words[0] in ("include", "jump"):
+            found += files_read(name, None, depth + 1, seen)
+    return found
 
 
 def runner_for(sim):

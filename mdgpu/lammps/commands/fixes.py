@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from ... import styles
 from ...errors import MdgpuError, NotSupportedError
+from ...errors import OutputError
+from ...textout import is_input
 from .common import LAMMPS_FIXES, _check_args, _yesno
 
 
@@ -19,6 +21,10 @@ class FixCommands:
             raise MdgpuError(f"unknown fix style {style}")
         bit = self._group(group)
         fix = cls.from_args(fid, group, bit, args[3:])
+        # fix print / ave/* file F: never a file the script read (checked before it opens)
+        out = getattr(fix, "file", None) or getattr(fix, "path", None)
+        if isinstance(out, str) and is_input(out, self.protect):
+            raise OutputError(f"fix {style} file {out} is an input file; refusing to overwrite it")
         if hasattr(fix, "at_definition"):  # checks and lattice scaling LAMMPS makes at the fix command
             from .computes import thermo_computes
             thermo_computes(self.sim)  # fix ave/* may name thermo_temp/press/pe, which exist from the start

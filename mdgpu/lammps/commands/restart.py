@@ -100,6 +100,8 @@ class RestartCommands:
             path = self._latest(path)
         from ...restart import snapshot
         header, arrays = rst.read(path)
+        if os.path.abspath(path) not in self.protect:
+            self.protect.append(os.path.abspath(path))  # no output may overwrite it now
         styles.load("pair")
         styles.load("fix")
         sim = self.sim
