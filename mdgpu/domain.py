@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .errors import MdgpuError
+from .errors import MdgpuError, NotSupportedError
 from .state import SHRINK_PAD, Box
 
 
@@ -30,6 +30,23 @@ def set_initial_box(box: Box) -> None:
             box.lo[d] -= box.pad[d]
         if hi_s == "s":
             box.hi[d] += box.pad[d]
+
+
+def check_tilt(box: Box):
+    """LAMMPS's tilt rules when a box is made or changed: a 2-D box cannot tilt in z; a tilt
+    over half the length it is sheared along, in a periodic dimension, only warns (current
+    LAMMPS has no small/large setting). Returns the warning line or None."""
+    if not box.triclinic:
+        return None
+    if box.shrink_wrapped:
+        raise NotSupportedError("shrink-wrapped boundaries of a triclinic box are not supported by mdgpu")
+    if box.dimension == 2 and (box.xz != 0.0 or box.yz != 0.0):
+        raise MdgpuError("Cannot skew triclinic box in z for 2d simulation")
+    L = box.lengths
+    if ((abs(box.xy / L[1]) > 0.5 and box.periodic[1]) or (abs(box.xz / L[2]) > 0.5 and box.periodic[2])
+            or (abs(box.yz / L[2]) > 0.5 and box.periodic[2])):
+        return "WARNING: Triclinic box skew is large. LAMMPS will run inefficiently."
+    return None
 
 
 def wrapped_bounds(box: Box, xmin: np.ndarray, xmax: np.ndarray):
@@ -68,7 +85,11 @@ def outside(box: Box, x: np.ndarray) -> np.ndarray:
     fhi = np.array([b[1] == "f" for b in box.boundary])
     out = np.zeros(len(x), dtype=np.bool_)
     if flo.any() or fhi.any():
-        _beyond_fixed(np.ascontiguousarray(x, dtype=np.float64), box.lo, box.hi, flo, fhi, out)
+        if box.triclinic:  # the faces of a tilted box are planes of constant lamda
+            lam = box.x2lamda(np.asarray(x, dtype=np.float64).reshape(-1, 3))
+            _beyond_fixed(lam, np.zeros(3), np.ones(3), flo, fhi, out)
+        else:
+            _beyond_fixed(np.ascontiguousarray(x, dtype=np.float64), box.lo, box.hi, flo, fhi, out)
     return out
 
 

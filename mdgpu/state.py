@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 
 
@@ -41,6 +43,13 @@ class Box:
     # True while a fix changes the box (LAMMPS's domain->box_change, set at each run's set-up
     # from the fixes' ``box_change``): neighbour checks then shrink the trigger as LAMMPS does.
     changing: bool = False
+    # Tilt factors (distance): LAMMPS's edge vectors a = (lx, 0, 0), b = (xy, ly, 0),
+    # c = (xz, yz, lz) from lo; ``triclinic`` as LAMMPS's domain->triclinic (a prism box, even
+    # with zero tilts). lo/hi stay LAMMPS's boxlo/boxhi, not the bounding box.
+    xy: float = 0.0
+    xz: float = 0.0
+    yz: float = 0.0
+    triclinic: bool = False
 
     def __post_init__(self):
         if self.boundary is None:
@@ -73,6 +82,102 @@ class Box:
     @property
     def lengths(self) -> np.ndarray:
         return self.hi - self.lo
+
+    @property
+    def h(self) -> np.ndarray:
+        """LAMMPS's h: (lx, ly, lz, yz, xz, xy)."""
+        L = self.lengths
+        return np.array([L[0], L[1], L[2], self.yz, self.xz, self.xy], dtype=np.float64)
+
+    @property
+    def h_inv(self) -> np.ndarray:
+        """LAMMPS's h_inv, formed as Domain::set_global_box does."""
+        h = self.h
+        return np.array([1.0 / h[0], 1.0 / h[1], 1.0 / h[2], -h[3] / (h[1] * h[2]),
+                         (h[3] * h[5] - h[1] * h[4]) / (h[0] * h[1] * h[2]), -h[5] / (h[0] * h[1])])
+
+    def x2lamda(self, x: np.ndarray) -> np.ndarray:
+        """Box to fractional (lamda) coordinates, n x 3, in LAMMPS's operation order."""
+        hi = self.h_inv
+        lo = np.asarray(self.lo, dtype=np.float64)
+        d0, d1, d2 = x[:, 0] - lo[0], x[:, 1] - lo[1], x[:, 2] - lo[2]
+        out = np.empty((len(x), 3))
+        out[:, 0] = hi[0] * d0 + hi[5] * d1 + hi[4] * d2
+        out[:, 1] = hi[1] * d1 + hi[3] * d2
+        out[:, 2] = hi[2] * d2
+        return out
+
+    def lamda2x(self, lam: np.ndarray) -> np.ndarray:
+        """Fractional (lamda) to box coordinates, n x 3, in LAMMPS's operation order."""
+        h = self.h
+        lo = np.asarray(self.lo, dtype=np.float64)
+        out = np.empty((len(lam), 3))
+        out[:, 0] = h[0] * lam[:, 0] + h[5] * lam[:, 1] + h[4] * lam[:, 2] + lo[0]
+        out[:, 1] = h[1] * lam[:, 1] + h[3] * lam[:, 2] + lo[1]
+        out[:, 2] = h[2] * lam[:, 2] + lo[2]
+        return out
+
+    def image_shift(self, image: np.ndarray) -> np.ndarray:
+        """Cartesian shift (n x 3) of integer image vectors (n x 3): n0 a + n1 b + n2 c,
+        formed as LAMMPS's comm shift (n0 lx + n1 xy + n2 xz, n1 ly + n2 yz, n2 lz)."""
+        L = self.lengths
+        im = np.asarray(image, dtype=np.float64).reshape(-1, 3)
+        out = np.empty_like(im)
+        out[:, 0] = im[:, 0] * L[0] + im[:, 1] * self.xy + im[:, 2] * self.xz
+        out[:, 1] = im[:, 1] * L[1] + im[:, 2] * self.yz
+        out[:, 2] = im[:, 2] * L[2]
+        return out
+
+    @property
+    def cell_matrix(self) -> np.ndarray:
+        """Rows a, b, c (the edge vectors)."""
+        L = self.lengths
+        return np.array([[L[0], 0.0, 0.0], [self.xy, L[1], 0.0], [self.xz, self.yz, L[2]]])
+
+    def lamda_cutoff(self, cut: float) -> np.ndarray:
+        """Per dimension, the largest change of a fractional coordinate over a distance
+        ``cut``: cut / (the box's width perpendicular to the other two edge vectors)."""
+        hi = self.h_inv
+        return cut * np.array([math.sqrt(hi[0] ** 2 + hi[5] ** 2 + hi[4] ** 2),
+                               math.sqrt(hi[1] ** 2 + hi[3] ** 2), abs(hi[2])])
+
+    @property
+    def bounds(self):
+        """LAMMPS's bounding box (boxlo_bound, boxhi_bound) of the tilted box."""
+        lo = np.array(self.lo, dtype=np.float64)
+        hi = np.array(self.hi, dtype=np.float64)
+        if not self.triclinic:
+            return lo, hi
+        blo, bhi = lo.copy(), hi.copy()
+        blo[0] = min(lo[0], lo[0] + self.xy)
+        blo[0] = min(blo[0], blo[0] + self.xz)
+        blo[1] = min(lo[1], lo[1] + self.yz)
+        bhi[0] = max(hi[0], hi[0] + self.xy)
+        bhi[0] = max(bhi[0], bhi[0] + self.xz)
+        bhi[1] = max(hi[1], hi[1] + self.yz)
+        return blo, bhi
+
+    def minimum_image(self, d: np.ndarray) -> np.ndarray:
+        """Separations (n x 3) mapped to their nearest periodic image, as LAMMPS's
+        Domain::minimum_image (z, then y, then x for a triclinic box)."""
+        d = np.array(d, dtype=np.float64).reshape(-1, 3)
+        L = self.lengths
+        per = self.image_periodic
+        for k in (2, 1, 0):
+            if not per[k]:
+                continue
+            for _ in range(64):
+                far = np.abs(d[:, k]) > 0.5 * L[k]
+                if not far.any():
+                    break
+                sgn = np.where(d[far, k] < 0.0, 1.0, -1.0)
+                d[far, k] += sgn * L[k]
+                if self.triclinic and k == 2:
+                    d[far, 1] += sgn * self.yz
+                    d[far, 0] += sgn * self.xz
+                elif self.triclinic and k == 1:
+                    d[far, 0] += sgn * self.xy
+        return d
 
     @property
     def volume(self) -> float:
@@ -141,10 +246,52 @@ class State:
         return (self.mask & bit) != 0
 
     def unwrapped(self) -> np.ndarray:
-        return self.x + self.image * self.box.lengths
+        box = self.box
+        if box.triclinic:
+            # LAMMPS's unmap: x + h0 ix + h5 iy + h4 iz, y + h1 iy + h3 iz, z + h2 iz
+            h = box.h
+            im = self.image.astype(np.float64)
+            out = np.empty_like(self.x)
+            out[:, 0] = self.x[:, 0] + h[0] * im[:, 0] + h[5] * im[:, 1] + h[4] * im[:, 2]
+            out[:, 1] = self.x[:, 1] + h[1] * im[:, 1] + h[3] * im[:, 2]
+            out[:, 2] = self.x[:, 2] + h[2] * im[:, 2]
+            return out
+        return self.x + self.image * box.lengths
+
+    def _wrapped_triclinic(self):
+        """LAMMPS's triclinic pbc(): every atom goes to lamda coordinates, is mapped into
+        [0, 1) per periodic dimension (one period, then MAX with 0), and back: positions are
+        round-tripped through lamda even when they do not move, as LAMMPS does at each
+        reneighbouring."""
+        box = self.box
+        lam = box.x2lamda(self.x)
+        image = self.image.copy()
+        for d in range(3):
+            if not box.periodic[d]:
+                continue
+            c = lam[:, d]
+            under = c < 0.0
+            c[under] += 1.0
+            image[under, d] -= 1
+            over = c >= 1.0
+            c[over] -= 1.0
+            image[over, d] += 1
+            np.maximum(c, 0.0, out=c)
+            far = (c < 0.0) | (c >= 1.0)
+            if far.any():  # more than one period away (a blow-up LAMMPS would lose atoms in)
+                shift = np.floor(c[far])
+                c[far] -= shift
+                image[far, d] += shift.astype(np.int32)
+                top = c >= 1.0
+                c[top] -= 1.0
+                image[top, d] += 1
+                np.maximum(c, 0.0, out=c)
+        return box.lamda2x(lam), image
 
     def wrapped(self):
         """(x, image) mapped into [lo, hi) in periodic dimensions, without touching the state."""
+        if self.box.triclinic:
+            return self._wrapped_triclinic()
         x = self.x.copy()
         image = self.image.copy()
         L = self.box.lengths

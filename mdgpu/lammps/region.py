@@ -68,3 +68,37 @@ class CylinderRegion(Region):
         for k, d in enumerate(self.others):
             lo[d], hi[d] = self.c[k] - self.radius, self.c[k] + self.radius
         return lo, hi
+
+
+class PrismRegion(Region):
+    """``region prism``: the parallelepiped from lo with edge vectors (hi-lo)_x, (xy, ly, 0),
+    (xz, yz, lz); a point is inside when its three fractional coordinates are in [0, 1]."""
+
+    def __init__(self, rid, lo, hi, tilt, inside=True):
+        super().__init__(rid, inside)
+        self.lo = np.asarray(lo, dtype=np.float64)
+        self.hi = np.asarray(hi, dtype=np.float64)
+        self.xy, self.xz, self.yz = (float(t) for t in tilt)
+        h = self.hi - self.lo
+        # the inverse of the upper-triangular h, as LAMMPS's RegPrism forms it
+        self.hinv = np.array([
+            [1.0 / h[0], -self.xy / (h[0] * h[1]), (self.xy * self.yz - self.xz * h[1]) / (h[0] * h[1] * h[2])],
+            [0.0, 1.0 / h[1], -self.yz / (h[1] * h[2])],
+            [0.0, 0.0, 1.0 / h[2]]])
+
+    def _inside(self, x):
+        d = x - self.lo
+        H = self.hinv
+        a = H[0, 0] * d[:, 0] + H[0, 1] * d[:, 1] + H[0, 2] * d[:, 2]
+        b = H[1, 1] * d[:, 1] + H[1, 2] * d[:, 2]
+        c = H[2, 2] * d[:, 2]
+        return (a >= 0.0) & (a <= 1.0) & (b >= 0.0) & (b <= 1.0) & (c >= 0.0) & (c <= 1.0)
+
+    @property
+    def extent(self):
+        lo, hi = self.lo.copy(), self.hi.copy()
+        lo[0] = min(self.lo[0], self.lo[0] + self.xy, self.lo[0] + self.xz, self.lo[0] + self.xy + self.xz)
+        hi[0] = max(self.hi[0], self.hi[0] + self.xy, self.hi[0] + self.xz, self.hi[0] + self.xy + self.xz)
+        lo[1] = min(self.lo[1], self.lo[1] + self.yz)
+        hi[1] = max(self.hi[1], self.hi[1] + self.yz)
+        return lo, hi

@@ -76,10 +76,21 @@ class CPUBackend(HostGroupOps, Backend):
         guess = 1.5 * 0.5 * rho * 4.0 / 3.0 * math.pi * min(self.cutneigh_max, 1e4) ** 3
         self.stride = int(min(guess, 1e6)) + 16  # grows on overflow; a guess only
 
+    def _binning(self, state):
+        """(coordinates, lo, L, cutoff per dimension) the cells and ghosts are made in: box
+        coordinates for an orthogonal box; for a triclinic box fractional (lamda) ones, lo 0
+        and L 1, where the cutoff's reach in dimension d is cut / (the box's width across
+        d), so a cell at least half that wide holds every partner within two cells."""
+        box, cut = state.box, self.cutneigh_max
+        if not box.triclinic:
+            return state.x, np.asarray(box.lo, dtype=np.float64), box.lengths, np.full(3, cut)
+        return box.x2lamda(state.x), np.zeros(3), np.ones(3), box.lamda_cutoff(cut)
+
     def _check_box(self, state):
         """Refuse a box so small against the list cutoff that the periodic images cannot be held."""
         L, cut = state.box.lengths, self.cutneigh_max
-        layers = [2.0 * math.ceil(min(cut / L[d], 1e12)) + 1 if state.box.image_periodic[d] else 1 for d in range(3)]
+        reach = state.box.lamda_cutoff(cut) if state.box.triclinic else cut / L
+        layers = [2.0 * math.ceil(min(reach[d], 1e12)) + 1 if state.box.image_periodic[d] else 1 for d in range(3)]
         if max(state.natoms, 1) * layers[0] * layers[1] * layers[2] > 2e8:
             raise MdgpuError(f"the box ({' x '.join(f'{v:.6g}' for v in L)}) is too small for the neighbour "
                              f"cutoff {cut:.6g}: each atom would need {layers[0] * layers[1] * layers[2]:.3g} "
@@ -105,16 +116,14 @@ class CPUBackend(HostGroupOps, Backend):
         self._checked = False
         state.wrap()
         box = state.box
-        lo, hi = box.lo.astype(np.float64), box.hi.astype(np.float64)
-        L = box.lengths
-        cut = self.cutneigh_max
         self._check_box(state)
-        self.src, self.img = ghosts.build_ghosts(state.x, lo, hi, cut, box.image_periodic)
+        xb, lo, L, cut = self._binning(state)
+        self.src, self.img = ghosts.build_ghosts(xb, lo, lo + L, cut, box.image_periodic)
         n = state.natoms
         ng = len(self.src)
         b = self.bufs
         self.xall = b.get("xall", (n + ng, 3), np.float64)
-        ghosts.update_positions(state.x, self.xall, self.src, self.img, L)
+        ghosts.ghost_positions(box, state.x, self.xall, self.src, self.img)
         self.types_all = b.get("types_all", (n + ng,), np.int32)
         self.types_all[:n] = state.types
         self.types_all[n:] = state.types[self.src]
@@ -123,7 +132,7 @@ class CPUBackend(HostGroupOps, Backend):
         self.owner[n:] = self.src
         grid = cells.Grid(lo, L, cut)
         cell_of = b.get("cell_of", (n + ng,), np.int64)
-        cells.assign_cells(state.x, self.src, self.img, lo, grid.size, grid.nc, grid.margin, grid.dims, cell_of)
+        cells.assign_cells(xb, self.src, self.img, lo, grid.size, grid.nc, grid.margin, grid.dims, cell_of)
         cell_start, cell_atoms = cells.counting_sort(cell_of, grid.ncells)
         self._nbr, self._nbro, self._count, self.stride = neighbors.build_half_list(
             self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b)
@@ -139,12 +148,11 @@ class CPUBackend(HostGroupOps, Backend):
         self.lo_hold, self.hi_hold = np.array(box.lo, dtype=np.float64), np.array(box.hi, dtype=np.float64)
 
     def compute_forces(self, state, energy, virial, peratom=False):
-        L = state.box.lengths
         if self.precision == "single":
-            ghosts.update_positions32(state.x, self.xall32, self.src, self.img, L)
+            ghosts.ghost_positions(state.box, state.x, self.xall32, self.src, self.img, single=True)
             xk = self.xall32
         else:
-            ghosts.update_positions(state.x, self.xall, self.src, self.img, L)
+            ghosts.ghost_positions(state.box, state.x, self.xall, self.src, self.img)
             xk = self.xall
         one_type, multi_type = self.drivers[bool(energy or virial)]
         if state.ntypes == 1:
@@ -213,15 +221,16 @@ class CPUBackend(HostGroupOps, Backend):
         self._check_blowup(state)
         self._check_box(state)
         state.wrap()
-        grid = cells.Grid(state.box.lo, state.box.lengths, self.cutneigh_max)
-        c = np.floor((state.x - state.box.lo) / grid.size).astype(np.int64)
+        xb, lo, L, cut = self._binning(state)
+        grid = cells.Grid(lo, L, cut)
+        c = np.floor((xb - lo) / grid.size).astype(np.int64)
         c = np.clip(c, 0, grid.nc - 1)
         key = (c[:, 2] * grid.nc[1] + c[:, 1]) * grid.nc[0] + c[:, 0]
         order = np.argsort(key, kind="stable")
         state.permute(order)
 
     def closest_pair(self, state):
-        ghosts.update_positions(state.x, self.xall, self.src, self.img, state.box.lengths)
+        ghosts.ghost_positions(state.box, state.x, self.xall, self.src, self.img)
         return neighbors.closest_pair(self.xall, self._nbro, self._nbr, self._count, self.stride)
 
     def neighbor_count(self):

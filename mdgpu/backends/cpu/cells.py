@@ -24,14 +24,17 @@ class Grid:
     MAX_CELLS = 2**31 - 1
 
     def __init__(self, lo, L, cut, bins_per_cutoff=2):
+        """``cut``: the list cutoff, or per dimension the cutoff's reach in the binned
+        coordinates (a triclinic box is binned in fractional coordinates, lo 0 and L 1)."""
         self.lo = np.asarray(lo, dtype=np.float64)
-        nc = np.maximum(1.0, np.floor(L / (cut * SAFETY / bins_per_cutoff)))
+        cuts = np.broadcast_to(np.asarray(cut, dtype=np.float64), (3,))
+        nc = np.maximum(1.0, np.floor(L / (cuts * SAFETY / bins_per_cutoff)))
         if not float(np.prod(nc + 2.0 * (bins_per_cutoff + 1))) <= self.MAX_CELLS:  # also catches nan
             raise MdgpuError(f"domain too large for neighbor bins: the box ({' x '.join(f'{v:.6g}' for v in L)}) is too "
-                             f"large for the neighbour cutoff {cut:.6g}")
+                             f"large for the neighbour cutoff {float(np.max(cuts)):.6g}")
         self.nc = nc.astype(np.int64)
         self.size = L / self.nc
-        self.reach = np.array([math.ceil(cut * SAFETY / s) for s in self.size], dtype=np.int64)
+        self.reach = np.array([math.ceil(c * SAFETY / s) for c, s in zip(cuts, self.size)], dtype=np.int64)
         self.margin = self.reach + 1
         self.dims = self.nc + 2 * self.margin
         self.ncells = int(np.prod(self.dims))

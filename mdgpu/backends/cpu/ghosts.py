@@ -43,9 +43,11 @@ def _fill_images(pos, srcs, imgs, d, lo, hi, L, cut, layers, offsets, pos_out, s
 
 
 def build_ghosts(x, lo, hi, cut, periodic):
-    """Return (src, img) of every image within ``cut`` of the box, dims handled in turn."""
+    """Return (src, img) of every image within ``cut`` of the box, dims handled in turn.
+    ``cut`` may be per dimension (fractional coordinates of a triclinic box: lo 0, hi 1)."""
     n = len(x)
     L = hi - lo
+    cuts = np.broadcast_to(np.asarray(cut, dtype=np.float64), (3,))
     pos = x
     srcs = np.arange(n, dtype=np.int32)
     imgs = np.zeros((n, 3), dtype=np.int32)
@@ -55,6 +57,7 @@ def build_ghosts(x, lo, hi, cut, periodic):
     for d in range(3):
         if not periodic[d]:
             continue
+        cut = float(cuts[d])
         layers = int(np.ceil(cut / L[d]))
         cur_pos = np.concatenate([pos] + g_pos) if len(g_pos) > 1 else pos
         cur_src = np.concatenate([srcs] + g_src)
@@ -104,3 +107,42 @@ def update_positions32(x, xall32, src, img, L):
         xall32[n + g, 0] = np.float32(x[s, 0] + img[g, 0] * L[0])
         xall32[n + g, 1] = np.float32(x[s, 1] + img[g, 1] * L[1])
         xall32[n + g, 2] = np.float32(x[s, 2] + img[g, 2] * L[2])
+
+
+@njit(parallel=True, cache=True)
+def update_positions_tri(x, xall, src, img, h):
+    """Triclinic box, h = LAMMPS's (lx, ly, lz, yz, xz, xy): ghost = x[src] + shift, the
+    shift formed as LAMMPS's comm (ix lx + iy xy + iz xz, iy ly + iz yz, iz lz)."""
+    n = x.shape[0]
+    for i in prange(n):
+        xall[i, 0] = x[i, 0]
+        xall[i, 1] = x[i, 1]
+        xall[i, 2] = x[i, 2]
+    for g in prange(src.shape[0]):
+        s = src[g]
+        xall[n + g, 0] = x[s, 0] + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4])
+        xall[n + g, 1] = x[s, 1] + (img[g, 1] * h[1] + img[g, 2] * h[3])
+        xall[n + g, 2] = x[s, 2] + img[g, 2] * h[2]
+
+
+@njit(parallel=True, cache=True)
+def update_positions_tri32(x, xall32, src, img, h):
+    """single precision of :func:`update_positions_tri` (formed in float64, rounded once)."""
+    n = x.shape[0]
+    for i in prange(n):
+        xall32[i, 0] = np.float32(x[i, 0])
+        xall32[i, 1] = np.float32(x[i, 1])
+        xall32[i, 2] = np.float32(x[i, 2])
+    for g in prange(src.shape[0]):
+        s = src[g]
+        xall32[n + g, 0] = np.float32(x[s, 0] + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4]))
+        xall32[n + g, 1] = np.float32(x[s, 1] + (img[g, 1] * h[1] + img[g, 2] * h[3]))
+        xall32[n + g, 2] = np.float32(x[s, 2] + img[g, 2] * h[2])
+
+
+def ghost_positions(box, x, xall, src, img, single=False):
+    """Locals and ghosts into ``xall`` (float32 when ``single``) for the box's shape."""
+    if box.triclinic:
+        (update_positions_tri32 if single else update_positions_tri)(x, xall, src, img, box.h)
+    else:
+        (update_positions32 if single else update_positions)(x, xall, src, img, box.lengths)

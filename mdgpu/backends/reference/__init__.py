@@ -29,6 +29,18 @@ def image_shifts(L, cut, periodic):
     return np.array(list(itertools.product(*ranges)), dtype=np.float64)
 
 
+def box_shifts(box, cut):
+    """Cartesian shifts of every periodic image that can hold a partner within ``cut``. In a
+    tilted box the count per dimension follows the fractional reach of the cutoff, plus one
+    layer because atoms drift out of [0, 1) between wraps."""
+    if not box.triclinic:
+        return image_shifts(box.lengths, cut, box.image_periodic) * box.lengths
+    reach = box.lamda_cutoff(cut)
+    ranges = [range(-math.ceil(reach[d]) - 1, math.ceil(reach[d]) + 2) if box.image_periodic[d] else range(0, 1)
+              for d in range(3)]
+    return box.image_shift(np.array(list(itertools.product(*ranges)), dtype=np.float64))
+
+
 class ReferenceBackend(HostGroupOps, Backend):
     name = "reference"
 
@@ -45,13 +57,12 @@ class ReferenceBackend(HostGroupOps, Backend):
         t = self.tables
         x, types = state.x, state.types
         n = len(x)
-        L = state.box.lengths
         f = np.zeros((n, 3))
         etot = 0.0
         w = np.zeros(6)
         eatom = np.zeros(n) if peratom else None
         vatom = np.zeros((n, 6)) if peratom else None
-        shifts = image_shifts(L, t.cut_max, state.box.image_periodic) * L
+        shifts = box_shifts(state.box, t.cut_max)
         for i in range(n):
             # Pairs (i, j) with j > i in every image, plus i with its own images (each
             # self pair once: shift and -shift are the same interaction counted from both ends).
@@ -108,9 +119,8 @@ class ReferenceBackend(HostGroupOps, Backend):
     def closest_pair(self, state):
         x = state.x
         n = len(x)
-        L = state.box.lengths
         best, bi, bj = np.inf, -1, -1
-        for s in image_shifts(L, self.tables.cut_max, state.box.image_periodic) * L:
+        for s in box_shifts(state.box, self.tables.cut_max):
             for i in range(n):
                 js = np.arange(i, n) if s.any() else np.arange(i + 1, n)
                 if len(js):

@@ -8,8 +8,19 @@ import numpy as np
 from ...errors import MdgpuError, NotSupportedError
 from ...state import State
 from ..lattice import Lattice
-from ..region import BlockRegion, CylinderRegion, SphereRegion
+from ..min_output import fmt_number
+from ..region import BlockRegion, CylinderRegion, PrismRegion, SphereRegion
 from .common import _check_args, _finite, _int
+
+
+def box_words(box) -> str:
+    """LAMMPS's "orthogonal box = (lo) to (hi)" / "triclinic box = ... with tilt (...)"."""
+    lo, hi = box.lo, box.hi
+    text = (f"{'triclinic' if box.triclinic else 'orthogonal'} box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
+            f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})")
+    if box.triclinic:
+        text += f" with tilt ({box.xy:.8g} {box.xz:.8g} {box.yz:.8g})"
+    return text
 
 
 class GeometryCommands:
@@ -59,11 +70,13 @@ class GeometryCommands:
                 raise MdgpuError(f"region {rid} does not exist")
             del self.regions[rid]
             return
-        if style not in ("block", "sphere", "cylinder"):
-            raise NotSupportedError(f"region style {style} is not supported by mdgpu (block, sphere, cylinder)")
+        if style not in ("block", "sphere", "cylinder", "prism"):
+            raise NotSupportedError(f"region style {style} is not supported by mdgpu (block, sphere, cylinder, prism)")
         if rid in self.regions:
             raise MdgpuError(f"region ID {rid} is already in use")
-        if style == "block":
+        if style == "prism":
+            self._region_prism(rid, args)
+        elif style == "block":
             _check_args(args, 8, "region ID block xlo xhi ylo yhi zlo zhi")
             units, inside = self._region_options(args[8:])
             lo, hi = [], []
@@ -101,6 +114,26 @@ class GeometryCommands:
                 raise MdgpuError(f"cylinder has lower bound {lo:g} above upper bound {hi:g}")
             self.regions[rid] = CylinderRegion(rid, axis, c1, c2, radius, lo, hi, inside)
 
+    def _region_prism(self, rid, args):
+        """``region ID prism xlo xhi ylo yhi zlo zhi xy xz yz``: tilts scale with the x, x and
+        y lattice spacings under ``units lattice``, as LAMMPS's."""
+        _check_args(args, 11, "region ID prism xlo xhi ylo yhi zlo zhi xy xz yz")
+        if self.sim.state is None and any(a in ("INF", "-INF", "EDGE") for a in args[2:8]):
+            raise MdgpuError("Cannot use region INF or EDGE when box does not exist")
+        units, inside = self._region_options(args[11:])
+        lo, hi = [], []
+        for d in range(3):
+            lo.append(self._region_value(args[2 + 2 * d], d, units, side=0))
+            hi.append(self._region_value(args[3 + 2 * d], d, units, side=1))
+        for d in range(3):
+            if lo[d] >= hi[d]:
+                n = "xyz"[d]
+                raise MdgpuError(f"Illegal region prism {n}lo: {fmt_number(lo[d])} >= {n}hi: {fmt_number(hi[d])}")
+        scale = np.ones(3) if units == "box" else self._lattice_scale("region")
+        tilt = (_finite(args[8], "prism xy") * scale[0], _finite(args[9], "prism xz") * scale[0],
+                _finite(args[10], "prism yz") * scale[1])
+        self.regions[rid] = PrismRegion(rid, lo, hi, tilt, inside)
+
     def _region(self, rid):
         if rid not in self.regions:
             raise MdgpuError(f"region {rid} does not exist")
@@ -120,15 +153,21 @@ class GeometryCommands:
         if self.sim.dimension == 2 and getattr(self, "boundary", (("p", "p"),) * 3)[2][0] != "p":
             raise MdgpuError("Cannot run 2d simulation with nonperiodic Z dimension")
         reg = self._region(args[1])
-        lo, hi = reg.extent
-        if not reg.inside or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        tilt = None
+        if isinstance(reg, PrismRegion):
+            lo, hi, tilt = reg.lo, reg.hi, (reg.xy, reg.xz, reg.yz)
+        else:
+            lo, hi = reg.extent
+        if not reg.inside:
+            raise MdgpuError("Create_box region does not support a bounding box")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise MdgpuError("create_box needs a finite block region with side in")
         if np.any(hi - lo <= 0.0):
             raise MdgpuError("create_box region has zero volume")
-        self.sim.state = State(box=self._new_box(lo, hi, "Create_box region"), ntypes=ntypes)
+        box = self._new_box(lo, hi, "Create_box region", tilt=tilt)
+        self.sim.state = State(box=box, ntypes=ntypes)
         self._box_created()
-        self.out.print(f"Created orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
-                       f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})\n  1 by 1 by 1 MPI processor grid")
+        self.out.print(f"Created {box_words(box)}\n  1 by 1 by 1 MPI processor grid")
 
     def cmd_create_atoms(self, args):
         _check_args(args, 2, "create_atoms TYPE box|region ID|single X Y Z")
@@ -210,7 +249,8 @@ class GeometryCommands:
             pos = np.array(single)
             if units == "lattice":
                 pos = pos * self._lattice_scale("create_atoms single")
-            if np.any(pos < box.lo) or np.any(pos >= box.hi):
+            inbox = box.x2lamda(pos[None, :])[0] if box.triclinic else pos
+            if np.any(inbox < (0.0 if box.triclinic else box.lo)) or np.any(inbox >= (1.0 if box.triclinic else box.hi)):
                 raise MdgpuError(f"atom position ({' '.join(f'{p:g}' for p in pos)}) is outside the box")
             st.add_atoms(pos[None, :], atype)
             self.out.print("Created 1 atoms")
@@ -221,13 +261,21 @@ class GeometryCommands:
         for m in basis_types:
             if not 1 <= m <= nb:
                 raise MdgpuError(f"basis index {m} is out of range 1-{nb}")
-        pos, bidx = self.lattice.points_in(box.lo, box.hi)
+        blo, bhi = box.bounds
+        pos, bidx = self.lattice.points_in(blo, bhi)
         # Points exactly on an upper periodic face duplicate the lower face: LAMMPS shrinks
-        # the accepted interval by a relative 1e-6 of the box length at both ends.
-        eps = np.where(np.asarray(box.periodic, dtype=bool), box.lengths * 1.0e-6, 0.0)
-        lo = box.lo - eps
-        hi = box.hi - 2.0 * eps
-        keep = np.all((pos >= lo) & (pos < hi), axis=1)
+        # the accepted interval by a relative 1e-6 of the box length at both ends (in lamda
+        # coordinates for a triclinic box, where 1e-6 is already relative).
+        per = np.asarray(box.periodic, dtype=bool)
+        if box.triclinic:
+            eps = np.where(per, 1.0e-6, 0.0)
+            lam = box.x2lamda(pos)
+            keep = np.all((lam >= -eps) & (lam < 1.0 - 2.0 * eps), axis=1)
+        else:
+            eps = np.where(per, box.lengths * 1.0e-6, 0.0)
+            lo = box.lo - eps
+            hi = box.hi - 2.0 * eps
+            keep = np.all((pos >= lo) & (pos < hi), axis=1)
         if box.dimension == 2:
             keep &= pos[:, 2] == 0.0  # one layer of lattice cells in 2-D, at z = 0
         if region is not None:
@@ -242,8 +290,7 @@ class GeometryCommands:
             cuts = np.flatnonzero(np.diff(types)) + 1
             for chunk_pos, chunk_t in zip(np.split(pos, cuts), np.split(types, cuts)):
                 st.add_atoms(chunk_pos, int(chunk_t[0]))
-        self.out.print(f"Created {st.natoms - before} atoms\n  using lattice units in orthogonal box = "
-                       f"({box.lo[0]:.8g} {box.lo[1]:.8g} {box.lo[2]:.8g}) to ({box.hi[0]:.8g} {box.hi[1]:.8g} {box.hi[2]:.8g})")
+        self.out.print(f"Created {st.natoms - before} atoms\n  using lattice units in {box_words(box)}")
 
     def _create_random(self, st, atype, nrand, seed, region, overlap, maxtry):
         """LAMMPS's random insertion: RanPark(seed) warmed up, uniform points in the region's

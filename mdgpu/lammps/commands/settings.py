@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...domain import set_initial_box
+from ...domain import check_tilt, set_initial_box
 from ...errors import MdgpuError, NotSupportedError
 from ...state import BOUNDARY_STYLES, Box
 from ...units import UNITS
@@ -57,9 +57,10 @@ class SettingsCommands:
             faces.append(pair)
         self.boundary = tuple(faces)
 
-    def _new_box(self, lo, hi, what):
+    def _new_box(self, lo, hi, what, tilt=None):
         """The Box that create_box / read_data (``what``) make, with the script's dimension and
-        boundary and LAMMPS's 2-D rules (z periodic, z extent straddling 0)."""
+        boundary and LAMMPS's 2-D rules (z periodic, z extent straddling 0); ``tilt`` (xy,
+        xz, yz) makes a triclinic box (see mdgpu.domain.check_tilt)."""
         boundary = getattr(self, "boundary", (("p", "p"),) * 3)
         dim = self.sim.dimension
         if dim == 2 and boundary[2][0] != "p":
@@ -67,7 +68,13 @@ class SettingsCommands:
         if dim == 2 and (lo[2] >= 0.0 or hi[2] <= 0.0):
             raise MdgpuError(f"{what} zlo/zhi for 2d simulation must straddle 0.0")
         box = Box(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64), dimension=dim, boundary=boundary)
+        if tilt is not None:
+            box.xy, box.xz, box.yz = (float(t) for t in tilt)
+            box.triclinic = True
         set_initial_box(box)
+        warning = check_tilt(box)
+        if warning:
+            self.out.print(warning)
         return box
 
     def cmd_newton(self, args):
