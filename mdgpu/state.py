@@ -187,6 +187,21 @@ class Box:
         return float(L[0] * L[1] * L[2])
 
 
+def cell_parameters(box: Box):
+    """(a, b, c, alpha, beta, gamma): edge lengths (distance) and angles (degrees) as
+    LAMMPS's thermo cella ... cellgamma; 90 degrees exactly for an orthogonal box."""
+    h = box.h
+    if not box.triclinic:
+        return float(h[0]), float(h[1]), float(h[2]), 90.0, 90.0, 90.0
+    b = math.sqrt(h[1] * h[1] + h[5] * h[5])
+    c = math.sqrt(h[2] * h[2] + h[3] * h[3] + h[4] * h[4])
+    alpha = math.acos((h[5] * h[4] + h[1] * h[3]) / math.sqrt((h[1] * h[1] + h[5] * h[5]) *
+                                                              (h[2] * h[2] + h[3] * h[3] + h[4] * h[4])))
+    beta = math.acos(h[4] / c)
+    gamma = math.acos(h[5] / b)
+    return float(h[0]), b, c, alpha * 180.0 / math.pi, beta * 180.0 / math.pi, gamma * 180.0 / math.pi
+
+
 @dataclass
 class State:
     """Positions x, velocities v, forces f (N x 3 float64), types (1-based), ids, image flags."""

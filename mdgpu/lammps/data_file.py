@@ -24,6 +24,7 @@ class DataFile:
     ntypes: int = 0
     lo: np.ndarray = field(default_factory=lambda: np.zeros(3))
     hi: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    tilt: tuple = None  # (xy, xz, yz) when the header has the tilt line
     masses: dict = field(default_factory=dict)
     pair_coeffs: list = field(default_factory=list)  # (i, j, [values])
     ids: np.ndarray = None
@@ -72,8 +73,7 @@ def read_data_file(path: str) -> DataFile:
                 raise MdgpuError(f"{path}:{k + 1}: box bounds must have lo < hi")
             seen_box[dim] = True
         elif len(words) == 6 and words[3:] == ["xy", "xz", "yz"]:
-            if any(_float(w, path, k) != 0.0 for w in words[:3]):
-                raise MdgpuError(f"{path}:{k + 1}: triclinic boxes are not supported by mdgpu")
+            d.tilt = tuple(_float(w, path, k) for w in words[:3])  # a triclinic box, zero tilts too
         else:
             raise MdgpuError(f"{path}:{k + 1}: unknown header line {text!r}")
         k += 1
@@ -202,6 +202,8 @@ def write_data_file(path, state, step, pair=None, units="lj"):
            f"{state.natoms} atoms", f"{state.ntypes} atom types", ""]
     for d, name in enumerate(("x", "y", "z")):
         out.append(f"{_num(box.lo[d])} {_num(box.hi[d])} {name}lo {name}hi")
+    if box.triclinic:
+        out.append(f"{_num(box.xy)} {_num(box.xz)} {_num(box.yz)} xy xz yz")
     out += ["", "Masses", ""]
     for t in range(1, state.ntypes + 1):
         if state.mass_set[t]:

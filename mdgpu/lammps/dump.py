@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from ..compute.base import NOTHING
+from ..state import cell_parameters
 from ..errors import MdgpuError, NotSupportedError
 
 CUSTOM_FIELDS = ("id", "type", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu",
@@ -81,8 +82,12 @@ def _field(state, name, order):
     if name in ("x", "y", "z"):
         return state.x[order, axis]
     if name in ("xs", "ys", "zs"):
+        if box.triclinic:  # scaled = lamda coordinates in a tilted box, as LAMMPS's
+            return box.x2lamda(state.x[order])[:, axis]
         return (state.x[order, axis] - box.lo[axis]) / L[axis]
     if name in ("xu", "yu", "zu"):
+        if box.triclinic:
+            return state.unwrapped()[order, axis]
         return state.x[order, axis] + state.image[order, axis] * L[axis]
     if name in ("ix", "iy", "iz"):
         return state.image[order, axis]
@@ -234,10 +239,17 @@ class TextDump(Dump):
             order = order[cmp(col.values(self.sim, state, order), value)]
         box = state.box
         bounds = box.boundary_string
-        head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(order)}\n",
-                f"ITEM: BOX BOUNDS {bounds}\n"]
-        for d in range(3):
-            head.append(f"{box.lo[d]:-1.16e} {box.hi[d]:-1.16e}\n")
+        head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(order)}\n"]
+        if box.triclinic:
+            # LAMMPS's triclinic header: the bounding box per dimension and one tilt each
+            head.append(f"ITEM: BOX BOUNDS xy xz yz {bounds}\n")
+            blo, bhi = box.bounds
+            for d, t in enumerate((box.xy, box.xz, box.yz)):
+                head.append(f"{blo[d]:-1.16e} {bhi[d]:-1.16e} {t:-1.16e}\n")
+        else:
+            head.append(f"ITEM: BOX BOUNDS {bounds}\n")
+            for d in range(3):
+                head.append(f"{box.lo[d]:-1.16e} {box.hi[d]:-1.16e}\n")
         head.append("ITEM: ATOMS " + " ".join(self.fields) + "\n")
         fp.write("".join(head))
         cols = [c.values(self.sim, state, order) for c in self.columns]
@@ -288,9 +300,11 @@ class DCDDump(Dump):
         n = len(order)
         if self.nframes == 0:
             self._header(fp, n, step)
-        L = state.box.lengths
         # Unit cell as (A, cos gamma, B, cos beta, cos alpha, C), the form readers accept.
-        cell = struct.pack("<6d", L[0], 0.0, L[1], 0.0, 0.0, L[2])
+        box = state.box
+        a, b, c, _, _, _ = cell_parameters(box)
+        cos_alpha = (box.xy * box.xz + box.lengths[1] * box.yz) / (b * c)
+        cell = struct.pack("<6d", a, box.xy / b, b, box.xz / c, cos_alpha, c)
         fp.write(struct.pack("<i", 48) + cell + struct.pack("<i", 48))
         for d in range(3):
             fp.write(struct.pack("<i", 4 * n))

@@ -39,6 +39,9 @@ class LammpsStorageOrder(OrderTracker):
         if binsize <= 0.0:
             return
         lo, L = st.box.lo, st.box.lengths
+        if st.box.triclinic:  # LAMMPS bins a tilted box's atoms in its bounding box
+            lo, hi = st.box.bounds
+            L = hi - lo
         nbin_f = np.maximum(np.floor(L * (1.0 / binsize)), 1.0)
         if st.box.dimension == 2:
             nbin_f[2] = 1.0  # LAMMPS sorts 2-D systems in one layer of bins

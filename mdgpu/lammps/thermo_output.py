@@ -13,9 +13,11 @@ import time
 from .. import thermo as th
 from ..errors import MdgpuError
 from ..reporting import Reporter
+from ..state import cell_parameters
 from . import log as lmplog
 
 VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
+CELL_KEYWORDS = ("cella", "cellb", "cellc", "cellalpha", "cellbeta", "cellgamma")
 ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
 
 
@@ -169,6 +171,10 @@ class ThermoContext:
             return sim.units.mv2d * float(st.per_atom_mass().sum()) / vol
         if k in ("lx", "ly", "lz"):
             return float(st.box.lengths["xyz".index(k[1])])
+        if k in ("xy", "xz", "yz"):
+            return float(getattr(st.box, k))
+        if k in CELL_KEYWORDS:
+            return cell_parameters(st.box)[CELL_KEYWORDS.index(k)]
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])

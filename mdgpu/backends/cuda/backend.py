@@ -73,6 +73,8 @@ class CUDABackend(Backend):
 
     # --- set-up ---------------------------------------------------------------------------
     def attach(self, state, tables, skin):
+        if state.box.triclinic:
+            raise MdgpuError("triclinic boxes are not supported on the cuda backend yet (use --backend cpu)")
         prec = self.prec
         S, P = prec.store, prec.pair
         n = state.natoms

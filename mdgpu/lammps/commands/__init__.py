@@ -10,6 +10,7 @@ from ...simulation import Simulation
 from ..lattice import Lattice
 from ..region import Region
 from .atoms import AtomCommands
+from .change_box import ChangeBoxCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
 from .data import DataCommands
 from .delete import DeleteCommands
@@ -25,7 +26,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands, MinimizeCommands):
+               DeleteCommands, MinimizeCommands, ChangeBoxCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):

@@ -10,6 +10,7 @@ from ...errors import MdgpuError, NotSupportedError
 from ...state import State
 from ..data_file import read_data_file, write_data_file
 from .common import _check_args
+from .geometry import box_words
 
 
 class DataCommands:
@@ -21,7 +22,7 @@ class DataCommands:
             raise NotSupportedError(f"read_data keyword {args[1]} is not supported by mdgpu")
         d = read_data_file(args[0])
         self.protect = self.protect + (os.path.abspath(args[0]),)
-        st = State(box=self._new_box(d.lo, d.hi, "Read_data"), ntypes=d.ntypes)
+        st = State(box=self._new_box(d.lo, d.hi, "Read_data", tilt=d.tilt), ntypes=d.ntypes)
         order = np.argsort(d.ids, kind="stable")
         st.x = d.x[order].copy()
         st.v = d.v[order].copy()
@@ -40,9 +41,7 @@ class DataCommands:
         st.wrap()  # atoms outside a periodic box are mapped in, their image flags adjusted
         reset_box(st.box, st.x)  # LAMMPS shrink-wraps a read box at once
         self.sim.state = st
-        lo, hi = st.box.lo, st.box.hi
-        self.out.print(f"Reading data file ...\n  orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
-                       f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})\n  reading atoms ...\n  {st.natoms} atoms")
+        self.out.print(f"Reading data file ...\n  {box_words(st.box)}\n  reading atoms ...\n  {st.natoms} atoms")
         self._box_created()
         if d.pair_coeffs:
             if self.sim.pair is None:
