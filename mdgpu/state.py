@@ -291,16 +291,15 @@ class State:
             over = c >= 1.0
             c[over] -= 1.0
             image[over, d] += 1
-            np.maximum(c, 0.0, out=c)
             far = (c < 0.0) | (c >= 1.0)
-            if far.any():  # more than one period away (a blow-up LAMMPS would lose atoms in)
+            if far.any():  # more than one period away: as LAMMPS's remap(), which loops
                 shift = np.floor(c[far])
                 c[far] -= shift
                 image[far, d] += shift.astype(np.int32)
                 top = c >= 1.0
                 c[top] -= 1.0
                 image[top, d] += 1
-                np.maximum(c, 0.0, out=c)
+            np.maximum(c, 0.0, out=c)
         return box.lamda2x(lam), image
 
     def wrapped(self):

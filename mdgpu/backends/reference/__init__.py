@@ -31,12 +31,12 @@ def image_shifts(L, cut, periodic):
 
 def box_shifts(box, cut):
     """Cartesian shifts of every periodic image that can hold a partner within ``cut``. In a
-    tilted box the count per dimension follows the fractional reach of the cutoff, plus one
-    layer because atoms drift out of [0, 1) between wraps."""
+    tilted box the count per dimension follows the fractional reach of the cutoff, for
+    atoms inside the box (compute_forces wraps a copy of the positions first)."""
     if not box.triclinic:
         return image_shifts(box.lengths, cut, box.image_periodic) * box.lengths
     reach = box.lamda_cutoff(cut)
-    ranges = [range(-math.ceil(reach[d]) - 1, math.ceil(reach[d]) + 2) if box.image_periodic[d] else range(0, 1)
+    ranges = [range(-math.ceil(reach[d]), math.ceil(reach[d]) + 1) if box.image_periodic[d] else range(0, 1)
               for d in range(3)]
     return box.image_shift(np.array(list(itertools.product(*ranges)), dtype=np.float64))
 
@@ -55,7 +55,10 @@ class ReferenceBackend(HostGroupOps, Backend):
         """Forces into state.f; energy / virial sums when asked; with ``peratom`` also the
         per-atom pair energy and virial (half of each pair to each end, LAMMPS's eatom/vatom)."""
         t = self.tables
-        x, types = state.x, state.types
+        types = state.types
+        # A tilted box's image count assumes atoms inside it; forces do not depend on which
+        # image of an atom is used, so a wrapped copy serves.
+        x = state.wrapped()[0] if state.box.triclinic else state.x
         n = len(x)
         f = np.zeros((n, 3))
         etot = 0.0
@@ -120,6 +123,8 @@ class ReferenceBackend(HostGroupOps, Backend):
         x = state.x
         n = len(x)
         best, bi, bj = np.inf, -1, -1
+        if state.box.triclinic:
+            x = state.wrapped()[0]
         for s in box_shifts(state.box, self.tables.cut_max):
             for i in range(n):
                 js = np.arange(i, n) if s.any() else np.arange(i + 1, n)
