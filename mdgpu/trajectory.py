@@ -32,11 +32,10 @@ class FrameRecorder:
 
     def write(self, state, step: int) -> None:
         order = np.argsort(state.ids, kind="stable")
-        x = state.x[order]
         self.steps.append(step)
         self._times.append(self._clock() if self._clock is not None else step * self.dt)
         self.wrapped.append(state.wrapped()[0][order])
-        self.unwrapped.append(x + state.image[order] * state.box.lengths)
+        self.unwrapped.append(state.unwrapped()[order])
         self.boxes.append(state.box.lengths.copy())
         if self.types is None:
             self.types = state.types[order].copy()

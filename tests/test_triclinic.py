@@ -271,3 +271,51 @@ def test_wrap_keeps_unwrapped_positions():
     assert np.all(after[:, [0, 2]] >= -1e-12) and np.all(after[:, [0, 2]] < 1.0 + 1e-12)
     assert np.all(st.image[:, 1] == 0)
     np.testing.assert_allclose(st.unwrapped(), before, rtol=0, atol=1e-12)
+
+
+def test_peratom_computes_match_lammps_in_a_tilted_box():
+    # coord/atom counts through the tilted images, property/atom xs/xu are lamda and unwrapped
+    from test_peratom import add_computes, lmp_peratom
+    setup = FORCES.format(n=3, xy=1.9, xz=-0.8, yz=0.7, cut=2.5, cut2=2.0).replace(
+        "run 0", "velocity all create 1.0 77 loop geom\nfix 1 all nve\nrun 30\n")
+    # LAMMPS (22 Jul 2025) counts fewer than a brute-force image sum at cutoffs near the pair
+    # cutoff in a tilted box, so LAMMPS is the oracle at 2.0 and the image sum at 2.5.
+    computes = ["c all coord/atom cutoff 2.0", "c5 all coord/atom cutoff 2.5", "p all property/atom xs ys zs xu yu zu",
+                "p2 all property/atom x"]
+    lmp = lammps_run(setup + "".join(f"compute {c}\n" for c in computes)
+                     + "compute e all pe/atom\ncompute s all stress/atom NULL virial\nrun 0\n")
+    sim = mdgpu.Simulation.from_string(setup, backend="cpu")
+    add_computes(sim, computes)
+    sim.commands_string("run 0")
+    order = np.argsort(sim.state.ids)
+    np.testing.assert_array_equal(sim.computes["c"].peratom(sim)[order], lmp_peratom(lmp, "c"))
+    x = sim.positions
+    shifts = np.array(list(itertools.product(range(-3, 4), repeat=3))) @ sim.box.cell_matrix
+    d = x[:, None, None, :] - (x[None, :, None, :] + shifts[None, None, :, :])
+    r = np.sqrt((d * d).sum(axis=3))
+    np.testing.assert_array_equal(sim.computes["c5"].peratom(sim)[order], ((r < 2.5) & (r > 1e-9)).sum(axis=(1, 2)))
+    np.testing.assert_allclose(np.asarray(sim.computes["p"].peratom(sim))[order], lmp_peratom(lmp, "p", 6),
+                               rtol=0, atol=1e-10)
+    # per-atom energy and virial of the backend's tally (pe/atom, stress/atom without the
+    # kinetic part and the -1 sign)
+    res = sim.backend.compute_forces(sim.state, True, True, peratom=True)
+    np.testing.assert_allclose(res.eatom[order], lmp_peratom(lmp, "e"), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(-res.vatom[order], lmp_peratom(lmp, "s", 6), rtol=0, atol=1e-9)
+    lmp.close()
+
+
+@pytest.mark.parametrize("extra,message", [
+    ("fix 2 all npt temp 1 1 0.5 iso 1 1 1\nrun 1\n", "fix npt in a triclinic box is not supported by mdgpu"),
+    ("compute r all rdf 10\nrun 1\n", None),
+])
+def test_refusals_of_what_does_not_model_tilt(tmp_path, extra, message):
+    text = SMALL.replace("fix 1 all nve\nthermo 10\nrun 40\n", "") + extra
+    if message is None:  # computes are the compute-core helper's command; checked through init
+        from test_peratom import add_computes
+        sim = mdgpu.Simulation.from_string(SMALL.replace("run 40", "run 0"), backend="cpu")
+        add_computes(sim, ["r all rdf 10"])
+        with pytest.raises(mdgpu.MdgpuError) as err:
+            sim.computes["r"].init(sim)
+        assert str(err.value) == "compute rdf in a triclinic box is not supported by mdgpu"
+        return
+    assert script_error(write(tmp_path, text)).endswith(message)

@@ -187,6 +187,8 @@ class ComputeChunkAtom(Compute):
         self.scaled = True
 
     def init(self, sim):
+        if self.which == "bin" and sim.state.box.triclinic:
+            raise NotSupportedError("compute chunk/atom bins in a triclinic box are not supported by mdgpu")
         if not self.scaled:
             raise MdgpuError(f"compute chunk/atom {self.id}: units lattice needs the lattice "
                              "spacings (at_definition was not called)")

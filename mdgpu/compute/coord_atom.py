@@ -25,6 +25,14 @@ def image_shifts(L, cut, periodic):
     return g * L
 
 
+def tilted_shifts(box, cut):
+    """Image vectors of a triclinic box (atoms wrapped inside it) that can be within ``cut``."""
+    reach = box.lamda_cutoff(cut)
+    ranges = [np.arange(-int(np.ceil(reach[d])), int(np.ceil(reach[d])) + 1) if box.image_periodic[d] else np.zeros(1)
+              for d in range(3)]
+    return box.image_shift(np.stack(np.meshgrid(*ranges, indexing="ij"), axis=-1).reshape(-1, 3))
+
+
 @compute_style("coord/atom")
 class ComputeCoordAtom(Compute):
     peratom_flag = True
@@ -69,7 +77,9 @@ class ComputeCoordAtom(Compute):
             xj, tj = x[jsel], st.types[jsel]
             onehot = np.stack([(tj >= lo) & (tj <= hi) for lo, hi in self.ranges], axis=1).astype(np.float64)
             cutsq = self.cutoff * self.cutoff
-            for s in image_shifts(st.box.lengths, self.cutoff, st.box.image_periodic):
+            shifts = (tilted_shifts(st.box, self.cutoff) if st.box.triclinic
+                      else image_shifts(st.box.lengths, self.cutoff, st.box.image_periodic))
+            for s in shifts:
                 self_image = not s.any()
                 xs = xj + s
                 for a in range(0, len(isel), CHUNK):

@@ -30,8 +30,12 @@ def attribute(state, name):
     if name in ("x", "y", "z"):
         return state.x[:, d].copy()
     if name in ("xs", "ys", "zs"):
+        if box.triclinic:  # lamda coordinates, as LAMMPS's
+            return box.x2lamda(state.x)[:, d]
         return (state.x[:, d] - box.lo[d]) / box.lengths[d]
     if name in ("xu", "yu", "zu"):
+        if box.triclinic:
+            return state.unwrapped()[:, d]
         return state.x[:, d] + state.image[:, d] * box.lengths[d]
     if name[0] == "i":
         return state.image[:, d].astype(np.float64)

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..errors import MdgpuError
+from ..errors import MdgpuError, NotSupportedError
 from ..parse import integer, number, type_bounds
 from ..styles import compute_style
 from .base import Compute
@@ -197,6 +197,8 @@ class ComputeRDF(Compute):
         return cls(compute_id, group, bit, nbin, pairs, cutoff, ntypes)
 
     def init(self, sim):
+        if sim.state.box.triclinic:
+            raise NotSupportedError("compute rdf in a triclinic box is not supported by mdgpu")
         tables = getattr(sim, "tables", None)
         cutforce = tables.cut_max if tables is not None and sim.pair is not None else None
         if cutforce is None and self.cutoff is None:

@@ -520,6 +520,8 @@ class FixNH(Fix):
         return delta
 
     def setup(self, sim):
+        if sim.state.box.triclinic:
+            raise NotSupportedError(f"fix {self.style} in a triclinic box is not supported by mdgpu")
         if not self._defined:
             self.at_definition(sim)
         o, st, be = self.o, sim.state, sim.backend

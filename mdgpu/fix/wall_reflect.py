@@ -69,6 +69,10 @@ class FixWallReflect(Fix):
                 coords.append(value * float(spacing[dim]) if self.lattice_units else value)
         self.coords = coords
 
+    def setup(self, sim):
+        if sim.state.box.triclinic:
+            raise NotSupportedError("fix wall/reflect in a triclinic box is not supported by mdgpu")
+
     def post_integrate(self, sim):
         for (face, _), coord in zip(self.walls, self.coords):
             dim, hi = divmod(face, 2)

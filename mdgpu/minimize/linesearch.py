@@ -53,6 +53,9 @@ class LineSearchMin(Minimizer):
         # x0 keeps the image of the atoms' unwrapped positions: shift it where a wrap moved x.
         st = self.sim.state
         d = self.x0 - st.x
+        if st.box.triclinic:  # a wrap moved x by a combination of the edge vectors
+            self.x0 = st.x + st.box.minimum_image(d)
+            return
         for k in range(3):
             if not st.box.periodic[k]:
                 continue

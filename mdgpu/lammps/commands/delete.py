@@ -144,6 +144,8 @@ class DeleteCommands:
             raise MdgpuError(f"delete_atoms cutoff {cut:g} is larger than the neighbor cutoff {float(cutneigh.max()):g}")
         if cut > float(cutneigh.min()):
             self.out.print("WARNING: Delete_atoms cutoff > minimum neighbor cutoff")
+        if st.box.triclinic:
+            raise NotSupportedError("delete_atoms overlap in a triclinic box is not supported by mdgpu")
         st.wrap()  # LAMMPS applies periodic boundaries before it builds its lists
         dlist = np.zeros(st.natoms, dtype=np.int8)
         if st.natoms:

@@ -241,6 +241,8 @@ class GeometryCommands:
                 raise MdgpuError(f"unknown create_atoms keyword {args[k]}")
         box = st.box
         if random is not None:
+            if box.triclinic:
+                raise NotSupportedError("create_atoms random in a triclinic box is not supported by mdgpu")
             if overlap is not None and units == "lattice":
                 overlap *= self._lattice_scale("create_atoms overlap")[0]  # as LAMMPS: x spacing
             self._create_random(st, atype, random[0], random[1], region, overlap, maxtry)
@@ -370,3 +372,7 @@ class GeometryCommands:
             # Per-atom generator seeded by the atom's coordinates, as LAMMPS.
             st.x[sel] += d * 2.0 * random_triples_geom(st.x[sel], seed, False)
         st.wrap()
+        if st.box.triclinic:
+            # LAMMPS migrates the atoms in lamda coordinates after its remap: a second round
+            # trip, which moves positions by rounding (and velocity loop geom hashes them)
+            st.x = st.box.lamda2x(st.box.x2lamda(st.x))
