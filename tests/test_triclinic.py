@@ -319,3 +319,16 @@ def test_refusals_of_what_does_not_model_tilt(tmp_path, extra, message):
         assert str(err.value) == "compute rdf in a triclinic box is not supported by mdgpu"
         return
     assert script_error(write(tmp_path, text)).endswith(message)
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
+def test_cuda_simulator_triclinic_matches_cpu():
+    import subprocess
+    import sys
+    root = os.path.dirname(INPUTS)
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                           os.path.join(root, "tests", "cuda_sim_triclinic.py")],
+                          env=env, cwd=root, capture_output=True, text=True, timeout=2400)
+    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
+    assert "1 passed" in proc.stdout

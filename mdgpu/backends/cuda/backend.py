@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import cuda
 
-from ...errors import MdgpuError
+from ...errors import MdgpuError, NotSupportedError
 from ..base import Backend, ForceResult, Values
 from . import control as C
 from .cell_list import VARIANTS, CellList
@@ -42,6 +42,7 @@ class CUDABackend(Backend):
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
                  reorder_every=10):
         super().__init__(precision, threads)
+        self.triclinic = False
         if sort not in VARIANTS:
             raise MdgpuError(f"unknown cell sort {sort!r}; choose from {', '.join(VARIANTS)}")
         if force_path not in FORCE_PATHS:
@@ -73,8 +74,10 @@ class CUDABackend(Backend):
 
     # --- set-up ---------------------------------------------------------------------------
     def attach(self, state, tables, skin):
-        if state.box.triclinic:
-            raise MdgpuError("triclinic boxes are not supported on the cuda backend yet (use --backend cpu)")
+        if state.box.triclinic and not all(state.box.periodic):
+            raise NotSupportedError("a triclinic box with non-periodic boundaries is not supported on the cuda "
+                                    "backend yet")
+        self.triclinic = state.box.triclinic
         prec = self.prec
         S, P = prec.store, prec.pair
         n = state.natoms
@@ -90,7 +93,13 @@ class CUDABackend(Backend):
         # longer than the cutoff while the box shrinks by up to 1/GROW (checked on the device).
         self.box_change = box_change_host.checks_box(box)
         grow = 1.15 if self.box_change else 1.0
-        self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max * grow, box.image_periodic)
+        if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
+            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max),
+                                       box.image_periodic, h=box.h)
+            self.h = cuda.to_device(box.h.astype(S))
+            self.hinv = cuda.to_device(box.h_inv.astype(S))
+        else:
+            self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max * grow, box.image_periodic)
         if n >= g.max_atoms():
             raise MdgpuError(f"{n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
                              "with this box's image shifts")
@@ -171,8 +180,12 @@ class CUDABackend(Backend):
         if self.shrink:
             self._launch(k.shrink_wrap, 1, self.ctl, gate, self.x, n, self.lo, self.hi, self.L, self.pad,
                          self.min_lo, self.min_hi, self.faces)
-        self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
-                     self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of)
+        if self.triclinic:
+            self._launch(k.wrap_and_index_tri, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.h,
+                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of)
+        else:
+            self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
+                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of)
         self.cells.run(self.ctl, gate, self.cell_of)
         if self.reorder_every > 0:
             s = self.scratch
@@ -333,6 +346,9 @@ class CUDABackend(Backend):
         return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())
 
     def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
+        if self.triclinic and quantity in ("mx", "angmom", "inertia"):
+            raise NotSupportedError(f"group sums of unwrapped positions ({quantity}) in a triclinic box are not "
+                                    "supported on the cuda backend yet")
         q, width = QUANTITY[quantity]
         nb = min(REDUCE_BLOCKS, blocks(self.n))
         vec = self.f if quantity == "f" else self.v
@@ -379,6 +395,8 @@ class CUDABackend(Backend):
                      int(bool(hi)), self.prec.store(coord))
 
     def group_remove_rotation(self, state, bit, sc, slot):
+        if self.triclinic:
+            raise NotSupportedError("removing rotation in a triclinic box is not supported on the cuda backend yet")
         self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
                      int(bit), self.n, sc.data, int(slot))
 

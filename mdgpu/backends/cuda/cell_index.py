@@ -47,3 +47,63 @@ def make_wrap_and_index(prec):
 
     return wrap_and_index
 
+
+
+def make_wrap_and_index_tri(prec):
+    """Triclinic box: every atom to lamda = h_inv (x - lo), LAMMPS's pbc per periodic
+    dimension (one period, then whole periods for a far atom, then MAX with 0), cell =
+    floor(lamda nc) clamped, and x = h lamda + lo written back for every atom, in the host
+    State.wrap order of operations. h, hinv: LAMMPS's 6-vectors (storage dtype)."""
+    S = prec.store
+    ONE = S(1.0)
+    ZERO = S(0.0)
+
+    @cuda.jit(device=True)
+    def wrap_frac(c, img):
+        if c < ZERO:
+            c += ONE
+            img -= 1
+        if c >= ONE:
+            c -= ONE
+            img += 1
+        if c < ZERO or c >= ONE:
+            s = math.floor(c)
+            c -= S(s)
+            img += int(s)
+            if c >= ONE:
+                c -= ONE
+                img += 1
+        if c < ZERO:
+            c = ZERO
+        return c, img
+
+    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of):
+        if ctl[gate] == 0:
+            return
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        d0 = x[0, i] - lo[0]
+        d1 = x[1, i] - lo[1]
+        d2 = x[2, i] - lo[2]
+        l0 = hinv[0] * d0 + hinv[5] * d1 + hinv[4] * d2
+        l1 = hinv[1] * d1 + hinv[3] * d2
+        l2 = hinv[2] * d2
+        if px != 0:
+            l0, m = wrap_frac(l0, image[0, i])
+            image[0, i] = m
+        if py != 0:
+            l1, m = wrap_frac(l1, image[1, i])
+            image[1, i] = m
+        if pz != 0:
+            l2, m = wrap_frac(l2, image[2, i])
+            image[2, i] = m
+        x[0, i] = h[0] * l0 + h[5] * l1 + h[4] * l2 + lo[0]
+        x[1, i] = h[1] * l1 + h[3] * l2 + lo[1]
+        x[2, i] = h[2] * l2 + lo[2]
+        kx = min(max(int(math.floor(l0 * S(ncx))), 0), ncx - 1)
+        ky = min(max(int(math.floor(l1 * S(ncy))), 0), ncy - 1)
+        kz = min(max(int(math.floor(l2 * S(ncz))), 0), ncz - 1)
+        cell_of[i] = (kz * ncy + ky) * ncx + kx
+
+    return wrap_and_index_tri

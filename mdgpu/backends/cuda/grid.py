@@ -21,14 +21,18 @@ SAFETY = 1.0 + 1e-9
 
 
 class DeviceGrid:
-    def __init__(self, lo, L, cut, periodic=(True, True, True)):
+    def __init__(self, lo, L, cut, periodic=(True, True, True), h=None):
+        """``cut``: the list cutoff, or per dimension its reach in the binned coordinates; a
+        triclinic box is binned in fractional coordinates (lo 0, L 1) and ``h`` (LAMMPS's
+        lx ly lz yz xz xy) turns image codes into shifts."""
         self.lo = np.asarray(lo, dtype=np.float64)
         self.L = np.asarray(L, dtype=np.float64)
+        self.h = None if h is None else np.asarray(h, dtype=np.float64)
         self.periodic = tuple(bool(p) for p in periodic)
-        c = cut * SAFETY
+        c = np.broadcast_to(np.asarray(cut, dtype=np.float64) * SAFETY, (3,))
         self.nc = np.maximum(1, np.floor(self.L / c)).astype(np.int64)
         self.size = self.L / self.nc
-        self.reach = np.array([math.ceil(c / s) for s in self.size], dtype=np.int64)
+        self.reach = np.array([math.ceil(cd / s) for cd, s in zip(c, self.size)], dtype=np.int64)
         self.ncells = int(np.prod(self.nc))
         # Largest |shift| over the stencil: u ranges over [-reach, nc - 1 + reach].
         smax = 0
@@ -54,6 +58,12 @@ class DeviceGrid:
         tab = np.zeros((3, self.ncodes), dtype=np.float64)
         for code in range(self.ncodes):
             s = (code % B - S, (code // B) % B - S, code // (B * B) - S)
+            if self.h is not None:  # the cpu backend's triclinic ghost shift, same order
+                h, f = self.h, [np.float64(v) for v in s]
+                tab[0, code] = f[0] * h[0] + f[1] * h[5] + f[2] * h[4]
+                tab[1, code] = f[1] * h[1] + f[2] * h[3]
+                tab[2, code] = f[2] * h[2]
+                continue
             for d in range(3):
                 tab[d, code] = np.float64(s[d]) * self.L[d]
         return tab.astype(dtype)
