@@ -58,52 +58,48 @@ def make_wrap_and_index_tri(prec):
     ONE = S(1.0)
     ZERO = S(0.0)
 
-    @cuda.jit(device=True)
-    def wrap_frac(c, img):
-        if c < ZERO:
-            c += ONE
-            img -= 1
-        if c >= ONE:
-            c -= ONE
-            img += 1
-        if c < ZERO or c >= ONE:
-            s = math.floor(c)
-            c -= S(s)
-            img += int(s)
-            if c >= ONE:
-                c -= ONE
-                img += 1
-        if c < ZERO:
-            c = ZERO
-        return c, img
-
     def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of):
         if ctl[gate] == 0:
             return
         i = cuda.grid(1)
         if i >= n:
             return
+        lam = cuda.local.array(3, S)
         d0 = x[0, i] - lo[0]
         d1 = x[1, i] - lo[1]
         d2 = x[2, i] - lo[2]
-        l0 = hinv[0] * d0 + hinv[5] * d1 + hinv[4] * d2
-        l1 = hinv[1] * d1 + hinv[3] * d2
-        l2 = hinv[2] * d2
-        if px != 0:
-            l0, m = wrap_frac(l0, image[0, i])
-            image[0, i] = m
-        if py != 0:
-            l1, m = wrap_frac(l1, image[1, i])
-            image[1, i] = m
-        if pz != 0:
-            l2, m = wrap_frac(l2, image[2, i])
-            image[2, i] = m
-        x[0, i] = h[0] * l0 + h[5] * l1 + h[4] * l2 + lo[0]
-        x[1, i] = h[1] * l1 + h[3] * l2 + lo[1]
-        x[2, i] = h[2] * l2 + lo[2]
-        kx = min(max(int(math.floor(l0 * S(ncx))), 0), ncx - 1)
-        ky = min(max(int(math.floor(l1 * S(ncy))), 0), ncy - 1)
-        kz = min(max(int(math.floor(l2 * S(ncz))), 0), ncz - 1)
-        cell_of[i] = (kz * ncy + ky) * ncx + kx
+        lam[0] = hinv[0] * d0 + hinv[5] * d1 + hinv[4] * d2
+        lam[1] = hinv[1] * d1 + hinv[3] * d2
+        lam[2] = hinv[2] * d2
+        flat = 0
+        for d in range(2, -1, -1):
+            periodic = px if d == 0 else (py if d == 1 else pz)
+            nc = ncx if d == 0 else (ncy if d == 1 else ncz)
+            c = lam[d]
+            if periodic != 0:
+                img = image[d, i]
+                if c < ZERO:
+                    c += ONE
+                    img -= 1
+                if c >= ONE:
+                    c -= ONE
+                    img += 1
+                if c < ZERO or c >= ONE:
+                    s = math.floor(c)
+                    c -= S(s)
+                    img += int(s)
+                    if c >= ONE:
+                        c -= ONE
+                        img += 1
+                if c < ZERO:
+                    c = ZERO
+                image[d, i] = img
+                lam[d] = c
+            k = min(max(int(math.floor(c * S(nc))), 0), nc - 1)
+            flat = flat * nc + k
+        x[0, i] = h[0] * lam[0] + h[5] * lam[1] + h[4] * lam[2] + lo[0]
+        x[1, i] = h[1] * lam[1] + h[3] * lam[2] + lo[1]
+        x[2, i] = h[2] * lam[2] + lo[2]
+        cell_of[i] = flat
 
     return wrap_and_index_tri
