@@ -332,3 +332,13 @@ def test_cuda_simulator_triclinic_matches_cpu():
                           env=env, cwd=root, capture_output=True, text=True, timeout=2400)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
     assert "1 passed" in proc.stdout
+
+
+def test_lattice_units_scale_tilts_as_lammps(tmp_path):
+    # xy and xz scale with the x spacing, yz with the y spacing (region prism and change_box)
+    text = ("units lj\nlattice sc 1.0 spacing 1 2 3\nregion box prism 0 2 0 2 0 2 1 1 1\ncreate_box 1 box\n"
+            "change_box all xy delta 1 xz delta 1 yz delta 1 z scale 1.5\n")
+    lammps_run(text, log=str(tmp_path / "log.lammps")).close()
+    ref = [ln for ln in open(tmp_path / "log.lammps").read().splitlines() if "box = (" in ln]
+    ours = [ln for ln in _screen(tmp_path, text).splitlines() if "box = (" in ln]
+    assert len(ref) == 5 and ours == ref
