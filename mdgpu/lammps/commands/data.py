@@ -41,7 +41,9 @@ class DataCommands:
         st.wrap()  # atoms outside a periodic box are mapped in, their image flags adjusted
         reset_box(st.box, st.x)  # LAMMPS shrink-wraps a read box at once
         self.sim.state = st
-        self.out.print(f"Reading data file ...\n  {box_words(st.box)}\n  reading atoms ...\n  {st.natoms} atoms")
+        self.out.print(f"Reading data file ...\n  {box_words(st.box)}")
+        self._print_skew_warning()
+        self.out.print(f"  reading atoms ...\n  {st.natoms} atoms")
         self._box_created()
         if d.pair_coeffs:
             if self.sim.pair is None:

@@ -167,7 +167,9 @@ class GeometryCommands:
         box = self._new_box(lo, hi, "Create_box region", tilt=tilt)
         self.sim.state = State(box=box, ntypes=ntypes)
         self._box_created()
-        self.out.print(f"Created {box_words(box)}\n  1 by 1 by 1 MPI processor grid")
+        self.out.print(f"Created {box_words(box)}")
+        self._print_skew_warning()
+        self.out.print("  1 by 1 by 1 MPI processor grid")
 
     def cmd_create_atoms(self, args):
         _check_args(args, 2, "create_atoms TYPE box|region ID|single X Y Z")

@@ -72,10 +72,14 @@ class SettingsCommands:
             box.xy, box.xz, box.yz = (float(t) for t in tilt)
             box.triclinic = True
         set_initial_box(box)
-        warning = check_tilt(box)
+        self._skew_warning = check_tilt(box)  # printed after the box line, as LAMMPS
+        return box
+
+    def _print_skew_warning(self):
+        warning = getattr(self, "_skew_warning", None)
         if warning:
             self.out.print(warning)
-        return box
+        self._skew_warning = None
 
     def cmd_newton(self, args):
         _check_args(args, 1, "newton on|off")
