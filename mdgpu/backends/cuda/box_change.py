@@ -96,8 +96,3 @@ def virial_copy(sums, sc, slot):
         sc[slot + k] = sums[1 + k, 0]
 
 
-def group_scale3(v, mask, bit, n, sc, slot):
-    i = cuda.grid(1)
-    if i < n and (mask[i] & bit) != 0:
-        for d in range(3):
-            v[d, i] *= sc[slot + d]

@@ -35,7 +35,7 @@ def _signatures(prec):
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     pair_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     pair_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
-    group = groups.signatures(S, S1, S2, I1, I2, L1, i64)
+    group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64)}
     return {
         **group,
         "fill_int": [(*ctl, I1, i64, i64)],
@@ -75,7 +75,6 @@ def _signatures(prec):
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
         "virial_copy": [(A2, arr(types.float64), i64)],
-        "group_scale3": [(S2, I1, i64, i64, arr(types.float64), i64)],
         "sum_rows": [(A2, i64, i64, A2)],  # also the kinetic rows: storage == accumulator dtype
     }
 
@@ -112,13 +111,13 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms,
         "update_shifts": box_change.update_shifts, "save_box": box_change.save_box,
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
-        "group_scale3": box_change.group_scale3,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
     f.update(box_extent.make_box_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     f.update(groups.make_group_kernels(prec))
+    f.update(groups.make_fix14_kernels(prec))
     return f
 
 

@@ -12,6 +12,7 @@ from ..region import Region
 from .atoms import AtomCommands
 from .change_box import ChangeBoxCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
+from .computes import ComputeCommands
 from .data import DataCommands
 from .delete import DeleteCommands
 from .fixes import FixCommands
@@ -19,6 +20,7 @@ from .geometry import GeometryCommands
 from .interactions import InteractionCommands
 from .minimize import MinimizeCommands
 from .output import OutputCommands
+from .restart import RestartCommands
 from .run import RunCommands
 from .set_atoms import SetCommands
 from .settings import SettingsCommands
@@ -26,7 +28,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands, MinimizeCommands, ChangeBoxCommands):
+               DeleteCommands, MinimizeCommands, ComputeCommands, RestartCommands, ChangeBoxCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
