@@ -321,17 +321,18 @@ def test_refusals_of_what_does_not_model_tilt(tmp_path, extra, message):
     assert script_error(write(tmp_path, text)).endswith(message)
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_simulator_triclinic_matches_cpu():
-    import subprocess
-    import sys
-    root = os.path.dirname(INPUTS)
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-                           os.path.join(root, "tests", "cuda_sim_triclinic.py")],
-                          env=env, cwd=root, capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "1 passed" in proc.stdout
+def test_save_load_keeps_the_tilt_and_continues_bitwise(tmp_path):
+    # tests/cuda_sim_triclinic.py runs under the simulator from test_cuda_simulator.py
+    text = SMALL.replace("run 40\n", "")
+    whole = mdgpu.Simulation.from_string(text, backend="cpu").run(50)
+    first = mdgpu.Simulation.from_string(text, backend="cpu").run(20)
+    first.save(tmp_path / "s.restart")
+    resumed = mdgpu.Simulation.load(tmp_path / "s.restart", backend="cpu")
+    assert resumed.box.triclinic and (resumed.box.xy, resumed.box.xz, resumed.box.yz) == (
+        whole.box.xy, whole.box.xz, whole.box.yz)
+    resumed.run(30)
+    assert np.array_equal(resumed.positions, whole.positions)
+    assert np.array_equal(resumed.velocities, whole.velocities)
 
 
 def test_lattice_units_scale_tilts_as_lammps(tmp_path):

@@ -91,7 +91,8 @@ def capture(sim) -> tuple[dict, dict]:
         "mdgpu": version,
         "step": int(sim.step), "atime": float(sim._atime), "atimestep": int(sim._atimestep), "dt": float(sim.dt),
         "units": sim.units.name, "dimension": int(sim.dimension),
-        "box": {"boundary": [list(b) for b in st.box.boundary], "dimension": int(st.box.dimension)},
+        "box": {"boundary": [list(b) for b in st.box.boundary], "dimension": int(st.box.dimension),
+                "tilt": [float(st.box.xy), float(st.box.xz), float(st.box.yz)], "triclinic": bool(st.box.triclinic)},
         "natoms": int(st.natoms), "ntypes": int(st.ntypes),
         "groups": dict(sim.groups.names),
         "pair": pair,
@@ -116,6 +117,8 @@ def build_state(header, arrays) -> State:
     box = Box(arrays["box_lo"].copy(), arrays["box_hi"].copy(), dimension=b["dimension"],
               boundary=tuple(tuple(f) for f in b["boundary"]), pad=arrays["box_pad"].copy(),
               min_lo=arrays["box_min_lo"].copy(), min_hi=arrays["box_min_hi"].copy())
+    box.xy, box.xz, box.yz = b.get("tilt", (0.0, 0.0, 0.0))  # older files: orthogonal
+    box.triclinic = bool(b.get("triclinic", False))
     per_atom = {name: np.ascontiguousarray(arrays[name]).copy() for name in PER_ATOM}
     return State(box=box, ntypes=header["ntypes"], mass=arrays["mass"].copy(),
                  mass_set=arrays["mass_set"].copy(), **per_atom)
