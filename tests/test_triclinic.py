@@ -166,6 +166,9 @@ def test_refusals_match_lammps(tmp_path, text, message):
 
 
 def test_not_supported_one_liners(tmp_path):
+    assert script_error(write(tmp_path, "units lj\nboundary p p f\nlattice fcc 0.8\nregion box prism 0 3 0 3 0 3 0.5 0 0\n"
+                                        "create_box 1 box\nfix w all wall/lj93 zlo EDGE 1 1 2.5\n")).endswith(
+        "fix wall/lj93 in a triclinic box is not supported by mdgpu")
     assert script_error(write(tmp_path, BOX + "change_box all x volume\n")).endswith(
         "change_box volume is not supported by mdgpu")
     assert script_error(write(tmp_path, "units lj\nboundary p s p\nregion box prism 0 4 0 4 0 4 1 0 0 units box\n"

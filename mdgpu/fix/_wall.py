@@ -94,6 +94,8 @@ class FixWallBase(Fix):
     def at_definition(self, sim, spacing):
         """LAMMPS's checks and scaling when the fix is defined."""
         box = sim.state.box
+        if box.triclinic:
+            raise NotSupportedError(f"fix {self.style} in a triclinic box is not supported by mdgpu")
         for face, *_ in self.walls:
             if face >= 4 and box.dimension == 2:
                 raise MdgpuError("Cannot use fix wall zlo/zhi for a 2d simulation")
