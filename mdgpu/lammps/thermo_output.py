@@ -15,9 +15,11 @@ import re
 from ..compute.base import NOTHING, Demand
 from ..errors import MdgpuError, NotSupportedError
 from ..reporting import Reporter
+from ..state import cell_parameters
 from . import log as lmplog
 
 VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
+CELL_KEYWORDS = ("cella", "cellb", "cellc", "cellalpha", "cellbeta", "cellgamma")
 ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
 TEMP_KEYWORDS = ("temp", "ke", "etotal", "econserve", "enthalpy")
 PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
@@ -281,6 +283,10 @@ class ThermoContext:
             return sim.units.mv2d * float(st.per_atom_mass().sum()) / vol
         if k in ("lx", "ly", "lz"):
             return float(st.box.lengths["xyz".index(k[1])])
+        if k in ("xy", "xz", "yz"):
+            return float(getattr(st.box, k))
+        if k in CELL_KEYWORDS:
+            return cell_parameters(st.box)[CELL_KEYWORDS.index(k)]
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])

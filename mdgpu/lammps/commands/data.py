@@ -11,6 +11,7 @@ from ...state import State
 from ...textout import is_input
 from ..data_file import read_data_file, write_data_file
 from .common import _check_args
+from .geometry import box_words
 
 
 class DataCommands:
@@ -23,7 +24,7 @@ class DataCommands:
         d = read_data_file(args[0])
         if os.path.abspath(args[0]) not in self.protect:
             self.protect.append(os.path.abspath(args[0]))
-        st = State(box=self._new_box(d.lo, d.hi, "Read_data"), ntypes=d.ntypes)
+        st = State(box=self._new_box(d.lo, d.hi, "Read_data", tilt=d.tilt), ntypes=d.ntypes)
         order = np.argsort(d.ids, kind="stable")
         st.x = d.x[order].copy()
         st.v = d.v[order].copy()
@@ -42,9 +43,9 @@ class DataCommands:
         st.wrap()  # atoms outside a periodic box are mapped in, their image flags adjusted
         reset_box(st.box, st.x)  # LAMMPS shrink-wraps a read box at once
         self.sim.state = st
-        lo, hi = st.box.lo, st.box.hi
-        self.out.print(f"Reading data file ...\n  orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
-                       f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})\n  reading atoms ...\n  {st.natoms} atoms")
+        self.out.print(f"Reading data file ...\n  {box_words(st.box)}")
+        self._print_skew_warning()
+        self.out.print(f"  reading atoms ...\n  {st.natoms} atoms")
         self._box_created()
         if d.pair_coeffs:
             if self.sim.pair is None:
