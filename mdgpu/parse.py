@@ -1,35 +1,103 @@
 """Argument parsing shared by style classes and commands: numbers, flags and type ranges,
-with one-line :class:`MdgpuError` messages (the script runner adds file, line and command)."""
+with one-line :class:`MdgpuError` messages (the script runner adds file, line and command).
+
+Numbers follow LAMMPS's ``utils::numeric`` / ``inumeric`` / ``bnumeric`` / ``tnumeric``: a
+word is a number only if it is entirely decimal digits with an optional sign, point and
+exponent, so ``1_0``, ``10abc``, ``1e``, hex, ``inf`` and ``nan`` (which Python's ``float``
+and ``int`` accept) are refused with LAMMPS's messages; integers must fit LAMMPS's type
+(``int`` / ``tagint`` 32 bits, ``bigint`` 64 bits) and are never truncated."""
 from __future__ import annotations
 
 import math
+import re
 
 from .errors import MdgpuError
 
+# LAMMPS's utils::is_integer / is_double patterns (a sign, digits, an optional point and an
+# exponent with at least one digit).
+_INTEGER = re.compile(r"[+-]?[0-9]+\Z")
+_DOUBLE = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|[0-9]*\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 
-def number(word, what):
-    try:
-        v = float(word)
-    except ValueError:
-        raise MdgpuError(f"expected a number for {what}, got {word!r}") from None
-    if math.isnan(v):
-        raise MdgpuError(f"{what} must be a number, got {word!r}")
-    return v
+INT_MAX = 2**31 - 1   # LAMMPS's int and default tagint (MAXSMALLINT, MAXTAGINT)
+BIGINT_MAX = 2**63 - 1
 
 
-def finite(word, what):
-    v = number(word, what)
+def _where_text(word):
+    return "NULL or empty string" if word is None or word == "" else f"'{word}'"
+
+
+def number(word, what=None):
+    """A LAMMPS floating-point parameter (``utils::numeric``); ``what`` is kept for callers."""
+    word = None if word is None else str(word)
+    if not word or not _DOUBLE.match(word):
+        raise MdgpuError(f"Expected floating point parameter instead of {_where_text(word)} "
+                         "in input script or data file")
+    v = float(word)
     if math.isinf(v):
-        raise MdgpuError(f"{what} must be finite, got {word!r}")
+        raise MdgpuError(f"Floating point number {word} in input script or data file is out of range")
     return v
 
 
-def integer(word, what):
-    try:
-        return int(word)
-    except ValueError:
-        pass
-    raise MdgpuError(f"expected an integer for {what}, got {word!r}")
+def finite(word, what=None):
+    """As :func:`number` (LAMMPS's numbers are always finite)."""
+    return number(word, what)
+
+
+def _integer(word, lo, hi):
+    word = None if word is None else str(word)
+    if not word or not _INTEGER.match(word):
+        raise MdgpuError(f"Expected integer parameter instead of {_where_text(word)} "
+                         "in input script or data file")
+    v = int(word)
+    if not lo <= v <= hi:
+        raise MdgpuError(f"Integer {word} in input script or data file is out of range")
+    return v
+
+
+def integer(word, what=None):
+    """A LAMMPS ``int`` parameter (``utils::inumeric``): 32-bit signed."""
+    return _integer(word, -INT_MAX - 1, INT_MAX)
+
+
+def tagint(word, what=None):
+    """An atom id (``utils::tnumeric``, LAMMPS's default 32-bit tagint)."""
+    return _integer(word, -INT_MAX - 1, INT_MAX)
+
+
+def bigint(word, what=None):
+    """A step count or timestep (``utils::bnumeric``): 64-bit signed."""
+    return _integer(word, -BIGINT_MAX - 1, BIGINT_MAX)
+
+
+def seed(word, what):
+    """A random seed LAMMPS requires positive (``inumeric`` then ``seed <= 0`` refused);
+    ``what`` is the whole refusal, e.g. ``"Illegal velocity create seed argument"``."""
+    s = integer(word)
+    if s <= 0:
+        raise MdgpuError(f"{what}: {word}")
+    return s
+
+
+def steps(word, what="run"):
+    """A run length: a bigint that LAMMPS then bounds to a 32-bit int (``Too many timesteps``
+    otherwise: the step counter and per-run loops are int)."""
+    n = bigint(word)
+    if n < 0 or n > INT_MAX:
+        raise MdgpuError(f"Invalid {what} command N value: {word}")
+    return n
+
+
+def nargs(args, n, cmd):
+    """LAMMPS's ``Illegal CMD command: expected N argument(s) but found M`` for a fixed count."""
+    if len(args) != n:
+        raise MdgpuError(f"Illegal {cmd} command: expected {n} argument{'s' if n != 1 else ''} "
+                         f"but found {len(args)}")
+
+
+def illegal(args, lo, hi, cmd):
+    """LAMMPS's plain ``Illegal CMD command`` unless ``lo <= len(args) <= hi``."""
+    if not lo <= len(args) <= hi:
+        raise MdgpuError(f"Illegal {cmd} command")
 
 
 def yesno(word, what):

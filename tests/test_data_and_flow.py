@@ -145,7 +145,7 @@ def test_bad_data_files(tmp_cwd):
         "style": (head + "Atoms # full\n\n1 1 1 0 0 0 0\n2 1 1 0 1 1 1\n", "data.bad:10: atom style full is not supported by mdgpu (only atomic)"),
         "short": (head + "Atoms\n\n1 1 0.5 0.5 0.5\n", "data.bad: section Atoms ends after 1 of 2 lines"),
         "type": (head + "Atoms\n\n1 1 0.5 0.5 0.5\n2 3 1 1 1\n", "data.bad:13: atom type 3 is out of range 1-1"),
-        "nan": (head + "Atoms\n\n1 1 0.5 nan 0.5\n2 1 1 1 1\n", "data.bad:12: numbers must be finite, got 'nan'"),
+        "nan": (head + "Atoms\n\n1 1 0.5 nan 0.5\n2 1 1 1 1\n", "data.bad:12: Expected floating point parameter instead of 'nan' in input script or data file"),
     }
     for name, (data, message) in cases.items():
         (tmp_cwd / "data.bad").write_text(data)

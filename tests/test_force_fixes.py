@@ -151,7 +151,7 @@ REFUSALS = [
     ("fix 2 all setforce v_fx 0.0 0.0", "fix setforce with a variable force (v_fx) is not supported by mdgpu"),
     ("fix 2 all setforce 0.0 0.0 0.0 region r", "fix setforce keyword region is not supported by mdgpu"),
     ("fix 2 all setforce 0.0 0.0", "missing arguments (usage: fix ID GROUP setforce fx fy fz [region ID])"),
-    ("fix 2 all setforce 0.0 abc 0.0", "expected a number for fy, got 'abc'"),
+    ("fix 2 all setforce 0.0 abc 0.0", "Expected floating point parameter instead of 'abc' in input script or data file"),
     ("fix 2 all setforce 0.0 0.0 0.0 every 2",
      "unknown keyword every (usage: fix ID GROUP setforce fx fy fz [region ID])"),
     ("fix 2 all addforce NULL 0.0 0.0", "fix addforce takes a number for fx, not NULL"),

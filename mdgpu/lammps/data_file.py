@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import parse
 from ..errors import MdgpuError
 
 HEADER_COUNTS = ("atoms", "atom types", "bonds", "angles", "dihedrals", "impropers", "bond types",
@@ -57,7 +58,14 @@ def read_data_file(path: str) -> DataFile:
         words = text.split()
         rest = " ".join(words[1:])
         if rest in HEADER_COUNTS:
-            n = _int(words[0], path, k, rest)
+            if not parse._INTEGER.match(words[0]) or words[0].startswith("-"):
+                # LAMMPS's header patterns take digits only: a negative count is no header line
+                raise MdgpuError(f"{path}:{k + 1}: Unknown identifier in data file: {text}")
+            n = _big(words[0], path, k)
+            if rest == "atoms" and n > parse.INT_MAX:
+                raise MdgpuError(f"{path}:{k + 1}: System in data file is too big")
+            if rest == "atom types":
+                n = _int(words[0], path, k, rest)
             if rest == "atoms":
                 d.natoms = n
             elif rest == "atom types":
@@ -114,6 +122,8 @@ def read_data_file(path: str) -> DataFile:
             k += 1
         if name == "Masses":
             for ln, w in rows:
+                if len(w) != 2:
+                    raise MdgpuError(f"{path}:{ln + 1}: Invalid format in Masses section of data file: {' '.join(w)}")
                 t = _int(w[0], path, ln, "type")
                 _check_type(t, d.ntypes, path, ln)
                 d.masses[t] = _float(w[1], path, ln)
@@ -134,18 +144,23 @@ def read_data_file(path: str) -> DataFile:
             types = np.empty(count, dtype=np.int32)
             x = np.empty((count, 3))
             image = np.zeros((count, 3), dtype=np.int32)
+            ncol = len(rows[0][1]) if rows else 5
             for n, (ln, w) in enumerate(rows):
-                if len(w) not in (5, 8):
-                    raise MdgpuError(f"{path}:{ln + 1}: an atomic Atoms line has 5 or 8 values "
-                                     f"(id type x y z [ix iy iz]), got {len(w)}")
+                # LAMMPS: every line has the first line's count, 5 or 8 (id type x y z [ix iy iz])
+                if len(w) != ncol or ncol not in (5, 8):
+                    raise MdgpuError(f"{path}:{ln + 1}: Incorrect format in Atoms section of data file: "
+                                     f"{' '.join(w)}")
                 ids[n] = _int(w[0], path, ln, "atom id")
+                if ids[n] <= 0:
+                    raise MdgpuError(f"{path}:{ln + 1}: Invalid atom ID {ids[n]} in line {n + 1} of Atoms "
+                                     "section of data file")
                 types[n] = _int(w[1], path, ln, "type")
                 _check_type(int(types[n]), d.ntypes, path, ln)
                 x[n] = [_float(c, path, ln) for c in w[2:5]]
                 if len(w) == 8:
                     image[n] = [_int(c, path, ln, "image flag") for c in w[5:8]]
-            if len(np.unique(ids)) != count or (count and ids.min() < 1):
-                raise MdgpuError(f"{path}: atom ids must be unique positive integers")
+            if len(np.unique(ids)) != count:
+                raise MdgpuError(f"{path}: Duplicate atom IDs exist")
             d.ids, d.types, d.x, d.image = ids, types, x, image
         else:  # Velocities
             if not have_atoms:
@@ -153,6 +168,9 @@ def read_data_file(path: str) -> DataFile:
             where = {int(a): n for n, a in enumerate(d.ids)}
             v = np.zeros((count, 3))
             for ln, w in rows:
+                if len(w) != 4:
+                    raise MdgpuError(f"{path}:{ln + 1}: Incorrect format in Velocities section of data file: "
+                                     f"{' '.join(w)}")
                 a = _int(w[0], path, ln, "atom id")
                 if a not in where:
                     raise MdgpuError(f"{path}:{ln + 1}: velocity for unknown atom id {a}")
@@ -169,20 +187,25 @@ def read_data_file(path: str) -> DataFile:
 
 
 def _int(word, path, ln, what):
+    """A 32-bit integer of line ``ln`` (0-based), with LAMMPS's message and the place."""
     try:
-        return int(word)
-    except ValueError:
-        raise MdgpuError(f"{path}:{ln + 1}: expected an integer for {what}, got {word!r}") from None
+        return parse.integer(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
+
+
+def _big(word, path, ln):
+    try:
+        return parse.bigint(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
 
 
 def _float(word, path, ln):
     try:
-        v = float(word)
-    except ValueError:
-        raise MdgpuError(f"{path}:{ln + 1}: expected a number, got {word!r}") from None
-    if not np.isfinite(v):
-        raise MdgpuError(f"{path}:{ln + 1}: numbers must be finite, got {word!r}")
-    return v
+        return parse.number(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
 
 
 def _check_type(t, ntypes, path, ln):

@@ -3,8 +3,7 @@ refusals (the wording of LAMMPS's messages, including its "Illegal fix_modify co
 unknown min_modify keyword)."""
 from __future__ import annotations
 
-import math
-
+from ... import parse
 from ...errors import MdgpuError, NotSupportedError
 from ...minimize import MinSettings, minimize, styles
 from ...minimize.settings import INTEGRATORS, LINES, NORMS
@@ -18,20 +17,11 @@ YESNO = {"yes": True, "on": True, "true": True, "1": True, "no": False, "off": F
 
 
 def _numeric(word):
-    try:
-        v = float(word)
-    except ValueError:
-        v = math.nan
-    if math.isnan(v) or word.lower() in ("inf", "-inf", "+inf", "infinity", "-infinity"):
-        raise MdgpuError(f"Expected floating point parameter instead of '{word}' in input script or data file")
-    return v
+    return parse.number(word)
 
 
 def _inumeric(word):
-    try:
-        return int(word)
-    except ValueError:
-        raise MdgpuError(f"Expected integer parameter instead of '{word}' in input script or data file") from None
+    return parse.integer(word)
 
 
 def _logical(word):
