@@ -16,6 +16,7 @@ of 64 checkpoints is about 220 MB at 32k atoms (``memory_bytes`` reports it).
 from __future__ import annotations
 
 import copy
+import math
 import threading
 import time
 from dataclasses import dataclass, field
@@ -182,18 +183,32 @@ class Interactive:
             return ch
 
     def set_temperature(self, t):
-        """New thermostat target (nvt, langevin, temp/rescale) from this step on."""
-        return self._record("temperature", float(t))
+        """New thermostat target (nvt, langevin, temp/rescale) from this step on; t >= 0
+        (a negative target is refused, as LAMMPS's fixes refuse it, never read as "off")."""
+        t = _real(t, "temperature")
+        if t < 0.0:
+            raise MdgpuError(f"thermostat target temperature must not be negative, got {t:g}")
+        return self._record("temperature", t)
 
     def set_timestep(self, dt):
-        return self._record("timestep", float(dt))
+        dt = _real(dt, "timestep")
+        if dt <= 0.0:
+            raise MdgpuError("timestep must be positive")
+        return self._record("timestep", dt)
 
     def set_pair(self, i, j, epsilon, sigma):
         """New LJ epsilon/sigma of type pair (i, j); its cutoff stays."""
-        return self._record("pair", int(i), int(j), float(epsilon), float(sigma))
+        i, j = _type_index(i, self.sim), _type_index(j, self.sim)
+        epsilon, sigma = _real(epsilon, "epsilon"), _real(sigma, "sigma")
+        if epsilon < 0.0 or sigma <= 0.0:
+            raise MdgpuError(f"epsilon must not be negative and sigma must be positive, got {epsilon:g} {sigma:g}")
+        return self._record("pair", i, j, epsilon, sigma)
 
     def rescale_velocities(self, factor):
-        return self._record("rescale", float(factor))
+        factor = _real(factor, "velocity factor")
+        if factor < 0.0:
+            raise MdgpuError(f"velocity factor must not be negative, got {factor:g}")
+        return self._record("rescale", factor)
 
     def thermostat(self, on: bool):
         """Switch thermostat fixes off (parked; nvt's atoms keep moving under nve) or back on."""
@@ -436,3 +451,22 @@ class LiveView:
         self.image.value = render_png(frame, color=self.color)
         self.thermo_plot.value = render_thermo_png(self.temps)
         self.label.value = f"step {frame.step}, T = {frame.temperature:.3f}"
+
+
+def _real(value, what):
+    """A finite real setter argument (bools and strings refused: they are caller mistakes)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise MdgpuError(f"{what} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise MdgpuError(f"{what} must be finite, got {value!r}")
+    return value
+
+
+def _type_index(value, sim):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise MdgpuError(f"atom type must be an integer, got {value!r}")
+    ntypes = sim.state.ntypes if sim.state is not None else 0
+    if not 1 <= int(value) <= ntypes:
+        raise MdgpuError(f"atom type {value} is out of range 1-{ntypes}")
+    return int(value)

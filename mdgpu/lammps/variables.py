@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import re
 
+from .. import parse
 from ..errors import MdgpuError
 
 NAME_RE = re.compile(r"^[A-Za-z0-9_]+$")
@@ -191,10 +192,7 @@ class Variables:
             nums = args[:-1] if pad else args
             if len(nums) not in (1, 2):
                 raise MdgpuError("variable loop needs N or N1 N2 [pad]")
-            try:
-                bounds = [int(w) for w in nums]
-            except ValueError:
-                raise MdgpuError(f"variable loop bounds must be integers, got {' '.join(nums)}") from None
+            bounds = [parse.integer(w) for w in nums]  # LAMMPS's inumeric: 1_0, 1e3 refused
             lo, hi = (1, bounds[0]) if len(bounds) == 1 else bounds
             if lo < 0 or hi < lo:
                 raise MdgpuError(f"invalid variable loop range {lo} {hi}")

@@ -6,6 +6,7 @@ import numpy as np
 from ...errors import MdgpuError, NotSupportedError
 from ..velocity import (scale_to, velocity_create, velocity_ramp, velocity_set, zero_momentum,
                         zero_rotation)
+from ...parse import nargs
 from .common import _check_args, _finite, _int, _yesno, type_bounds
 
 LOGICAL = ("<", "<=", ">", ">=", "==", "!=", "<>")
@@ -50,7 +51,7 @@ def _int_list_members(values, args, what):
 
 class AtomCommands:
     def cmd_mass(self, args):
-        _check_args(args, 2, "mass TYPE VALUE")
+        nargs(args, 2, "mass")
         st = self._need_box()
         lo, hi = type_bounds(args[0], st.ntypes)
         m = _finite(args[1], "mass")

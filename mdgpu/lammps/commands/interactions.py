@@ -4,6 +4,7 @@ from __future__ import annotations
 from ... import styles
 from .. import known_names
 from ...errors import MdgpuError, NotSupportedError
+from ...parse import nargs
 from .common import _check_args, _finite, _int, _yesno
 
 
@@ -56,7 +57,7 @@ class InteractionCommands:
             k += 2
 
     def cmd_neighbor(self, args):
-        _check_args(args, 2, "neighbor SKIN bin")
+        nargs(args, 2, "neighbor")
         skin = _finite(args[0], "skin")
         if skin < 0.0:
             raise MdgpuError(f"skin must not be negative, got {args[0]}")

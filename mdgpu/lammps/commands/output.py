@@ -4,12 +4,13 @@ from __future__ import annotations
 from ...errors import MdgpuError, NotSupportedError
 from .. import dump as dumps
 from .. import log as lmplog
+from ...parse import illegal
 from .common import THERMO_UNSUPPORTED_PREFIX, _check_args, _int, _yesno
 
 
 class OutputCommands:
     def cmd_thermo(self, args):
-        _check_args(args, 1, "thermo N")
+        illegal(args, 1, 1, "thermo")
         n = _int(args[0], "thermo interval")
         if n < 0:
             raise MdgpuError(f"thermo interval must not be negative, got {n}")
@@ -59,6 +60,8 @@ class OutputCommands:
         did, group, style = args[0], args[1], args[2]
         bit = self._group(group)
         every = _int(args[3], "dump interval")
+        if every <= 0:
+            raise MdgpuError(f"Invalid dump frequency {every}")
         path = args[4]
         if any(d.id == did for d in self.sim.dumps):
             raise MdgpuError(f"dump ID {did} is already in use (undump it first)")

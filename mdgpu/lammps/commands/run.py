@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 from ...errors import MdgpuError, NotSupportedError
+from ...parse import BIGINT_MAX, INT_MAX, bigint
 from .common import _check_args, _int, _yesno
 
 
 class RunCommands:
     def cmd_reset_timestep(self, args):
         _check_args(args, 1, "reset_timestep N")
-        n = _int(args[0], "timestep")
+        n = bigint(args[0], "timestep")
         if n < 0:
             raise MdgpuError(f"timestep must not be negative, got {n}")
         if len(args) > 1:
@@ -18,7 +19,7 @@ class RunCommands:
     def cmd_run(self, args):
         _check_args(args, 1, "run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmd ...]")
         self._need_box()
-        n = _int(args[0], "number of steps")
+        n = bigint(args[0], "number of steps")
         k = 1
         upto = False
         start = stop = None
@@ -49,9 +50,9 @@ class RunCommands:
                 elif key == "post":
                     post = _yesno(args[k + 1], key)
                 elif key == "start":
-                    start = _int(args[k + 1], "start step")
+                    start = bigint(args[k + 1], "start step")
                 else:
-                    stop = _int(args[k + 1], "stop step")
+                    stop = bigint(args[k + 1], "stop step")
                 k += 2
                 continue
             raise MdgpuError(f"unknown run keyword {key}")
@@ -61,6 +62,11 @@ class RunCommands:
                 raise MdgpuError("run upto a step before the current one")
         elif n < 0:
             raise MdgpuError(f"number of steps must not be negative, got {n}")
+        if n > INT_MAX:
+            # LAMMPS reads N as a bigint and refuses a run longer than a 32-bit int
+            raise MdgpuError(f"Invalid run command N value: {args[0]}")
+        if self.sim.step + n > BIGINT_MAX:
+            raise MdgpuError("Too many timesteps")
         if start is not None and start < 0 or stop is not None and stop < 0:
             raise MdgpuError("run start and stop must not be negative")
         if self.skip_runs:

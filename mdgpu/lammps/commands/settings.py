@@ -7,13 +7,13 @@ from ...domain import set_initial_box
 from ...errors import MdgpuError, NotSupportedError
 from ...state import BOUNDARY_STYLES, Box
 from ...units import UNITS
+from ...parse import illegal, nargs
 from .common import _check_args, _finite
 
 
 class SettingsCommands:
     def cmd_units(self, args):
-        if len(args) != 1:
-            raise MdgpuError(f"expected 1 argument but found {len(args)}")
+        nargs(args, 1, "units")
         self._no_box("units")
         if args[0] not in UNITS:
             raise MdgpuError(f"unknown units style {args[0]}")
@@ -26,6 +26,8 @@ class SettingsCommands:
 
     def cmd_atom_style(self, args):
         _check_args(args, 1, "atom_style atomic")
+        if args[0] == "atomic" and len(args) > 1:
+            raise MdgpuError("Invalid atom_style command")
         self._no_box("atom_style")
         if args[0] != "atomic":
             raise NotSupportedError(f"atom_style {args[0]} is not supported by mdgpu (only atomic)")
@@ -72,17 +74,20 @@ class SettingsCommands:
 
     def cmd_newton(self, args):
         _check_args(args, 1, "newton on|off")
-        if args[0] not in ("on", "off"):
-            raise MdgpuError(f"expected on or off, got {args[0]!r}")
+        illegal(args, 1, 2, "newton")  # LAMMPS: one setting, or pair and bond settings
+        for word in args:
+            if word not in ("on", "off"):
+                raise MdgpuError(f"expected on or off, got {word!r}")
 
     def cmd_echo(self, args):
         _check_args(args, 1, "echo none|screen|log|both")
+        nargs(args, 1, "echo")
         if args[0] not in ("none", "screen", "log", "both"):
             raise MdgpuError(f"expected none, screen, log or both, got {args[0]!r}")
         self.echo = self.sim.output.echo_to = args[0]
 
     def cmd_timestep(self, args):
-        _check_args(args, 1, "timestep DT")
+        illegal(args, 1, 1, "timestep")
         dt = _finite(args[0], "timestep")
         if dt <= 0.0:
             raise MdgpuError(f"timestep must be positive, got {args[0]}")
@@ -95,5 +100,10 @@ class SettingsCommands:
     def cmd_print(self, args):
         _check_args(args, 1, "print TEXT")
         text = args[0]
+        for k in range(1, len(args), 2):
+            # LAMMPS's print keywords; mdgpu writes the text to screen and log only
+            if args[k] in ("file", "append", "screen", "universe"):
+                raise NotSupportedError(f"print keyword {args[k]} is not supported by mdgpu")
+            raise MdgpuError(f"Unknown print keyword: {args[k]}")
         from ..reader import substitute
         self.out.print(substitute(text, self.vars.text, self.vars.evaluate_formula))
