@@ -165,6 +165,7 @@ class Variables:
         if not NAME_RE.match(name):
             raise MdgpuError(f"variable name {name!r} must be alphanumeric or underscore characters")
         if style == "delete":
+            parse.nargs([name, style, *args], 2, "variable delete")
             self.vars.pop(name, None)
             return
         if style == "index":

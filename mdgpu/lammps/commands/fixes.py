@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ... import styles
 from ...errors import MdgpuError, NotSupportedError
+from ...parse import illegal
 from .common import LAMMPS_FIXES, _check_args
 
 
@@ -31,6 +32,7 @@ class FixCommands:
 
     def cmd_unfix(self, args):
         _check_args(args, 1, "unfix ID")
+        illegal(args, 1, 1, "unfix")
         n = len(self.sim.fixes)
         self.sim.fixes = [f for f in self.sim.fixes if f.id != args[0]]
         if len(self.sim.fixes) == n:
