@@ -325,8 +325,23 @@ for text, reason in [
 # a formula deep or long enough to exhaust a recursive evaluator
 add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
     xfail="iosafety branch (formula evaluator limits)")
-add("syntax", "script", "variable a equal " + "+".join(["1"] * 20000) + "\nprint \"${a}\"", ok(),
-    xfail="iosafety branch (formula evaluator limits)")
+add("syntax", "script", "variable a equal " + "+".join(["1"] * 20000) + "\nprint \"${a}\"", ok())
+
+for text, reason in [("dump 1 all custom 1 d.lammpstrj id x\ndump_modify 1 thresh x > 1_0", E_FLOAT.format("1_0")),
+                     ("region r2 sphere 0 0 0 1_0", E_FLOAT.format("1_0")),
+                     ("lattice fcc 0.8 orient x 1_0 0 0", E_INT.format("1_0")),
+                     ("lattice fcc 0.8 origin 0.5 1_0 0", E_FLOAT.format("1_0")),
+                     ("group g id <> 1 1_0", E_INT.format("1_0")), ("set atom 1*1_0 x 1", ""),
+                     ("fix 2 all momentum 1 linear 1 1 1_0", E_INT.format("1_0")),
+                     ("fix 2 all wall/reflect xlo 1_0", E_FLOAT.format("1_0")),
+                     ("displace_atoms all random 1 1 1 1_0", E_INT.format("1_0")),
+                     ("run 5 every 1_0 NULL", E_INT.format("1_0")),
+                     ("velocity all ramp vx 0 1_0 z 0 1", E_FLOAT.format("1_0"))]:
+    add("numbers", "script", text, err(reason), lammps=True)
+# script.py's flow commands (the iosafety helper's file): LAMMPS checks quit's argument and exits with it
+for text in ("quit 1 2", "quit x", "quit 1_0"):
+    add("syntax", "script", text, err(""), lammps=True, xfail="iosafety branch (script.py: quit arguments)")
+add("syntax", "script", "quit 3", ("exit", 3), xfail="iosafety branch (script.py: quit N exit status)")
 
 # --- data files (reading side) ----------------------------------------------------------------
 DATA = [
@@ -420,8 +435,7 @@ for text, reason in [
 # mdgpu wraps them and prints E_pair 0 and a constant Temp on every later row.
 add("physics", "script", "timestep 100\nrun 6", err(""),
     xfail="lead (simulation.py): atoms moving more than a box length per step are wrapped, not lost")
-add("physics", "script", "pair_coeff 1 1 1.0 1e30\nrun 1", err(""),
-    xfail="iosafety branch (overflow blamed on the timestep)")
+add("physics", "script", "pair_coeff 1 1 1.0 1e30\nrun 1", err(""))  # one line (its wording: iosafety)
 add("physics", "script", "run 0", ok(same_as("run 0")))
 add("physics", "script", "velocity all create 0.0 5\nrun 5", ok())
 

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from .. import parse
 from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 
@@ -205,10 +206,7 @@ class TextDump(Dump):
             return
         if op not in THRESH_OPS:
             raise MdgpuError(f"Invalid dump_modify thresh operator {op}")
-        try:
-            v = float(value)
-        except ValueError:
-            raise MdgpuError(f"expected a number for dump_modify thresh value, got {value!r}") from None
+        v = parse.number(value)  # LAMMPS's numeric: 1_0, inf, nan refused
         self.thresholds.append((Column(attribute, self.sim), THRESH_OPS[op], v))
 
     def set_format(self, kind, fmt):
