@@ -282,6 +282,16 @@ ILLEGAL = [
     ("compute 1 all msd junk", ""),
     ("compute 1 all pe/atom junk", ""),
     ("compute 1 all stress/atom", ""),
+    ("group g empty junk", "Illegal group empty command"),
+    ("group g intersect all", "Illegal group intersect command: missing argument(s)"),
+    ("group g subtract all", "Illegal group subtract command: missing argument(s)"),
+    ("group g type 1\ngroup g delete junk", "Illegal group delete command: too many arguments"),
+    ("variable a index 1 2\nnext a nope", ""),
+    ("clear junk", ""),
+    ("label a b", ""),
+    ("log l.log junk", ""),
+    ("include a.in b.in", ""),
+    ("jump SELF a b", ""),
 ]
 for line, reason in ILLEGAL:
     add("syntax", "script", line, err(reason), lammps=True)

@@ -66,6 +66,8 @@ class AtomCommands:
         name, style, rest = args[0], args[1], args[2:]
         groups = self.sim.groups
         if style == "delete":
+            if rest:
+                raise MdgpuError("Illegal group delete command: too many arguments")
             groups.delete(name, st)
             return
         if name == "all":
@@ -78,9 +80,12 @@ class AtomCommands:
             _check_args(rest, 1, "group NAME region REGION")
             sel = self._region(rest[0]).contains(st.x)
         elif style == "empty":
+            if rest:
+                raise MdgpuError("Illegal group empty command")
             sel = np.zeros(st.natoms, dtype=bool)
         elif style in ("union", "subtract", "intersect"):
-            _check_args(rest, 1 if style != "subtract" else 2, f"group NAME {style} GROUP ...")
+            if len(rest) < (1 if style == "union" else 2):  # LAMMPS: intersect and subtract take two
+                raise MdgpuError(f"Illegal group {style} command: missing argument(s)")
             masks = [st.in_group(groups.bit(g)) for g in rest]
             if style == "union":
                 sel = np.logical_or.reduce(masks)
