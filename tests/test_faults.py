@@ -386,7 +386,7 @@ DATA = [
     (DATA_HEAD.replace("2 atoms", "-2 atoms"), "Unknown identifier in data file: -2 atoms"),
     (DATA_HEAD.replace("1 atom types", "-1 atom types"), "Unknown identifier in data file: -1 atom types"),
     (DATA_HEAD.replace("2 atoms", "1_0 atoms"), "Unknown identifier in data file: 1_0 atoms"),
-    (DATA_HEAD.replace("2 atoms", "3000000000 atoms"), "System in data file is too big"),
+    (DATA_HEAD.replace("2 atoms", "3000000000 atoms"), "3000000000 atoms: more than 32-bit atom ids allow"),
     (DATA_HEAD.replace("2 atoms", "99999999999999999999 atoms"), E_RANGE.format("99999999999999999999")),
     (DATA_HEAD.replace("1 atom types", "3000000000 atom types"), E_RANGE.format("3000000000")),
     (DATA_HEAD.replace("0 3 xlo xhi", "0 3 xlo xhi junk"), "unknown header line"),
@@ -396,7 +396,7 @@ DATA = [
     (DATA_HEAD + "Velocities\n\n1 0 0 0\n2 0 0 0\n\n" + ATOMS, "the Velocities section must follow"),
 ]
 for text, reason in DATA:
-    add("files", "data", text, err(reason))
+    add("files", "data", text, err(reason), lammps=True)
 
 
 def velocities_are(expected):
@@ -818,22 +818,31 @@ def test_fault_suite(tmp_path, record_property):
         assert grand[outcome] == 0, outcome
 
 
+# expectations written in LAMMPS's words: LAMMPS's message must start with them
+LAMMPS_WORDING = ("Expected ", "Integer ", "Floating ", "Illegal ", "Invalid ", "Incorrect ", "Duplicate ",
+                  "Unknown identifier")
+
+
 def _lammps_cases():
-    return [c for c in CASES if c.lammps and not c.xfail and c.kind == "script"]
+    return [c for c in CASES if c.lammps and not c.xfail and c.kind in ("script", "data")]
 
 
-def test_lammps_agrees():
+def test_lammps_agrees(tmp_path):
     """The expectations of the number, count and accepted-form cases are LAMMPS's behaviour."""
     from mdgpu.lammps_engine import new_lammps
     disagreements = []
     for case in _lammps_cases():
         text = (HEAD if case.head else "") + case.payload + "\n"
+        if case.kind == "data":
+            (tmp_path / "case.data").write_text(case.payload)
+            text = (f"units lj\nread_data {tmp_path / 'case.data'}\npair_style lj/cut 1.0\n"
+                    "pair_coeff 1 1 1.0 1.0\nrun 0\n")
         lmp = new_lammps()
         try:
             lmp.commands_string(text.replace("d.lammpstrj", os.devnull))
             message = None
         except Exception as exc:  # the lammps module raises its own exception type
-            message = str(exc).strip().splitlines()[0].removeprefix("ERROR: ").split(" (src/")[0]
+            message = re.sub(r"^ERROR( on proc \d+)?: ", "", str(exc).strip().splitlines()[0]).split(" (src/")[0]
         finally:
             lmp.close()
         if case.expect[0] == "ok":
@@ -841,7 +850,6 @@ def test_lammps_agrees():
                 disagreements.append(f"{case.name}: LAMMPS refuses it: {message}")
         elif message is None:
             disagreements.append(f"{case.name}: LAMMPS accepts it")
-        elif case.expect[1].startswith(("Expected ", "Integer ", "Floating ", "Illegal ", "Invalid ")) \
-                and message != case.expect[1]:
+        elif case.expect[1].startswith(LAMMPS_WORDING) and not message.startswith(case.expect[1]):
             disagreements.append(f"{case.name}: LAMMPS says {message!r}")
     assert not disagreements, "\n".join(disagreements)

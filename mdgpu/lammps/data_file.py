@@ -63,7 +63,8 @@ def read_data_file(path: str) -> DataFile:
                 raise MdgpuError(f"{path}:{k + 1}: Unknown identifier in data file: {text}")
             n = _big(words[0], path, k)
             if rest == "atoms" and n > parse.INT_MAX:
-                raise MdgpuError(f"{path}:{k + 1}: System in data file is too big")
+                raise MdgpuError(f"{path}:{k + 1}: {n} atoms: more than 32-bit atom ids allow "
+                                 f"({parse.INT_MAX}, LAMMPS's default tagint)")
             if rest == "atom types":
                 n = _int(words[0], path, k, rest)
             if rest == "atoms":
