@@ -5,7 +5,7 @@ Numbers follow LAMMPS's ``utils::numeric`` / ``inumeric`` / ``bnumeric`` / ``tnu
 word is a number only if it is entirely decimal digits with an optional sign, point and
 exponent, so ``1_0``, ``10abc``, ``1e``, hex, ``inf`` and ``nan`` (which Python's ``float``
 and ``int`` accept) are refused with LAMMPS's messages; integers must fit LAMMPS's type
-(``int`` / ``tagint`` 32 bits, ``bigint`` 64 bits) and are never truncated."""
+(``int`` and atom ids 32 bits, ``bigint`` 64 bits) and are never truncated."""
 from __future__ import annotations
 
 import math
@@ -59,32 +59,9 @@ def integer(word, what=None):
     return _integer(word, -INT_MAX - 1, INT_MAX)
 
 
-def tagint(word, what=None):
-    """An atom id (``utils::tnumeric``, LAMMPS's default 32-bit tagint)."""
-    return _integer(word, -INT_MAX - 1, INT_MAX)
-
-
 def bigint(word, what=None):
     """A step count or timestep (``utils::bnumeric``): 64-bit signed."""
     return _integer(word, -BIGINT_MAX - 1, BIGINT_MAX)
-
-
-def seed(word, what):
-    """A random seed LAMMPS requires positive (``inumeric`` then ``seed <= 0`` refused);
-    ``what`` is the whole refusal, e.g. ``"Illegal velocity create seed argument"``."""
-    s = integer(word)
-    if s <= 0:
-        raise MdgpuError(f"{what}: {word}")
-    return s
-
-
-def steps(word, what="run"):
-    """A run length: a bigint that LAMMPS then bounds to a 32-bit int (``Too many timesteps``
-    otherwise: the step counter and per-run loops are int)."""
-    n = bigint(word)
-    if n < 0 or n > INT_MAX:
-        raise MdgpuError(f"Invalid {what} command N value: {word}")
-    return n
 
 
 def nargs(args, n, cmd):

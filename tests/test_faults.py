@@ -773,6 +773,29 @@ def _run_proc(case, tmp):
 FAILURES = ("traceback", "hang", "silent_wrong", "data_loss", "wrong_message")
 
 
+@pytest.mark.parametrize("word,value", [(".5", 0.5), ("5.", 5.0), ("+5", 5.0), ("-5e-3", -0.005), ("1E5", 1e5),
+                                        ("007", 7.0), ("1e-400", 0.0)])
+def test_numbers_lammps_accepts(word, value):
+    from mdgpu import parse
+    assert parse.number(word) == value
+
+
+@pytest.mark.parametrize("word,value", [("+7", 7), ("-0", 0), ("2147483647", 2**31 - 1), ("-2147483648", -2**31)])
+def test_integers_lammps_accepts(word, value):
+    from mdgpu import parse
+    assert parse.integer(word) == value
+    assert parse.bigint(word) == value
+
+
+def test_bigint_bounds():
+    from mdgpu import parse
+    assert parse.bigint("9223372036854775807") == 2**63 - 1
+    with pytest.raises(mdgpu.MdgpuError, match="out of range"):
+        parse.bigint("9223372036854775808")
+    with pytest.raises(mdgpu.MdgpuError, match="out of range"):
+        parse.integer("2147483648")
+
+
 def test_enough_cases_in_every_category():
     counts = Counter(c.category for c in CASES)
     assert len(CASES) >= 250, len(CASES)
