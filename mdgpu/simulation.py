@@ -60,6 +60,18 @@ class ThermoSettings:
 FRONTENDS: dict = {}
 
 
+def _in_notebook() -> bool:
+    """True inside a Jupyter kernel (where tqdm.auto draws a widget bar with speed and ETA)."""
+    import sys
+    if "ipykernel" not in sys.modules:
+        return False
+    try:
+        from IPython import get_ipython
+        return getattr(get_ipython(), "kernel", None) is not None
+    except Exception:  # IPython absent or not started: a plain interpreter
+        return False
+
+
 class ThermoTable(dict):
     """Thermo columns (LAMMPS header names) as numpy arrays; ``plot`` draws them directly,
     ``to_pandas`` gives a DataFrame when pandas is installed."""
@@ -79,6 +91,9 @@ class RunStats:
     dangerous: int = 0
     energy_evals: int = 0
     force_evals: int = 0
+    # evaluations that tallied energy or virial, and per-atom energy/virial (asked by demand)
+    tally_evals: int = 0
+    peratom_evals: int = 0
     timers: dict = field(default_factory=dict)
 
 
@@ -114,6 +129,7 @@ class Simulation:
         self.computes: dict = {}
         self.groups = Groups()
         self.variables = None  # the script's Variables, for v_ thermo keywords
+        self.running = False  # inside run(): set-up and steps
         self._last_result = None
         self._run_start = 0
         self._loop_t0 = None
@@ -131,6 +147,9 @@ class Simulation:
         # dof_compute at init); None before the first run.
         self.temp_count = None
         self._run_lock = threading.Lock()
+        # A mdgpu.restart.Resume, set when a restart file was read: the next run's set-up
+        # continues the saved run instead of starting afresh.
+        self.resume = None
 
     @property
     def dt(self) -> float:
@@ -234,6 +253,19 @@ class Simulation:
             raise MdgpuError(f"extract_atom: unknown name {name} (one of {', '.join(arrays)})")
         return getattr(st, arrays[name])
 
+    def save(self, path) -> None:
+        """Write a restart file (mdgpu.restart's format, atomically) of the simulation now;
+        :meth:`load` and ``run`` continue it bit for bit (cpu and reference backends)."""
+        from .restart import save
+        save(self, path)
+
+    @classmethod
+    def load(cls, path, backend="auto", precision="double", threads=None, output=None, reporter=None):
+        """The Simulation a restart file holds, fixes included, ready to continue exactly."""
+        from .restart import load
+        return load(path, cls, backend=backend, precision=precision, threads=threads, output=output,
+                    reporter=reporter)
+
     @classmethod
     def from_lammps(cls, path, variables=None, backend="auto", precision="double", threads=None,
                     screen=False, log=None, skip_runs=False, progress=None):
@@ -330,6 +362,8 @@ class Simulation:
             result = self.backend.compute_forces(st, demand.energy, demand.virial)
         # Per-atom computes (pe/atom, stress/atom) read eatom/vatom of this step from here.
         self.force_result, self.force_step = result, self.step
+        self.stats.tally_evals += bool(demand.energy or demand.virial)
+        self.stats.peratom_evals += bool(demand.peratom)
         return result
 
     def _print_thermo(self, result, header=False):
@@ -410,15 +444,21 @@ class Simulation:
         when a LAMMPS script drives the run)."""
         return self.order_tracker.order(self)
 
-    def setup(self):
-        """Prepare a run: tables, lists, forces at the current step, fixes' set-up."""
+    def setup(self, resume=None):
+        """Prepare a run: tables, lists, forces at the current step, fixes' set-up.
+        ``resume`` (mdgpu.restart.Resume): continue a restart file's run (no sort, its
+        neighbour list and forces, fixes without set-up) so the run goes on bit for bit."""
         self._check_ready()
         st = self.state
         self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
+        st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
         self.backend.attach(st, self.tables, self.neighbor.skin)
-        self._rebuild(setup=True)
+        if resume is None:
+            self._rebuild(setup=True)
+        else:
+            resume.rebuild(self)
         if not all(st.box.periodic):
             self.backend.sync_to_host(st)  # the box a device backend shrink-wrapped, for the first row
         self._check_overlaps()
@@ -426,10 +466,14 @@ class Simulation:
             comp.clear()  # the state may have changed since a value was cached at this step
             comp.init(self)
         self._demanders = [c for c in (*self.fixes, *self.dumps) if hasattr(c, "demand_at")]
-        result = self._compute_forces(self._demand(self.step, True))
+        result = self._last_result = self._compute_forces(self._demand(self.step, True))
         self._check_finite(result, self.step)
+        if resume is not None:
+            resume.after_forces(self)
         # Fixes set up through the backend's group primitives: no copy to the host first.
         for fix in self.fixes:
+            if resume is not None and resume.continue_fix(self, fix):
+                continue
             if hasattr(fix, "setup"):
                 fix.setup(self)
         return result
@@ -460,6 +504,7 @@ class Simulation:
             with CompileClock() as clock:
                 return self._run(nsteps, start, stop, post, every, callback, clock)
         finally:
+            self.running = False
             self._run_lock.release()
 
     def _run(self, nsteps, start, stop, post, every, callback, clock):
@@ -482,7 +527,9 @@ class Simulation:
         self._run_start = self.step
         self._loop_t0 = None
         self.reporter.run_start(self)
-        result = self.setup()
+        self.running = True  # LAMMPS's whichflag: fixes' values are read only at their times
+        resume, self.resume = self.resume, None
+        result = self.setup(resume)
         self.stats.force_evals += 1
         self.stats.energy_evals += 1
         self._loop_t0 = time.perf_counter()
@@ -529,7 +576,7 @@ class Simulation:
             c = pc()
             cc = clock.seconds
             out = self._thermo_due(step, last_step)
-            result = self._compute_forces(self._demand(step, out))
+            result = self._last_result = self._compute_forces(self._demand(step, out))
             self.stats.force_evals += 1
             self._check_finite(result, step)
             d = pc()
@@ -582,7 +629,10 @@ class Simulation:
         return self
 
     def _progress_bar(self, nsteps):
-        show = self.progress if self.progress is not None else (self.output.screen is not None and nsteps >= 1000)
+        if self.progress is not None:
+            show = self.progress
+        else:  # by default on long runs printed to a terminal, and in a notebook (tqdm.auto's widget)
+            show = nsteps >= 1000 and (self.output.screen is not None or _in_notebook())
         if not show or nsteps == 0:
             return None
         import sys

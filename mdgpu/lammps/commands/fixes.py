@@ -5,7 +5,7 @@ from __future__ import annotations
 from ... import styles
 from ...errors import MdgpuError, NotSupportedError
 from ...parse import illegal
-from .common import LAMMPS_FIXES, _check_args
+from .common import LAMMPS_FIXES, _check_args, _yesno
 
 
 class FixCommands:
@@ -21,6 +21,8 @@ class FixCommands:
         bit = self._group(group)
         fix = cls.from_args(fid, group, bit, args[3:])
         if hasattr(fix, "at_definition"):  # checks and lattice scaling LAMMPS makes at the fix command
+            from .computes import thermo_computes
+            thermo_computes(self.sim)  # fix ave/* may name thermo_temp/press/pe, which exist from the start
             fix.at_definition(self.sim, self._lattice_scale("fix"))
         for k, f in enumerate(self.sim.fixes):
             if f.id == fid:
@@ -37,3 +39,34 @@ class FixCommands:
         self.sim.fixes = [f for f in self.sim.fixes if f.id != args[0]]
         if len(self.sim.fixes) == n:
             raise MdgpuError(f"could not find fix ID {args[0]} to delete")
+
+    def cmd_fix_modify(self, args):
+        """``fix_modify ID temp CID ...``: thermostats take their temperature from a compute
+        (fix nvt, temp/rescale, langevin); ``energy yes|no`` for the fixes whose energy LAMMPS
+        lets into pe (walls, spring, spring/self: ``energy_global_flag``); other keywords as
+        LAMMPS refuses them for fixes that do not support them (``virial yes`` of the walls
+        is not modelled: NotSupportedError)."""
+        _check_args(args, 2, "fix_modify ID keyword value ...")
+        fix = next((f for f in self.sim.fixes if f.id == args[0]), None)
+        if fix is None:
+            raise MdgpuError(f"Could not find fix_modify ID {args[0]}")
+        from .computes import thermo_computes
+        thermo_computes(self.sim)
+        k = 1
+        while k < len(args):
+            key = args[k]
+            if key == "temp" and hasattr(fix, "modify_temp"):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.modify_temp(self.sim, args[k + 1])
+            elif key == "energy" and getattr(fix, "energy_global_flag", False):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.thermo_energy = _yesno(args[k + 1], "energy")
+            elif key == "virial" and getattr(fix, "energy_global_flag", False) and fix.style.startswith("wall/"):
+                raise NotSupportedError(f"fix_modify virial of fix {fix.style} is not supported by mdgpu")
+            elif key in ("energy", "virial", "respa", "dynamic/dof", "bodyforces", "colname", "temp", "press"):
+                raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
+            else:
+                raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
+            k += 2

@@ -5,6 +5,7 @@ from ...errors import MdgpuError, NotSupportedError
 from .. import dump as dumps
 from .. import log as lmplog
 from ...parse import illegal
+from ..thermo_output import parse_reference
 from .common import THERMO_UNSUPPORTED_PREFIX, _check_args, _int, _yesno
 
 
@@ -18,20 +19,47 @@ class OutputCommands:
 
     def cmd_thermo_style(self, args):
         _check_args(args, 1, "thermo_style one|custom KEYWORDS")
+        # LAMMPS makes a new Thermo: thermo_modify temp/press go back to thermo's own computes
+        self.sim.reporter.__dict__.pop("temp_id", None)
+        self.sim.reporter.__dict__.pop("press_id", None)
         if args[0] == "one":
             self.sim.thermo_settings.keywords = lmplog.ONE
             return
         if args[0] != "custom":
             raise NotSupportedError(f"thermo_style {args[0]} is not supported by mdgpu (one or custom)")
         _check_args(args, 2, "thermo_style custom KEYWORDS")
+        args = [args[0]] + [k for kw in args[1:] for k in self._expand_thermo_wildcard(kw)]
         for kw in args[1:]:
             if kw.startswith("v_"):
                 continue  # checked when evaluated, as LAMMPS (the variable may be defined later)
+            if kw.startswith(("c_", "f_")) and "[*" not in kw and parse_reference(kw) is not None:
+                continue  # checked at the run's set-up, as LAMMPS (the compute may come later)
             if kw not in lmplog.THERMO_KEYWORDS:
                 if kw.startswith(THERMO_UNSUPPORTED_PREFIX):
                     raise NotSupportedError(f"thermo keyword {kw} is not supported by mdgpu")
                 raise MdgpuError(f"unknown thermo keyword {kw}")
         self.sim.thermo_settings.keywords = tuple(args[1:])
+
+    def _expand_thermo_wildcard(self, kw):
+        """c_ID[*] / f_ID[n*m] as LAMMPS's expand_args: one keyword per entry of the global
+        vector of a compute or fix that exists now; LAMMPS's refusal otherwise."""
+        import re
+        m = re.match(r"^([cf])_([A-Za-z0-9_]+)\[(\d*)\*(\d*)\]$", kw)
+        if m is None:
+            return [kw]
+        from .computes import thermo_computes
+        kind, rid = m.group(1), m.group(2)
+        if kind == "c":
+            obj = thermo_computes(self.sim).get(rid)
+            n = obj.size_vector if obj is not None and obj.vector_flag else 0
+        else:
+            obj = next((f for f in self.sim.fixes if f.id == rid), None)
+            n = int(getattr(obj, "size_vector", 0) or 0) if obj is not None else 0
+        if n == 0:
+            raise MdgpuError(f"Unknown keyword '{kw}' in thermo_style custom command")
+        lo = int(m.group(3)) if m.group(3) else 1
+        hi = int(m.group(4)) if m.group(4) else n
+        return [f"{kind}_{rid}[{k}]" for k in range(max(lo, 1), min(hi, n) + 1)]
 
     def cmd_thermo_modify(self, args):
         _check_args(args, 2, "thermo_modify norm yes|no")
@@ -48,11 +76,36 @@ class OutputCommands:
                 if args[k + 1] not in ("error", "warn", "ignore"):
                     raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
                 self.sim.thermo_settings.lost = args[k + 1]
-            elif key in ("lost/bond", "warn", "line", "format", "temp", "press", "every", "colname", "triclinic/general"):
+            elif key in ("temp", "press"):
+                self._thermo_modify_compute(key, args[k + 1])
+            elif key in ("lost/bond", "warn", "line", "format", "every", "colname", "triclinic/general"):
                 raise NotSupportedError(f"thermo_modify keyword {key} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown thermo_modify keyword {key}")
             k += 2
+
+    def _thermo_modify_compute(self, key, cid):
+        """thermo_modify temp|press ID (LAMMPS's Thermo::modify_params): a new temperature
+        also becomes the temperature of thermo's pressure compute."""
+        from .computes import thermo_computes
+        from ..thermo_output import thermo_compute
+        sim = self.sim
+        computes = thermo_computes(sim)
+        comp = computes.get(cid)
+        what = "temperature" if key == "temp" else "pressure"
+        if comp is None:
+            raise MdgpuError(f"Could not find thermo_modify {what} compute {cid}")
+        if not (comp.tempflag if key == "temp" else comp.pressflag):
+            raise MdgpuError(f"Thermo_modify compute {cid} does not compute {what}")
+        if key == "temp":
+            if comp.group != "all":
+                sim.reporter.warning(sim, "Temperature for thermo pressure is not for group all")
+            sim.reporter.temp_id = cid
+            press = thermo_compute(sim, "press") if sim.reporter.press_id in computes else None
+            if press is not None and hasattr(press, "reset_extra_compute_fix"):
+                press.reset_extra_compute_fix(cid)
+        else:
+            sim.reporter.press_id = cid
 
     def cmd_dump(self, args):
         _check_args(args, 5, "dump ID all atom|custom|dcd N FILE ...")
