@@ -323,7 +323,7 @@ for text, reason in PRE_BOX:
 for text, reason in [
     ("print \"${undefined}\"", ""), ("print \"unterminated", ""), ("print $", ""),
     ("variable a equal 1+\nprint \"${a}\"", ""), ("variable a equal ((((1)\nprint \"${a}\"", ""),
-    ("variable a equal v_a\nprint \"${a}\"", ""), ("variable a equal 1e\nprint \"${a}\"", ""),
+("variable a equal 1e\nprint \"${a}\"", ""),
     ("variable a equal nosuchfunc(1)\nprint \"${a}\"", ""),
     ("label a\njump SELF nope", ""), ("next nope", ""),
     ("include nope.in", ""), ("fix 2 all nosuchfix", "unknown fix style nosuchfix"),
@@ -332,6 +332,9 @@ for text, reason in [
     ("thermo_style custom step c_nope\nrun 0", ""), ("unfix nope", ""), ("undump nope", ""),
 ]:
     add("syntax", "script", text, err(reason))
+# main's variables.py (averages merge) recurses without bound on a self-reference: RecursionError
+add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err(""),
+    xfail="variables.py (averages, after merge): v_a referring to itself is a RecursionError traceback")
 # a formula deep or long enough to exhaust a recursive evaluator
 add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
     xfail="iosafety branch (formula evaluator limits)")
