@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from .. import parse
 from ..errors import MdgpuError
 
 NAME_RE = re.compile(r"^[A-Za-z0-9_]+$")
@@ -382,6 +383,7 @@ class Variables:
         if not NAME_RE.match(name):
             raise MdgpuError(f"variable name {name!r} must be alphanumeric or underscore characters")
         if style == "delete":
+            parse.nargs([name, style, *args], 2, "variable delete")
             self.vars.pop(name, None)
             return
         if style == "index":
@@ -409,10 +411,7 @@ class Variables:
             nums = args[:-1] if pad else args
             if len(nums) not in (1, 2):
                 raise MdgpuError("variable loop needs N or N1 N2 [pad]")
-            try:
-                bounds = [int(w) for w in nums]
-            except ValueError:
-                raise MdgpuError(f"variable loop bounds must be integers, got {' '.join(nums)}") from None
+            bounds = [parse.integer(w) for w in nums]  # LAMMPS's inumeric: 1_0, 1e3 refused
             lo, hi = (1, bounds[0]) if len(bounds) == 1 else bounds
             if lo < 0 or hi < lo:
                 raise MdgpuError(f"invalid variable loop range {lo} {hi}")
