@@ -606,16 +606,16 @@ add("threads", "api", "two threads call sim.run()", ok())
 API["two threads call sim.run()"] = _two_threads
 api_case("interactive thread error reaches wait()", _play_error, err(""),
          xfail="threads: play()/wait() re-raise not built (issue 16 'Threads')")
-add("threads", "cli", ["run", "in.x", "--threads", "0"], err("--threads must be at least 1"))
-add("threads", "cli", ["run", "in.x", "--threads", "-3"], err("--threads must be at least 1"))
+add("threads", "cli", ["run", "in.x", "--threads", "0"], err("mdgpu: --threads must be at least 1"))
+add("threads", "cli", ["run", "in.x", "--threads", "-3"], err("mdgpu: --threads must be at least 1"))
 add("threads", "cli", ["run", "in.x", "--threads", "64", "--backend", "cpu"], err(""),
     xfail="iosafety branch (--threads 64)", slow=True)
 add("threads", "cli", ["run", "in.x", "--threads", "x"], ("exit", 2))  # argparse's usage error
 add("api", "cli", ["run", "in.x", "--precision", "quad"], err(""))
 add("api", "cli", ["run", "in.x", "--backend", "nope"], err(""))
-add("api", "cli", ["run", "nope.in"], err("cannot open input script nope.in"))
+add("api", "cli", ["run", "nope.in"], err("mdgpu: cannot open input script nope.in"))
 add("api", "cli", ["run", "in.x", "-var"], ("exit", 2))
-add("api", "cli", ["run", "in.x", "--screen", "yes"], err("--screen takes only 'none'"))
+add("api", "cli", ["run", "in.x", "--screen", "yes"], err("mdgpu: --screen takes only 'none'"))
 
 # --- signals, files written, cache (the iosafety branch; run in subprocesses) -------------------
 for sig in ("SIGTERM", "SIGHUP", "SIGINT"):
