@@ -198,7 +198,8 @@ def test_refusals(tmp_path):
         "restart: restart interval must not be negative, got -5")
     assert script_error(write(tmp_path, base + "restart 10\n")).endswith(
         "restart: Illegal restart command: restart N FILE [FILE2]")
-    assert "restart interval" in script_error(write(tmp_path, base + "restart 1.5 f.restart\n"))
+    assert script_error(write(tmp_path, base + "restart 1.5 f.restart\n")).endswith(
+        "restart: Expected integer parameter instead of '1.5' in input script or data file")
     assert script_error(write(tmp_path, base + "restart 10 f.% \n")).endswith(
         "restart: restart with % (one file per processor) is not supported by mdgpu")
     assert script_error(write(tmp_path, "read_restart nowhere.restart\n")).endswith(

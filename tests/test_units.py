@@ -60,8 +60,8 @@ def test_units_resets_timestep_and_skin_as_lammps(tmp_path):
 
 @pytest.mark.parametrize("text,line,reason", [
     ("units foo\n", 1, "unknown units style foo"),
-    ("units real metal\n", 1, "expected 1 argument but found 2"),
-    ("units\n", 1, "expected 1 argument but found 0"),
+    ("units real metal\n", 1, "Illegal units command: expected 1 argument but found 2"),
+    ("units\n", 1, "Illegal units command: expected 1 argument but found 0"),
     ("units metal\nlattice fcc -3.6\n", 2, "lattice fcc scale must be positive, got -3.6"),
     ("region b block 0 1 0 1 0 1 units box\ncreate_box 1 b\nunits real\n", 3,
      "units must come before the simulation box is defined"),
