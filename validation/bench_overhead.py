@@ -1,0 +1,88 @@
+"""Per-step overhead of the cpu backend: Loop time per step of tiny NVE runs (1 atom, 32 atoms),
+compiled run segments on and off, interleaved in one process (median of the pairs).
+
+    PYTHONPATH=. python -m validation.bench_overhead [--steps 20000] [--pairs 5]
+
+Figure of merit: Simulation.loop_time / steps (each run's own Loop time; set-up excluded).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+
+CASES = {
+    # one atom in a large box: no neighbours, every step is pure overhead
+    "1 atom": """units lj
+atom_style atomic
+region box block 0 10 0 10 0 10
+create_box 1 box
+create_atoms 1 single 5 5 5
+mass 1 1.0
+velocity all set 0.1 0.05 0.02
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0
+fix 1 all nve
+thermo 0
+run 0
+""",
+    # 32 atoms (fcc 2x2x2) of a dilute gas: a few neighbours per atom, check yes every step
+    "32 atoms": """units lj
+atom_style atomic
+lattice fcc 0.1
+region box block 0 2 0 2 0 2
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.0 4928459 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0
+fix 1 all nve
+thermo 0
+run 0
+""",
+}
+
+
+def per_step_us(sim, steps, segments):
+    from mdgpu.backends.cpu import segments as seg
+    seg.ENABLED = segments
+    sim.run(steps, post=False)
+    return 1e6 * sim.loop_time / steps
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=1)
+    a = ap.parse_args(argv)
+    import mdgpu
+    try:
+        from mdgpu.backends.cpu import segments  # noqa: F401
+        modes = (False, True)
+    except ImportError:
+        modes = (False,)
+    print(f"load average {os.getloadavg()}")
+    for name, text in CASES.items():
+        sim = mdgpu.Simulation.from_string(text, backend="cpu", threads=a.threads)
+        for m in modes:  # warm-up: compile / load from cache
+            if len(modes) > 1 or m is False:
+                per_step_us(sim, 200, m) if len(modes) > 1 else sim.run(200, post=False)
+        res = {m: [] for m in modes}
+        for _ in range(a.pairs):
+            for m in modes:
+                if len(modes) > 1:
+                    res[m].append(per_step_us(sim, a.steps, m))
+                else:
+                    sim.run(a.steps, post=False)
+                    res[m].append(1e6 * sim.loop_time / a.steps)
+        for m in modes:
+            v = res[m]
+            print(f"{name:9s} segments={'on ' if m else 'off'} per step: median {statistics.median(v):8.2f} us "
+                  f"min {min(v):8.2f} us ({len(v)} runs of {a.steps} steps)")
+    print(f"load average {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
