@@ -513,23 +513,40 @@ class Simulation:
             builds0, danger0 = self.backend.neighbor_stats()
         bar = self._progress_bar(nsteps)
         tick = max(1, nsteps // 200)
-        for k in range(nsteps):
-            if bar is not None and k % tick == 0 and k:
-                bar.update(tick)
+        # Compiled run segments (cpu backend): the steps up to the next one where Python must
+        # act run in one compiled call; `resumed`: that call did the next step's integrate and
+        # decided its rebuild, so the step goes on from the build.
+        segments = getattr(self.backend, "segment_runner", None)
+        segments = segments(self, last_step, every, callback) if segments is not None else None
+        k = shown = 0
+        while k < nsteps:
+            resumed = False
+            if segments is not None:
+                a, ca = pc(), clock.seconds
+                ran, resumed = segments.advance(nsteps - k)
+                timers["Pair"] += pc() - a - (clock.seconds - ca)
+                k += ran
+                if k == nsteps:
+                    break
+            if bar is not None and k - shown >= tick:
+                bar.update(k - shown)
+                shown = k
+            k += 1
             self.step += 1
             step = self.step
             a = pc()
             ca = clock.seconds
-            for fix in self.fixes:
-                fix.initial_integrate(self) if hasattr(fix, "initial_integrate") else None
-            for fix in post_integrate:
-                fix.post_integrate(self)
+            if not resumed:
+                for fix in self.fixes:
+                    fix.initial_integrate(self) if hasattr(fix, "initial_integrate") else None
+                for fix in post_integrate:
+                    fix.post_integrate(self)
             b = pc()
             cb = clock.seconds
             if device_decides:
                 # every/delay/check and the build stay on the device: no read-back per step
                 self.backend.neighbor_step(st, nb.every, nb.delay, nb.check, 0.5 * nb.skin)
-            elif self._decide_rebuild():
+            elif resumed or self._decide_rebuild():
                 self._rebuild()
                 self.stats.builds += 1
             c = pc()

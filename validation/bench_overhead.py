@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import time
 
 CASES = {
     # one atom in a large box: no neighbours, every step is pure overhead
@@ -45,10 +46,13 @@ run 0
 
 
 def per_step_us(sim, steps, segments):
+    """(Loop time, CPU time, neighbour builds) of one run: us per step, us per step, count."""
     from mdgpu.backends.cpu import segments as seg
     seg.ENABLED = segments
+    c0 = time.process_time()
     sim.run(steps, post=False)
-    return 1e6 * sim.loop_time / steps
+    cpu = time.process_time() - c0
+    return 1e6 * sim.loop_time / steps, 1e6 * cpu / steps, sim.stats.builds
 
 
 def main(argv=None):
@@ -58,30 +62,22 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args(argv)
     import mdgpu
-    try:
-        from mdgpu.backends.cpu import segments  # noqa: F401
-        modes = (False, True)
-    except ImportError:
-        modes = (False,)
-    print(f"load average {os.getloadavg()}")
+    print(f"load average before {os.getloadavg()}")
     for name, text in CASES.items():
         sim = mdgpu.Simulation.from_string(text, backend="cpu", threads=a.threads)
-        for m in modes:  # warm-up: compile / load from cache
-            if len(modes) > 1 or m is False:
-                per_step_us(sim, 200, m) if len(modes) > 1 else sim.run(200, post=False)
-        res = {m: [] for m in modes}
+        for m in (False, True):  # warm-up: compile or load from numba's cache
+            per_step_us(sim, 200, m)
+        res = {False: [], True: []}
         for _ in range(a.pairs):
-            for m in modes:
-                if len(modes) > 1:
-                    res[m].append(per_step_us(sim, a.steps, m))
-                else:
-                    sim.run(a.steps, post=False)
-                    res[m].append(1e6 * sim.loop_time / a.steps)
-        for m in modes:
-            v = res[m]
-            print(f"{name:9s} segments={'on ' if m else 'off'} per step: median {statistics.median(v):8.2f} us "
-                  f"min {min(v):8.2f} us ({len(v)} runs of {a.steps} steps)")
-    print(f"load average {os.getloadavg()}")
+            for m in (False, True):
+                res[m].append(per_step_us(sim, a.steps, m))
+        for m in (False, True):
+            wall = [r[0] for r in res[m]]
+            cpu = [r[1] for r in res[m]]
+            print(f"{name:9s} segments={'on ' if m else 'off'} per step: Loop time median {statistics.median(wall):8.2f} "
+                  f"min {min(wall):8.2f} us; CPU time median {statistics.median(cpu):8.2f} min {min(cpu):8.2f} us; "
+                  f"builds per run {res[m][0][2]} ({len(wall)} runs of {a.steps} steps)")
+    print(f"load average after {os.getloadavg()}")
 
 
 if __name__ == "__main__":

@@ -14,3 +14,7 @@ class FixNVE(Fix):
 
     def final_integrate(self, sim):
         sim.backend.final_integrate(sim.state, half_dtf(sim), self.bit)
+
+    def segment_ops(self, sim):
+        """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py)."""
+        return [("initial_integrate", "nve_initial", self.bit, ()), ("final_integrate", "nve_final", self.bit, ())]

@@ -40,3 +40,8 @@ class FixSetForce(Fix):
         for dim, value in enumerate(self.force):
             if value is not None:
                 sim.backend.group_set(sim.state, self.bit, "f", dim, value)
+
+    def segment_ops(self, sim):
+        """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py)."""
+        return [("post_force", "set_f", self.bit, (dim, float(value)))
+                for dim, value in enumerate(self.force) if value is not None]

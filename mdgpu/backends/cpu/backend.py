@@ -196,6 +196,11 @@ class CPUBackend(HostGroupOps, Backend):
             return
         integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
 
+    def segment_runner(self, sim, last_step, every, callback):
+        """Compiled run segments for this run (segments.py), or None: every step in Python."""
+        from .segments import Segments
+        return Segments.for_run(sim, last_step, every, callback)
+
     def moved_too_far(self, state, half_skin):
         trigger = half_skin * half_skin
         if box_change.checks_box(state.box):

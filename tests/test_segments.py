@@ -1,0 +1,130 @@
+"""Compiled run segments of the cpu backend (mdgpu/backends/cpu/segments.py): every run must
+give the per-step path's results bit for bit (thermo rows, final state, build counts), and a
+fix without a compiled path must make the run fall back to the per-step path."""
+import numpy as np
+import pytest
+
+import mdgpu
+from mdgpu.backends.cpu import segments
+from mdgpu.backends.cpu.backend import CPUBackend
+
+BASE = """units lj
+atom_style atomic
+lattice fcc 0.8442
+region box block 0 4 0 4 0 4
+create_box {ntypes} box
+create_atoms 1 box
+{extra_types}
+mass * 1.0
+velocity all create 1.8 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff * * 1.0 1.0
+neighbor 0.3 bin
+neigh_modify {neigh}
+"""
+
+
+def script(fixes, run="thermo 17\nrun 150\n", neigh="every 1 delay 0 check yes", ntypes=1, extra_types=""):
+    return BASE.format(neigh=neigh, ntypes=ntypes, extra_types=extra_types) + fixes + run
+
+
+def run_both(monkeypatch, text, **kw):
+    """(per-step sim, segment sim) of the same script."""
+    sims = []
+    for enabled in (False, True):
+        monkeypatch.setattr(segments, "ENABLED", enabled)
+        sims.append(mdgpu.Simulation.from_string(text, backend="cpu", **kw))
+    return sims
+
+
+def assert_identical(a, b):
+    assert list(a.thermo) == list(b.thermo)
+    for k in a.thermo:
+        np.testing.assert_array_equal(a.thermo[k], b.thermo[k], err_msg=k)
+    assert a.step == b.step
+    for name in ("positions", "velocities", "forces"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert (a.stats.builds, a.stats.dangerous, a.stats.force_evals) == \
+           (b.stats.builds, b.stats.dangerous, b.stats.force_evals)
+
+
+def compiled_steps(sim):
+    return getattr(sim.backend, "segment_steps", 0)
+
+
+@pytest.mark.parametrize("neigh", ["every 1 delay 0 check yes", "every 2 delay 4 check yes",
+                                   "every 5 delay 0 check no", "every 1 delay 0 check yes one 2000"])
+def test_nve_bitwise(monkeypatch, neigh):
+    a, b = run_both(monkeypatch, script("fix 1 all nve\n", neigh=neigh.replace(" one 2000", "")))
+    assert_identical(a, b)
+    assert compiled_steps(a) == 0
+    # most steps compiled: only thermo steps and the steps that rebuild leave the segment
+    assert compiled_steps(b) > 150 - 9 - b.stats.builds - 1
+    assert b.stats.builds > 0
+
+
+def test_nve_group_multitype_and_setforce(monkeypatch):
+    # two types (the multi-type driver), nve on two groups, one of them held by setforce
+    # (frozen in x and y, a small push in z)
+    fixes = ("group low id <= 100\ngroup high id > 100\nvelocity low set 0.0 0.0 0.0\n"
+             "fix 1 high nve\nfix 2 low nve\nfix 3 low setforce 0.0 0.0 0.02\n")
+    text = script(fixes, ntypes=2)
+    text = text.replace("create_atoms 1 box\n", "create_atoms 1 box basis 2 2 basis 4 2\n")
+    a, b = run_both(monkeypatch, text)
+    assert_identical(a, b)
+    assert compiled_steps(b) > 100
+
+
+def test_outputs_callback_and_end_of_step(monkeypatch, tmp_path):
+    # a dump every 7 steps, momentum removal every 11, a callback every 13: segments end
+    # before each of those steps and the rows, files and callbacks are the per-step path's
+    fixes = f"fix 1 all nve\nfix 2 all momentum 11 linear 1 1 1\ndump d all atom 7 {tmp_path}/DUMP\n"
+    seen = []
+    for enabled in (False, True):
+        monkeypatch.setattr(segments, "ENABLED", enabled)
+        sim = mdgpu.Simulation.from_string(script(fixes.replace("DUMP", f"d{enabled}"), run="thermo 0\nrun 0\n"),
+                                           backend="cpu")
+        calls = []
+        sim.run(120, every=13, callback=lambda s: calls.append((s.step, s.state.x.copy())))
+        sim.close()
+        seen.append((sim, calls))
+    (a, ca), (b, cb) = seen
+    assert_identical(a, b)
+    assert [c[0] for c in ca] == [c[0] for c in cb] == [0] + list(range(13, 121, 13))
+    for (_, xa), (_, xb) in zip(ca, cb):
+        np.testing.assert_array_equal(xa, xb)
+    assert (tmp_path / "dFalse").read_text() == (tmp_path / "dTrue").read_text()
+    assert compiled_steps(b) > 60
+
+
+def test_mixed_precision_and_threads(monkeypatch):
+    # mixed precision's float32 pair drivers; and the threaded variant (2 chunks) forced
+    a, b = run_both(monkeypatch, script("fix 1 all nve\n"), precision="mixed")
+    assert_identical(a, b)
+    assert compiled_steps(b) > 100
+    monkeypatch.setattr(CPUBackend, "SERIAL_BELOW", 0)
+    a, b = run_both(monkeypatch, script("fix 1 all nve\n"), threads=2)
+    assert b.backend.nthreads == 2 and len(b.backend.bounds) == 3
+    assert_identical(a, b)
+    assert compiled_steps(b) > 100
+
+
+@pytest.mark.parametrize("fixes", ["fix 1 all nvt temp 1.5 1.5 0.5\n",
+                                   "fix 1 all nve\nfix 2 all langevin 1.5 1.5 1.0 48279\n",
+                                   "fix 1 all nve\nfix 2 all addforce 0.1 0.0 0.0\n"])
+def test_fix_without_compiled_path_falls_back(monkeypatch, fixes):
+    a, b = run_both(monkeypatch, script(fixes))
+    assert_identical(a, b)
+    assert compiled_steps(b) == 0
+
+
+def test_blow_up_error_is_the_per_step_one(monkeypatch):
+    text = script("fix 1 all nve\ntimestep 0.5\n", run="thermo 0\nrun 400\n")
+    messages = []
+    for enabled in (False, True):
+        monkeypatch.setattr(segments, "ENABLED", enabled)
+        with pytest.raises(mdgpu.MdgpuError) as err:
+            mdgpu.Simulation.from_string(text, backend="cpu")
+        messages.append(str(err.value))
+    assert messages[0] == messages[1]
+    assert "blew up" in messages[0]
