@@ -42,7 +42,10 @@ fix 1 all nve
 thermo 0
 run 0
 """,
+    # the same 32 atoms cold (T 0.01): almost no neighbour builds, so the step itself
+    "32 cold": None,
 }
+CASES["32 cold"] = CASES["32 atoms"].replace("velocity all create 1.0", "velocity all create 0.01")
 
 
 def per_step_us(sim, steps, segments):

@@ -29,6 +29,7 @@ second process loads it from the cache.
 from __future__ import annotations
 
 import functools
+import os
 import types as pytypes
 
 import numpy as np
@@ -38,8 +39,9 @@ from numba.extending import register_jitable
 from ..base import ForceResult
 from . import ghosts, integrate, pair_kernels
 
-#: module switch: False runs every step through the Python loop (benchmarks, tests)
-ENABLED = True
+#: module switch: False runs every step through the Python loop (benchmarks, tests);
+#: MDGPU_SEGMENTS=0 in the environment sets it for a whole process (A/B child processes)
+ENABLED = os.environ.get("MDGPU_SEGMENTS", "1") != "0"
 
 HOOKS = {"initial_integrate": 0, "post_force": 1, "final_integrate": 2}
 # Primitives a fix's ops may name (the backend's group primitives, not fix names).
