@@ -21,7 +21,7 @@ class Buffers:
         self._arrays = {}
 
     def get(self, name, shape, dtype):
-        size = int(np.prod(shape))
+        size = math.prod(int(v) for v in shape)
         arr = self._arrays.get(name)
         if arr is None or arr.size < size or arr.dtype != dtype:
             arr = np.empty(int(size * 1.25) + 16, dtype=dtype)
@@ -124,7 +124,9 @@ class CPUBackend(HostGroupOps, Backend):
         grid = cells.Grid(lo, L, cut)
         cell_of = b.get("cell_of", (n + ng,), np.int64)
         cells.assign_cells(state.x, self.src, self.img, lo, grid.size, grid.nc, grid.margin, grid.dims, cell_of)
-        cell_start, cell_atoms = cells.counting_sort(cell_of, grid.ncells)
+        cell_start, cell_atoms = cells.counting_sort(
+            cell_of, grid.ncells, b.get("cell_count", (grid.ncells + 1,), np.int64),
+            b.get("cell_fill", (grid.ncells,), np.int64), b.get("cell_atoms", (n + ng,), np.int32))
         self._nbr, self._nbro, self._count, self.stride = neighbors.build_half_list(
             self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b)
         nchunk = max(1, self.nthreads)
