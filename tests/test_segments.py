@@ -128,3 +128,40 @@ def test_blow_up_error_is_the_per_step_one(monkeypatch):
         messages.append(str(err.value))
     assert messages[0] == messages[1]
     assert "blew up" in messages[0]
+
+
+CACHE_CHILD = """
+import mdgpu
+from mdgpu.backends.cpu import segments
+text = '''units lj
+atom_style atomic
+lattice fcc 0.8442
+region box block 0 2 0 2 0 2
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.0 1 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0
+fix 1 all nve
+thermo 0
+run 20
+'''
+sim = mdgpu.Simulation.from_string(text, backend="cpu", threads=1)
+be = sim.backend
+seg = segments.make_segment(*be.drivers[False], be.nthreads > 1)
+assert be.segment_steps > 0
+print("misses", sum(seg.stats.cache_misses.values()), "hits", sum(seg.stats.cache_hits.values()))
+"""
+
+
+def test_segment_driver_loads_from_numba_cache_in_a_new_process():
+    # the segment is a closure: its cache key must pickle the same in every process
+    import os
+    import subprocess
+    import sys
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = dict(os.environ, PYTHONPATH=root)
+    out = [subprocess.run([sys.executable, "-c", CACHE_CHILD], env=env, capture_output=True, text=True, check=True,
+                          cwd=root).stdout.split() for _ in range(2)]
+    assert out[1][:2] == ["misses", "0"] and out[1][3] == "1", out
