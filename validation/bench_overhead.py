@@ -42,10 +42,12 @@ fix 1 all nve
 thermo 0
 run 0
 """,
-    # the same 32 atoms cold (T 0.01): almost no neighbour builds, so the step itself
-    "32 cold": None,
+    # 32 atoms of a cold fcc solid (T 0.01): no neighbour builds, so the step itself (with
+    # ~40 pairs per atom of real pair work)
+    "32 solid": None,
 }
-CASES["32 cold"] = CASES["32 atoms"].replace("velocity all create 1.0", "velocity all create 0.01")
+CASES["32 solid"] = CASES["32 atoms"].replace("velocity all create 1.0", "velocity all create 0.01").replace(
+    "lattice fcc 0.1", "lattice fcc 0.8442")
 
 
 def per_step_us(sim, steps, segments):
