@@ -52,7 +52,7 @@ def test_acceptance_errors_on_the_command_line(tmp_path, case):
 
 
 ERRORS = [
-    ("fix 2 all npt temp 1 1 0.1 iso 0 0 1\n", "fix", "fix style npt is not supported by mdgpu"),
+    ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
     ("fix 2 all bogus\n", "fix", "unknown fix style bogus"),
     ("fix 2 mobile nve\n", "fix", "could not find group ID mobile"),
     ("compute 1 all temp/drude\n", "compute", "compute style temp/drude is not supported by mdgpu"),
@@ -60,24 +60,24 @@ ERRORS = [
     ("pair_style eam/alloy/omp\n", "pair_style", "pair_style eam/alloy/omp is not supported by mdgpu (supported: lj/cut, lj/smooth/linear, soft)"),
     ("pair_style lj/bogus 2.5\n", "pair_style", "unknown pair style lj/bogus"),
     ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
-    ("minimize 1e-4 1e-6 100 1000\n", "minimize", "command minimize is not supported by mdgpu"),
+    ("fix 3 all deform 1 x scale 1.1\n", "fix", "fix style deform is not supported by mdgpu"),
     ("pair_coeff 2 2 1.0 1.0\n", "pair_coeff", "atom type 2 is out of range 1-1"),
-    ("pair_coeff 1 1 1.0 abc\n", "pair_coeff", "expected a number for sigma, got 'abc'"),
-    ("pair_coeff 1 1 1.0 nan\n", "pair_coeff", "sigma must be a number, got 'nan'"),
+    ("pair_coeff 1 1 1.0 abc\n", "pair_coeff", "Expected floating point parameter instead of 'abc' in input script or data file"),
+    ("pair_coeff 1 1 1.0 nan\n", "pair_coeff", "Expected floating point parameter instead of 'nan' in input script or data file"),
     ("pair_coeff 1 1 1.0 -1\n", "pair_coeff", "sigma must be positive, got -1.0"),
     ("mass 1 0\n", "mass", "mass must be positive, got 0"),
-    ("timestep inf\n", "timestep", "timestep must be finite, got 'inf'"),
-    ("thermo_style custom step c_myke[*]\n", "thermo_style", "thermo keyword c_myke[*] is not supported by mdgpu"),
+    ("timestep inf\n", "timestep", "Expected floating point parameter instead of 'inf' in input script or data file"),
+    ("thermo_style custom step c_myke[*]\n", "thermo_style", "Unknown keyword 'c_myke[*]' in thermo_style custom command"),
     ("thermo_style custom step bogus\n", "thermo_style", "unknown thermo keyword bogus"),
     ("neigh_modify every 0\n", "neigh_modify", "every must be a positive integer, got 0"),
     ("velocity all create 1.0 -5\n", "velocity", "seed must be a positive integer, got -5"),
-    ("velocity all create 1.0 5 bias yes\n", "velocity", "velocity keyword bias is not supported by mdgpu"),
+    ("velocity all create 1.0 5 bias yes\n", "velocity", "Cannot use velocity bias command without temp keyword"),
     ("dump 1 all xyz 10 out.xyz\n", "dump", "dump style xyz is not supported by mdgpu"),
     ("run -5\n", "run", "number of steps must not be negative, got -5"),
     ("run 10 every 0 NULL\n", "run", "run every must be a positive integer, got 0"),
     ("create_box 1 box\n", "create_box", "the simulation box is already defined"),
     ("units real\n", "units", "units must come before the simulation box is defined"),
-    ("region r2 prism 0 1 0 1 0 1 0 0 0\n", "region", "region style prism is not supported by mdgpu (block, sphere, cylinder)"),
+    ("region r2 cone z 0 0 1 2 0 1\n", "region", "region style cone is not supported by mdgpu (block, sphere, cylinder, prism)"),
     ("print ${undefined}\n", "print", "substitution for illegal variable undefined"),
     ("variable a equal 1/0\nprint $a\n", "print", "divide by 0 in variable formula '1/0'"),
 ]
@@ -137,7 +137,7 @@ def test_before_box_errors(tmp_path):
 def test_missing_input_file(tmp_path):
     res = cli(str(tmp_path / "nope.in"))
     assert res.returncode == 1
-    assert res.stderr == f"ERROR: cannot open input script {tmp_path / 'nope.in'}: no such file\n"
+    assert res.stderr == f"ERROR: mdgpu: cannot open input script {tmp_path / 'nope.in'}: no such file\n"
 
 
 def test_dump_onto_the_input_file_is_refused(tmp_cwd):
@@ -150,5 +150,5 @@ def test_log_onto_the_input_file_is_refused(tmp_cwd):
     path = write(tmp_cwd, HEAD)
     res = cli(path, "--log", path)
     assert res.returncode == 1
-    assert res.stderr == f"ERROR: log file {path} is an input file; refusing to overwrite it\n"
+    assert res.stderr == f"ERROR: mdgpu: log file {path} is an input file; refusing to overwrite it\n"
     assert open(path).read() == HEAD

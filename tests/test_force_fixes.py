@@ -1,7 +1,7 @@
 """fix setforce, addforce and aveforce against LAMMPS (the lammps module, same process): the
 printed thermo rows of a 3-D LJ liquid with a frozen bottom layer, a driven top layer and an
 averaged slab, and of a 2-D sheet; the refusals as one-line errors; and the cuda backend under
-the CUDA simulator against cpu (cuda_sim_force_fixes.py, in a subprocess)."""
+the CUDA simulator against cpu (cuda_sim_force_fixes.py, run by test_cuda_simulator.py)."""
 import os
 import subprocess
 import sys
@@ -151,7 +151,7 @@ REFUSALS = [
     ("fix 2 all setforce v_fx 0.0 0.0", "fix setforce with a variable force (v_fx) is not supported by mdgpu"),
     ("fix 2 all setforce 0.0 0.0 0.0 region r", "fix setforce keyword region is not supported by mdgpu"),
     ("fix 2 all setforce 0.0 0.0", "missing arguments (usage: fix ID GROUP setforce fx fy fz [region ID])"),
-    ("fix 2 all setforce 0.0 abc 0.0", "expected a number for fy, got 'abc'"),
+    ("fix 2 all setforce 0.0 abc 0.0", "Expected floating point parameter instead of 'abc' in input script or data file"),
     ("fix 2 all setforce 0.0 0.0 0.0 every 2",
      "unknown keyword every (usage: fix ID GROUP setforce fx fy fz [region ID])"),
     ("fix 2 all addforce NULL 0.0 0.0", "fix addforce takes a number for fx, not NULL"),
@@ -281,11 +281,3 @@ def test_reference_backend_walls_equal_cpu(tmp_path):
     np.testing.assert_allclose(runs[0].positions, runs[1].positions, rtol=0, atol=1e-10)
 
 
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_backend_force_fixes_under_simulator():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           os.path.join(HERE, "cuda_sim_force_fixes.py")],
-                          env=env, cwd=os.path.dirname(HERE), capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
-    assert "6 passed" in proc.stdout

@@ -23,6 +23,17 @@ FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
 
 
 class FixWallBase(Fix):
+    # fix_modify energy yes puts compute_scalar into pe (off by default, as LAMMPS)
+    energy_global_flag = True
+    thermo_energy = False
+    # f_ID (energy) and f_ID[m] (force on wall m) are extensive, as LAMMPS's
+    extscalar = True
+    extvector = True
+
+    @property
+    def size_vector(self):
+        return len(self.walls)
+
     wall_style = -1  # mdgpu.wallmath style code of the subclass
     conserves_energy = False  # the wall energy is not part of pe
 
@@ -83,6 +94,8 @@ class FixWallBase(Fix):
     def at_definition(self, sim, spacing):
         """LAMMPS's checks and scaling when the fix is defined."""
         box = sim.state.box
+        if box.triclinic:
+            raise NotSupportedError(f"fix {self.style} in a triclinic box is not supported by mdgpu")
         for face, *_ in self.walls:
             if face >= 4 and box.dimension == 2:
                 raise MdgpuError("Cannot use fix wall zlo/zhi for a 2d simulation")

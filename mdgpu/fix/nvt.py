@@ -103,6 +103,9 @@ def nvt_half_step(s, t_target, final):
 @fix_style("nvt")
 class FixNVT(Fix):
     time_integrate = True
+    # LAMMPS writes the chain to restart files and restores it into a fix nvt re-specified
+    # with the same ID after read_restart (mdgpu.restart).
+    restart_global = True
     # f_ID in thermo: the energy the thermostat exchanged (LAMMPS's compute_scalar, extensive)
     extscalar = True
     programs = (nvt_setup, nvt_half_step)

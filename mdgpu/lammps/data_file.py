@@ -3,11 +3,15 @@ and write. Numbers are written in shortest round-trip form, so a file read back 
 same doubles."""
 from __future__ import annotations
 
+import os
+import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MdgpuError
+from ..errors import MdgpuError, OutputError, os_reason, read_text
+from ..signals import critical
+from .. import parse
 
 HEADER_COUNTS = ("atoms", "atom types", "bonds", "angles", "dihedrals", "impropers", "bond types",
                  "angle types", "dihedral types", "improper types", "extra bond per atom",
@@ -24,6 +28,7 @@ class DataFile:
     ntypes: int = 0
     lo: np.ndarray = field(default_factory=lambda: np.zeros(3))
     hi: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    tilt: tuple = None  # (xy, xz, yz) when the header has the tilt line
     masses: dict = field(default_factory=dict)
     pair_coeffs: list = field(default_factory=list)  # (i, j, [values])
     ids: np.ndarray = None
@@ -38,11 +43,7 @@ def _strip(line):
 
 
 def read_data_file(path: str) -> DataFile:
-    try:
-        with open(path) as fh:
-            lines = fh.read().splitlines()
-    except OSError as exc:
-        raise MdgpuError(f"cannot open data file {path}: {exc.strerror}") from None
+    lines = read_text(path, "data file").splitlines()
     d = DataFile()
     k = 1  # the first line is a title
     seen_box = [False, False, False]
@@ -57,7 +58,15 @@ def read_data_file(path: str) -> DataFile:
         words = text.split()
         rest = " ".join(words[1:])
         if rest in HEADER_COUNTS:
-            n = _int(words[0], path, k, rest)
+            if not parse._INTEGER.match(words[0]) or words[0].startswith("-"):
+                # LAMMPS's header patterns take digits only: a negative count is no header line
+                raise MdgpuError(f"{path}:{k + 1}: Unknown identifier in data file: {text}")
+            n = _big(words[0], path, k)
+            if rest == "atoms" and n > parse.INT_MAX:
+                raise MdgpuError(f"{path}:{k + 1}: {n} atoms: more than 32-bit atom ids allow "
+                                 f"({parse.INT_MAX}, LAMMPS's default tagint)")
+            if rest == "atom types":
+                n = _int(words[0], path, k, rest)
             if rest == "atoms":
                 d.natoms = n
             elif rest == "atom types":
@@ -72,8 +81,7 @@ def read_data_file(path: str) -> DataFile:
                 raise MdgpuError(f"{path}:{k + 1}: box bounds must have lo < hi")
             seen_box[dim] = True
         elif len(words) == 6 and words[3:] == ["xy", "xz", "yz"]:
-            if any(_float(w, path, k) != 0.0 for w in words[:3]):
-                raise MdgpuError(f"{path}:{k + 1}: triclinic boxes are not supported by mdgpu")
+            d.tilt = tuple(_float(w, path, k) for w in words[:3])  # a triclinic box, zero tilts too
         else:
             raise MdgpuError(f"{path}:{k + 1}: unknown header line {text!r}")
         k += 1
@@ -114,6 +122,8 @@ def read_data_file(path: str) -> DataFile:
             k += 1
         if name == "Masses":
             for ln, w in rows:
+                if len(w) != 2:
+                    raise MdgpuError(f"{path}:{ln + 1}: Invalid format in Masses section of data file: {' '.join(w)}")
                 t = _int(w[0], path, ln, "type")
                 _check_type(t, d.ntypes, path, ln)
                 d.masses[t] = _float(w[1], path, ln)
@@ -134,18 +144,23 @@ def read_data_file(path: str) -> DataFile:
             types = np.empty(count, dtype=np.int32)
             x = np.empty((count, 3))
             image = np.zeros((count, 3), dtype=np.int32)
+            ncol = len(rows[0][1]) if rows else 5
             for n, (ln, w) in enumerate(rows):
-                if len(w) not in (5, 8):
-                    raise MdgpuError(f"{path}:{ln + 1}: an atomic Atoms line has 5 or 8 values "
-                                     f"(id type x y z [ix iy iz]), got {len(w)}")
+                # LAMMPS: every line has the first line's count, 5 or 8 (id type x y z [ix iy iz])
+                if len(w) != ncol or ncol not in (5, 8):
+                    raise MdgpuError(f"{path}:{ln + 1}: Incorrect format in Atoms section of data file: "
+                                     f"{' '.join(w)}")
                 ids[n] = _int(w[0], path, ln, "atom id")
+                if ids[n] <= 0:
+                    raise MdgpuError(f"{path}:{ln + 1}: Invalid atom ID {ids[n]} in line {n + 1} of Atoms "
+                                     "section of data file")
                 types[n] = _int(w[1], path, ln, "type")
                 _check_type(int(types[n]), d.ntypes, path, ln)
                 x[n] = [_float(c, path, ln) for c in w[2:5]]
                 if len(w) == 8:
                     image[n] = [_int(c, path, ln, "image flag") for c in w[5:8]]
-            if len(np.unique(ids)) != count or (count and ids.min() < 1):
-                raise MdgpuError(f"{path}: atom ids must be unique positive integers")
+            if len(np.unique(ids)) != count:
+                raise MdgpuError(f"{path}: Duplicate atom IDs exist")
             d.ids, d.types, d.x, d.image = ids, types, x, image
         else:  # Velocities
             if not have_atoms:
@@ -153,6 +168,9 @@ def read_data_file(path: str) -> DataFile:
             where = {int(a): n for n, a in enumerate(d.ids)}
             v = np.zeros((count, 3))
             for ln, w in rows:
+                if len(w) != 4:
+                    raise MdgpuError(f"{path}:{ln + 1}: Incorrect format in Velocities section of data file: "
+                                     f"{' '.join(w)}")
                 a = _int(w[0], path, ln, "atom id")
                 if a not in where:
                     raise MdgpuError(f"{path}:{ln + 1}: velocity for unknown atom id {a}")
@@ -169,20 +187,25 @@ def read_data_file(path: str) -> DataFile:
 
 
 def _int(word, path, ln, what):
+    """A 32-bit integer of line ``ln`` (0-based), with LAMMPS's message and the place."""
     try:
-        return int(word)
-    except ValueError:
-        raise MdgpuError(f"{path}:{ln + 1}: expected an integer for {what}, got {word!r}") from None
+        return parse.integer(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
+
+
+def _big(word, path, ln):
+    try:
+        return parse.bigint(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
 
 
 def _float(word, path, ln):
     try:
-        v = float(word)
-    except ValueError:
-        raise MdgpuError(f"{path}:{ln + 1}: expected a number, got {word!r}") from None
-    if not np.isfinite(v):
-        raise MdgpuError(f"{path}:{ln + 1}: numbers must be finite, got {word!r}")
-    return v
+        return parse.number(word)
+    except MdgpuError as exc:
+        raise MdgpuError(f"{path}:{ln + 1}: {exc}") from None
 
 
 def _check_type(t, ntypes, path, ln):
@@ -202,6 +225,8 @@ def write_data_file(path, state, step, pair=None, units="lj"):
            f"{state.natoms} atoms", f"{state.ntypes} atom types", ""]
     for d, name in enumerate(("x", "y", "z")):
         out.append(f"{_num(box.lo[d])} {_num(box.hi[d])} {name}lo {name}hi")
+    if box.triclinic:
+        out.append(f"{_num(box.xy)} {_num(box.xz)} {_num(box.yz)} xy xz yz")
     out += ["", "Masses", ""]
     for t in range(1, state.ntypes + 1):
         if state.mass_set[t]:
@@ -222,8 +247,40 @@ def write_data_file(path, state, step, pair=None, units="lj"):
     for i in order:
         v = state.v[i]
         out.append(f"{state.ids[i]} {_num(v[0])} {_num(v[1])} {_num(v[2])}")
+    write_atomically(path, "\n".join(out) + "\n", "data file")
+
+
+def write_atomically(path, text, what):
+    """Write ``text`` to ``path`` through a temporary file in the same folder, renamed over
+    the old file only once complete: a full disk or a signal leaves the old file as it was."""
+    target = os.path.realpath(path)  # a symbolic link keeps pointing at the new file
+    folder = os.path.dirname(target) or "."
     try:
-        with open(path, "w") as fh:
-            fh.write("\n".join(out) + "\n")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(target) + ".", suffix=".tmp")
     except OSError as exc:
-        raise MdgpuError(f"cannot write data file {path}: {exc.strerror}") from None
+        raise OutputError(f"cannot write {what} {path}: {os_reason(exc)}") from None
+    try:
+        with critical(), os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+            try:
+                mode = os.stat(target).st_mode & 0o7777
+            except OSError:
+                umask = os.umask(0)
+                os.umask(umask)
+                mode = 0o666 & ~umask
+            os.chmod(tmp, mode)
+            os.replace(tmp, target)
+    except OSError as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise OutputError(f"cannot write {what} {path}: {os_reason(exc)}") from None
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise

@@ -15,9 +15,11 @@ import re
 from ..compute.base import NOTHING, Demand
 from ..errors import MdgpuError, NotSupportedError
 from ..reporting import Reporter
+from ..state import cell_parameters
 from . import log as lmplog
 
 VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
+CELL_KEYWORDS = ("cella", "cellb", "cellc", "cellalpha", "cellbeta", "cellgamma")
 ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
 TEMP_KEYWORDS = ("temp", "ke", "etotal", "econserve", "enthalpy")
 PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
@@ -25,8 +27,7 @@ PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
 # not supported rather than with LAMMPS's "does not compute" message).
-FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "setforce": "vector", "addforce": "scalar vector",
-                           "aveforce": "vector", "langevin": "scalar", "wall/reflect": "",
+FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "langevin": "scalar", "wall/reflect": "",
                            "momentum": ""}
 
 
@@ -36,6 +37,16 @@ def parse_reference(keyword):
     if m is None:
         return None
     return m.group(1), m.group(2), int(m.group(3) or 0), int(m.group(4) or 0)
+
+
+def fix_vector_value(fix, sim, i):
+    """Entry i (1-based) of a fix's global vector: fixes give it as compute_vector(index
+    from 0, sim) (one entry) or as compute_vector(sim) (the whole vector)."""
+    import inspect
+    params = list(inspect.signature(fix.compute_vector).parameters)
+    if params and params[0] == "i":
+        return float(fix.compute_vector(i - 1, sim))
+    return float(fix.compute_vector(sim)[i - 1])
 
 
 def _find_fix(sim, fid):
@@ -272,6 +283,10 @@ class ThermoContext:
             return sim.units.mv2d * float(st.per_atom_mass().sum()) / vol
         if k in ("lx", "ly", "lz"):
             return float(st.box.lengths["xyz".index(k[1])])
+        if k in ("xy", "xz", "yz"):
+            return float(getattr(st.box, k))
+        if k in CELL_KEYWORDS:
+            return cell_parameters(st.box)[CELL_KEYWORDS.index(k)]
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])
@@ -305,7 +320,7 @@ class ThermoContext:
             if i == 0:
                 value = float(obj.compute_scalar(sim))
                 return self._norm(value) if getattr(obj, "extscalar", False) else value
-            value = float(obj.compute_vector(sim)[i - 1])
+            value = fix_vector_value(obj, sim, i)
             ext = getattr(obj, "extvector", False)
         if ext is True or ext == 1:
             return self._norm(value)

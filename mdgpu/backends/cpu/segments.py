@@ -189,7 +189,9 @@ class Segments:
         be, st = sim.backend, sim.state
         if not ENABLED or be.precision not in ("double", "mixed") or st.natoms == 0:
             return None
-        if getattr(st.box, "changing", False) or getattr(be, "decides_rebuild_on_device", False):
+        # a triclinic box's ghosts are placed by its h matrix (ghosts.ghost_positions): per-step path
+        if getattr(st.box, "changing", False) or getattr(st.box, "triclinic", False) \
+                or getattr(be, "decides_rebuild_on_device", False):
             return None
         table = fix_ops(sim)
         if table is None:

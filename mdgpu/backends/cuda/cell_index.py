@@ -47,3 +47,59 @@ def make_wrap_and_index(prec):
 
     return wrap_and_index
 
+
+
+def make_wrap_and_index_tri(prec):
+    """Triclinic box: every atom to lamda = h_inv (x - lo), LAMMPS's pbc per periodic
+    dimension (one period, then whole periods for a far atom, then MAX with 0), cell =
+    floor(lamda nc) clamped, and x = h lamda + lo written back for every atom, in the host
+    State.wrap order of operations. h, hinv: LAMMPS's 6-vectors (storage dtype)."""
+    S = prec.store
+    ONE = S(1.0)
+    ZERO = S(0.0)
+
+    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of):
+        if ctl[gate] == 0:
+            return
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        lam = cuda.local.array(3, S)
+        d0 = x[0, i] - lo[0]
+        d1 = x[1, i] - lo[1]
+        d2 = x[2, i] - lo[2]
+        lam[0] = hinv[0] * d0 + hinv[5] * d1 + hinv[4] * d2
+        lam[1] = hinv[1] * d1 + hinv[3] * d2
+        lam[2] = hinv[2] * d2
+        flat = 0
+        for d in range(2, -1, -1):
+            periodic = px if d == 0 else (py if d == 1 else pz)
+            nc = ncx if d == 0 else (ncy if d == 1 else ncz)
+            c = lam[d]
+            if periodic != 0:
+                img = image[d, i]
+                if c < ZERO:
+                    c += ONE
+                    img -= 1
+                if c >= ONE:
+                    c -= ONE
+                    img += 1
+                if c < ZERO or c >= ONE:
+                    s = math.floor(c)
+                    c -= S(s)
+                    img += int(s)
+                    if c >= ONE:
+                        c -= ONE
+                        img += 1
+                if c < ZERO:
+                    c = ZERO
+                image[d, i] = img
+                lam[d] = c
+            k = min(max(int(math.floor(c * S(nc))), 0), nc - 1)
+            flat = flat * nc + k
+        x[0, i] = h[0] * lam[0] + h[5] * lam[1] + h[4] * lam[2] + lo[0]
+        x[1, i] = h[1] * lam[1] + h[3] * lam[2] + lo[1]
+        x[2, i] = h[2] * lam[2] + lo[2]
+        cell_of[i] = flat
+
+    return wrap_and_index_tri

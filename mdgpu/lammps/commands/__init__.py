@@ -10,6 +10,7 @@ from ...simulation import Simulation
 from ..lattice import Lattice
 from ..region import Region
 from .atoms import AtomCommands
+from .change_box import ChangeBoxCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
 from .computes import ComputeCommands
 from .data import DataCommands
@@ -19,6 +20,7 @@ from .geometry import GeometryCommands
 from .interactions import InteractionCommands
 from .minimize import MinimizeCommands
 from .output import OutputCommands
+from .restart import RestartCommands
 from .run import RunCommands
 from .set_atoms import SetCommands
 from .settings import SettingsCommands
@@ -26,7 +28,7 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands, MinimizeCommands, ComputeCommands):
+               DeleteCommands, MinimizeCommands, ComputeCommands, RestartCommands, ChangeBoxCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):
@@ -35,7 +37,8 @@ class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionComm
         self.lattice = Lattice("none", 1.0)  # LAMMPS's default lattice
         self.regions: dict[str, Region] = {}
         self.skip_runs = skip_runs
-        self.protect = tuple(protect)
+        # The runner's list of files read (shared: a read_data adds to it for every output)
+        self.protect = protect if isinstance(protect, list) else list(protect)
 
     def _box_created(self):
         """Called once the box exists: apply settings that needed the type count."""

@@ -6,10 +6,12 @@ import os
 import numpy as np
 
 from ...domain import reset_box
-from ...errors import MdgpuError, NotSupportedError
+from ...errors import MdgpuError, NotSupportedError, OutputError
 from ...state import State
+from ...textout import is_input
 from ..data_file import read_data_file, write_data_file
 from .common import _check_args
+from .geometry import box_words
 
 
 class DataCommands:
@@ -20,8 +22,9 @@ class DataCommands:
         if len(args) > 1:
             raise NotSupportedError(f"read_data keyword {args[1]} is not supported by mdgpu")
         d = read_data_file(args[0])
-        self.protect = self.protect + (os.path.abspath(args[0]),)
-        st = State(box=self._new_box(d.lo, d.hi, "Read_data"), ntypes=d.ntypes)
+        if os.path.abspath(args[0]) not in self.protect:
+            self.protect.append(os.path.abspath(args[0]))
+        st = State(box=self._new_box(d.lo, d.hi, "Read_data", tilt=d.tilt), ntypes=d.ntypes)
         order = np.argsort(d.ids, kind="stable")
         st.x = d.x[order].copy()
         st.v = d.v[order].copy()
@@ -40,9 +43,9 @@ class DataCommands:
         st.wrap()  # atoms outside a periodic box are mapped in, their image flags adjusted
         reset_box(st.box, st.x)  # LAMMPS shrink-wraps a read box at once
         self.sim.state = st
-        lo, hi = st.box.lo, st.box.hi
-        self.out.print(f"Reading data file ...\n  orthogonal box = ({lo[0]:.8g} {lo[1]:.8g} {lo[2]:.8g}) to "
-                       f"({hi[0]:.8g} {hi[1]:.8g} {hi[2]:.8g})\n  reading atoms ...\n  {st.natoms} atoms")
+        self.out.print(f"Reading data file ...\n  {box_words(st.box)}")
+        self._print_skew_warning()
+        self.out.print(f"  reading atoms ...\n  {st.natoms} atoms")
         self._box_created()
         if d.pair_coeffs:
             if self.sim.pair is None:
@@ -64,8 +67,7 @@ class DataCommands:
             else:
                 raise MdgpuError(f"unknown write_data keyword {word}")
         path = args[0]
-        for p in self.protect:
-            if os.path.exists(path) and os.path.samefile(path, p):
-                raise MdgpuError(f"data file {path} is an input file; refusing to overwrite it")
+        if is_input(path, self.protect):
+            raise OutputError(f"data file {path} is an input file; refusing to overwrite it")
         self.sim.backend.sync_to_host(st)
         write_data_file(path, st, self.sim.step, self.sim.pair if coeff else None, self.sim.units.name)

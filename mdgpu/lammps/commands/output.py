@@ -4,13 +4,14 @@ from __future__ import annotations
 from ...errors import MdgpuError, NotSupportedError
 from .. import dump as dumps
 from .. import log as lmplog
+from ...parse import illegal
 from ..thermo_output import parse_reference
 from .common import THERMO_UNSUPPORTED_PREFIX, _check_args, _int, _yesno
 
 
 class OutputCommands:
     def cmd_thermo(self, args):
-        _check_args(args, 1, "thermo N")
+        illegal(args, 1, 1, "thermo")
         n = _int(args[0], "thermo interval")
         if n < 0:
             raise MdgpuError(f"thermo interval must not be negative, got {n}")
@@ -18,12 +19,16 @@ class OutputCommands:
 
     def cmd_thermo_style(self, args):
         _check_args(args, 1, "thermo_style one|custom KEYWORDS")
+        # LAMMPS makes a new Thermo: thermo_modify temp/press go back to thermo's own computes
+        self.sim.reporter.__dict__.pop("temp_id", None)
+        self.sim.reporter.__dict__.pop("press_id", None)
         if args[0] == "one":
             self.sim.thermo_settings.keywords = lmplog.ONE
             return
         if args[0] != "custom":
             raise NotSupportedError(f"thermo_style {args[0]} is not supported by mdgpu (one or custom)")
         _check_args(args, 2, "thermo_style custom KEYWORDS")
+        args = [args[0]] + [k for kw in args[1:] for k in self._expand_thermo_wildcard(kw)]
         for kw in args[1:]:
             if kw.startswith("v_"):
                 continue  # checked when evaluated, as LAMMPS (the variable may be defined later)
@@ -35,6 +40,27 @@ class OutputCommands:
                 raise MdgpuError(f"unknown thermo keyword {kw}")
         self.sim.thermo_settings.keywords = tuple(args[1:])
 
+    def _expand_thermo_wildcard(self, kw):
+        """c_ID[*] / f_ID[n*m] as LAMMPS's expand_args: one keyword per entry of the global
+        vector of a compute or fix that exists now; LAMMPS's refusal otherwise."""
+        import re
+        m = re.match(r"^([cf])_([A-Za-z0-9_]+)\[(\d*)\*(\d*)\]$", kw)
+        if m is None:
+            return [kw]
+        from .computes import thermo_computes
+        kind, rid = m.group(1), m.group(2)
+        if kind == "c":
+            obj = thermo_computes(self.sim).get(rid)
+            n = obj.size_vector if obj is not None and obj.vector_flag else 0
+        else:
+            obj = next((f for f in self.sim.fixes if f.id == rid), None)
+            n = int(getattr(obj, "size_vector", 0) or 0) if obj is not None else 0
+        if n == 0:
+            raise MdgpuError(f"Unknown keyword '{kw}' in thermo_style custom command")
+        lo = int(m.group(3)) if m.group(3) else 1
+        hi = int(m.group(4)) if m.group(4) else n
+        return [f"{kind}_{rid}[{k}]" for k in range(max(lo, 1), min(hi, n) + 1)]
+
     def cmd_thermo_modify(self, args):
         _check_args(args, 2, "thermo_modify norm yes|no")
         k = 0
@@ -45,7 +71,9 @@ class OutputCommands:
             if key == "norm":
                 self.sim.thermo_settings.norm = _yesno(args[k + 1], key)
             elif key == "flush":
-                _yesno(args[k + 1], key)  # mdgpu flushes the log after every run anyway
+                # Every line (so every thermo row) reaches screen and log at once: a kill -9
+                # then loses nothing printed (LAMMPS flushes after each row).
+                self.sim.output.flush_lines = _yesno(args[k + 1], key)
             elif key == "lost":
                 if args[k + 1] not in ("error", "warn", "ignore"):
                     raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
@@ -87,6 +115,8 @@ class OutputCommands:
         did, group, style = args[0], args[1], args[2]
         bit = self._group(group)
         every = _int(args[3], "dump interval")
+        if every <= 0:
+            raise MdgpuError(f"Invalid dump frequency {every}")
         path = args[4]
         if any(d.id == did for d in self.sim.dumps):
             raise MdgpuError(f"dump ID {did} is already in use (undump it first)")

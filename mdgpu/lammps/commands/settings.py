@@ -3,17 +3,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...domain import set_initial_box
+from ...domain import check_tilt, set_initial_box
 from ...errors import MdgpuError, NotSupportedError
 from ...state import BOUNDARY_STYLES, Box
 from ...units import UNITS
+from ...parse import illegal, nargs
 from .common import _check_args, _finite
 
 
 class SettingsCommands:
     def cmd_units(self, args):
-        if len(args) != 1:
-            raise MdgpuError(f"expected 1 argument but found {len(args)}")
+        nargs(args, 1, "units")
         self._no_box("units")
         if args[0] not in UNITS:
             raise MdgpuError(f"unknown units style {args[0]}")
@@ -26,6 +26,8 @@ class SettingsCommands:
 
     def cmd_atom_style(self, args):
         _check_args(args, 1, "atom_style atomic")
+        if args[0] == "atomic" and len(args) > 1:
+            raise MdgpuError("Invalid atom_style command")
         self._no_box("atom_style")
         if args[0] != "atomic":
             raise NotSupportedError(f"atom_style {args[0]} is not supported by mdgpu (only atomic)")
@@ -57,9 +59,10 @@ class SettingsCommands:
             faces.append(pair)
         self.boundary = tuple(faces)
 
-    def _new_box(self, lo, hi, what):
+    def _new_box(self, lo, hi, what, tilt=None):
         """The Box that create_box / read_data (``what``) make, with the script's dimension and
-        boundary and LAMMPS's 2-D rules (z periodic, z extent straddling 0)."""
+        boundary and LAMMPS's 2-D rules (z periodic, z extent straddling 0); ``tilt`` (xy,
+        xz, yz) makes a triclinic box (see mdgpu.domain.check_tilt)."""
         boundary = getattr(self, "boundary", (("p", "p"),) * 3)
         dim = self.sim.dimension
         if dim == 2 and boundary[2][0] != "p":
@@ -67,22 +70,35 @@ class SettingsCommands:
         if dim == 2 and (lo[2] >= 0.0 or hi[2] <= 0.0):
             raise MdgpuError(f"{what} zlo/zhi for 2d simulation must straddle 0.0")
         box = Box(np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64), dimension=dim, boundary=boundary)
+        if tilt is not None:
+            box.xy, box.xz, box.yz = (float(t) for t in tilt)
+            box.triclinic = True
         set_initial_box(box)
+        self._skew_warning = check_tilt(box)  # printed after the box line, as LAMMPS
         return box
+
+    def _print_skew_warning(self):
+        warning = getattr(self, "_skew_warning", None)
+        if warning:
+            self.out.print(warning)
+        self._skew_warning = None
 
     def cmd_newton(self, args):
         _check_args(args, 1, "newton on|off")
-        if args[0] not in ("on", "off"):
-            raise MdgpuError(f"expected on or off, got {args[0]!r}")
+        illegal(args, 1, 2, "newton")  # LAMMPS: one setting, or pair and bond settings
+        for word in args:
+            if word not in ("on", "off"):
+                raise MdgpuError(f"expected on or off, got {word!r}")
 
     def cmd_echo(self, args):
         _check_args(args, 1, "echo none|screen|log|both")
+        nargs(args, 1, "echo")
         if args[0] not in ("none", "screen", "log", "both"):
             raise MdgpuError(f"expected none, screen, log or both, got {args[0]!r}")
         self.echo = self.sim.output.echo_to = args[0]
 
     def cmd_timestep(self, args):
-        _check_args(args, 1, "timestep DT")
+        illegal(args, 1, 1, "timestep")
         dt = _finite(args[0], "timestep")
         if dt <= 0.0:
             raise MdgpuError(f"timestep must be positive, got {args[0]}")
@@ -95,5 +111,10 @@ class SettingsCommands:
     def cmd_print(self, args):
         _check_args(args, 1, "print TEXT")
         text = args[0]
+        for k in range(1, len(args), 2):
+            # LAMMPS's print keywords; mdgpu writes the text to screen and log only
+            if args[k] in ("file", "append", "screen", "universe"):
+                raise NotSupportedError(f"print keyword {args[k]} is not supported by mdgpu")
+            raise MdgpuError(f"Unknown print keyword: {args[k]}")
         from ..reader import substitute
         self.out.print(substitute(text, self.vars.text, self.vars.evaluate_formula))
