@@ -165,3 +165,10 @@ def test_segment_driver_loads_from_numba_cache_in_a_new_process():
     out = [subprocess.run([sys.executable, "-c", CACHE_CHILD], env=env, capture_output=True, text=True, check=True,
                           cwd=root).stdout.split() for _ in range(2)]
     assert out[1][:2] == ["misses", "0"] and out[1][3] == "1", out
+
+
+def test_triclinic_box_falls_back(monkeypatch):
+    text = script("fix 1 all nve\n").replace("region box block 0 4 0 4 0 4", "region box prism 0 4 0 4 0 4 0.5 0 0")
+    a, b = run_both(monkeypatch, text)
+    assert_identical(a, b)
+    assert compiled_steps(b) == 0
