@@ -51,6 +51,9 @@ PRIMITIVES = {"nve_initial": NVE_INITIAL, "nve_final": NVE_FINAL, "set_f": SET_F
 STEP_HOOKS = ("initial_integrate", "post_integrate", "post_force", "final_integrate")
 
 DONE, REBUILD, NONFINITE = 0, 1, 2
+# The backend methods a segment step stands in for.
+PATCHABLE = ("initial_integrate", "final_integrate", "compute_forces", "moved_too_far", "group_set",
+             "build_neighbors")
 
 
 def _copy(dispatcher, **opts):
@@ -192,6 +195,10 @@ class Segments:
         # a triclinic box's ghosts are placed by its h matrix (ghosts.ghost_positions): per-step path
         if getattr(st.box, "changing", False) or getattr(st.box, "triclinic", False) \
                 or getattr(be, "decides_rebuild_on_device", False):
+            return None
+        # A step method replaced on the instance (instrumentation, a test's probe) must be
+        # called: the segment runs the class's kernels only.
+        if any(name in vars(be) for name in PATCHABLE):
             return None
         table = fix_ops(sim)
         if table is None:
