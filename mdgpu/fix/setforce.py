@@ -54,3 +54,10 @@ class FixSetForce(Fix):
         """f_ID[i+1]: component i of the group's force before it was set (force units)."""
         sc = getattr(self, "sc", None)
         return float(sc.values()[i]) if sc is not None else 0.0
+
+    def segment_ops(self, sim):
+        """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py). The
+        reduction of the force before it was set is left out: f_ID is read only on output
+        steps, which are never in a segment, and post_force runs in Python there."""
+        return [("post_force", "set_f", self.bit, (dim, float(value)))
+                for dim, value in enumerate(self.force) if value is not None]

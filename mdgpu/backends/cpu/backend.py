@@ -21,7 +21,7 @@ class Buffers:
         self._arrays = {}
 
     def get(self, name, shape, dtype):
-        size = int(np.prod(shape))
+        size = math.prod(int(v) for v in shape)
         arr = self._arrays.get(name)
         if arr is None or arr.size < size or arr.dtype != dtype:
             arr = np.empty(int(size * 1.25) + 16, dtype=dtype)
@@ -133,7 +133,9 @@ class CPUBackend(HostGroupOps, Backend):
         grid = cells.Grid(lo, L, cut)
         cell_of = b.get("cell_of", (n + ng,), np.int64)
         cells.assign_cells(xb, self.src, self.img, lo, grid.size, grid.nc, grid.margin, grid.dims, cell_of)
-        cell_start, cell_atoms = cells.counting_sort(cell_of, grid.ncells)
+        cell_start, cell_atoms = cells.counting_sort(
+            cell_of, grid.ncells, b.get("cell_count", (grid.ncells + 1,), np.int64),
+            b.get("cell_fill", (grid.ncells,), np.int64), b.get("cell_atoms", (n + ng,), np.int32))
         self._nbr, self._nbro, self._count, self.stride = neighbors.build_half_list(
             self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b)
         nchunk = max(1, self.nthreads)
@@ -203,6 +205,11 @@ class CPUBackend(HostGroupOps, Backend):
             integrate.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(dtf))
             return
         integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
+
+    def segment_runner(self, sim, last_step, every, callback):
+        """Compiled run segments for this run (segments.py), or None: every step in Python."""
+        from .segments import Segments
+        return Segments.for_run(sim, last_step, every, callback)
 
     def moved_too_far(self, state, half_skin):
         trigger = half_skin * half_skin
