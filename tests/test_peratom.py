@@ -294,15 +294,27 @@ def count_peratom_calls(monkeypatch):
 def test_unread_pe_atom_costs_nothing(monkeypatch):
     """thermo prints step and temp only; pe/atom and stress/atom are defined but nobody reads
     them: no force evaluation tallies per atom."""
+    # With compiled segments on (the default) quiet steps never reach compute_forces: the run's
+    # own tallies say no evaluation was per-atom.
+    sim = mdgpu_with(LIQUID, PERATOM, "thermo_style custom step temp\nthermo 10\nrun 60\n")
+    assert sim.stats.force_evals == 61 and sim.stats.peratom_evals == 0
+    # Step by step (segments off), every one of the 61 evaluations is seen and none tallies.
+    from mdgpu.backends.cpu import segments
+    monkeypatch.setattr(segments, "ENABLED", False)
     calls = count_peratom_calls(monkeypatch)
     mdgpu_with(LIQUID, PERATOM, "thermo_style custom step temp\nthermo 10\nrun 60\n")
     assert len(calls) == 61 and not any(calls)
 
 
 def test_dump_tallies_on_its_own_steps_only(tmp_path, monkeypatch):
-    calls = count_peratom_calls(monkeypatch)
     sim = mdgpu_with(LIQUID, PERATOM, "thermo_style custom step temp\n"
                      + TALLY_DUMP.format(path=tmp_path / "d") + "run 60\n")
+    assert sim.stats.peratom_evals == 3  # compiled segments on: the dump's steps only
+    from mdgpu.backends.cpu import segments
+    monkeypatch.setattr(segments, "ENABLED", False)
+    calls = count_peratom_calls(monkeypatch)
+    sim = mdgpu_with(LIQUID, PERATOM, "thermo_style custom step temp\n"
+                     + TALLY_DUMP.format(path=tmp_path / "d2") + "run 60\n")
     assert [k for k, p in enumerate(calls) if p] == [0, 25, 50]
     assert sim.step == 60
 
