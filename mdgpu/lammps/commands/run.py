@@ -82,8 +82,17 @@ class RunCommands:
         while left > 0 or first:
             chunk = min(left, every)
             self.sim.run(chunk, start=start, stop=stop, post=post or left <= chunk)
-            for text in commands:
-                self.run_script_line(text)
+            if commands:
+                # LAMMPS runs these still inside the run (whichflag set) after clearing the
+                # computes' invocation flags: a keyword read here is evaluated afresh.
+                for comp in self.sim.computes.values():
+                    comp.clear()
+                self.sim.running = True
+                try:
+                    for text in commands:
+                        self.run_script_line(text)
+                finally:
+                    self.sim.running = False
             left -= chunk
             first = False
 
