@@ -237,7 +237,9 @@ def test_interrupted_sweep_resumes_and_skips_finished_runs(tmp_path, tcp_cluster
     assert len(finished) == 2
     t = _records(mdgpu.sweep(ISOTHERM, {"steps": "100,2000", "seed": "1,2"}, client=tcp_cluster.address,
                              out=str(out), backend="cpu", echo=None))
-    assert [r["executed"] for r in t] == [False, False, True, True]
+    # Which two finished first depends on the scheduler (usually the short ones): the rerun
+    # executes exactly the two that had not finished, and skips the finished ones.
+    assert sum(r["executed"] for r in t) == 2
     assert sorted(r["key"] for r in t if not r["executed"]) == finished
     assert all(r["status"] == "ok" for r in t)
     for key in finished:  # not started again
