@@ -188,3 +188,18 @@ def sync_for(sim, values) -> None:
     sampling steps only)."""
     if any(v.kind in "cv" for v in values):
         sim.backend.sync_to_host(sim.state)
+
+
+def next_valid(step, nevery, nrepeat, nfreq, start=0):
+    """LAMMPS's nextvalid() of the Nevery/Nrepeat/Nfreq averaging fixes: the first sampling
+    step of the next Nfreq window at or after ``step`` (and not before ``start``)."""
+    nvalid = (step // nfreq) * nfreq + nfreq
+    while nvalid < start:
+        nvalid += nfreq
+    if nvalid - nfreq == step and nrepeat == 1:
+        nvalid = step
+    else:
+        nvalid -= (nrepeat - 1) * nevery
+    if nvalid < step:
+        nvalid += nfreq
+    return nvalid

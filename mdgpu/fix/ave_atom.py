@@ -16,7 +16,7 @@ from ..compute._peratom import lookup_by_id
 from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._values import VALUE_RE, find_fix
+from ._values import VALUE_RE, find_fix, next_valid
 from .ave_time import lammps_int
 from .base import Fix
 
@@ -109,14 +109,7 @@ class FixAveAtom(Fix):
         self.nvalid = self._next_valid(sim.step)
 
     def _next_valid(self, step):
-        nvalid = (step // self.nfreq) * self.nfreq + self.nfreq
-        if nvalid - self.nfreq == step and self.nrepeat == 1:
-            nvalid = step
-        else:
-            nvalid -= (self.nrepeat - 1) * self.nevery
-        if nvalid < step:
-            nvalid += self.nfreq
-        return nvalid
+        return next_valid(step, self.nevery, self.nrepeat, self.nfreq)
 
     def setup(self, sim):
         if self.nvalid < sim.step:

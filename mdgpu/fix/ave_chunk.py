@@ -23,6 +23,7 @@ from ..compute.chunk_atom import find_chunk
 from ..errors import MdgpuError, NotSupportedError
 from ..parse import integer, number
 from ..styles import fix_style
+from ._values import next_valid
 from .base import Fix
 
 ATTRS = {"vx": ("v", 0), "vy": ("v", 1), "vz": ("v", 2), "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
@@ -200,14 +201,7 @@ class FixAveChunk(Fix):
         self._filepos = fp.tell()
 
     def _nextvalid(self, step):
-        nvalid = (step // self.nfreq) * self.nfreq + self.nfreq
-        if nvalid - self.nfreq == step and self.nrepeat == 1:
-            nvalid = step
-        else:
-            nvalid -= (self.nrepeat - 1) * self.nevery
-        if nvalid < step:
-            nvalid += self.nfreq
-        return nvalid
+        return next_valid(step, self.nevery, self.nrepeat, self.nfreq)
 
     # --- the run ------------------------------------------------------------------------
     def demand_at(self, sim, step):

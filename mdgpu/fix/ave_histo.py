@@ -14,7 +14,7 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._values import VALUE_RE, find_fix, sync_for, Value
+from ._values import VALUE_RE, find_fix, next_valid, sync_for, Value
 from .ave_atom import ATTRIBUTES
 from .ave_time import c_format, lammps_int
 from .base import Fix
@@ -206,16 +206,7 @@ class FixAveHisto(Fix):
         self.filepos = self.fp.tell()
 
     def _next_valid(self, step):
-        nvalid = (step // self.nfreq) * self.nfreq + self.nfreq
-        while nvalid < self.startstep:
-            nvalid += self.nfreq
-        if nvalid - self.nfreq == step and self.nrepeat == 1:
-            nvalid = step
-        else:
-            nvalid -= (self.nrepeat - 1) * self.nevery
-        if nvalid < step:
-            nvalid += self.nfreq
-        return nvalid
+        return next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)
 
     # --- run hooks ---------------------------------------------------------------------------
     def setup(self, sim):

@@ -17,7 +17,7 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
-from ._values import find_fix, parse_values, sync_for
+from ._values import find_fix, next_valid, parse_values, sync_for
 from .base import Fix
 
 KEYWORDS = ("colname", "file", "append", "ave", "start", "off", "mode", "overwrite", "format",
@@ -201,17 +201,7 @@ class FixAveTime(Fix):
         self.filepos = self.fp.tell()
 
     def _next_valid(self, step):
-        """LAMMPS's nextvalid(): the first sampling step of the next Nfreq window."""
-        nvalid = (step // self.nfreq) * self.nfreq + self.nfreq
-        while nvalid < self.startstep:
-            nvalid += self.nfreq
-        if nvalid - self.nfreq == step and self.nrepeat == 1:
-            nvalid = step
-        else:
-            nvalid -= (self.nrepeat - 1) * self.nevery
-        if nvalid < step:
-            nvalid += self.nfreq
-        return nvalid
+        return next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)
 
     # --- run hooks ------------------------------------------------------------------------
     def setup(self, sim):
