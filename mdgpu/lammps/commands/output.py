@@ -131,7 +131,18 @@ class OutputCommands:
             if len(args) > 5:
                 raise MdgpuError("dump dcd takes no field list")
             d = dumps.DCDDump(did, every, path, self.sim.dt, self.protect)
-        elif style in ("xyz", "xtc", "netcdf", "h5md", "image", "movie", "local", "cfg", "yaml", "grid"):
+        elif style == "xtc":
+            if len(args) != 5:
+                raise MdgpuError("Illegal dump xtc command")
+            from ..dump_xtc import XTCDump
+            d = XTCDump(did, every, path, self.sim, self.protect,
+                        warn=lambda text: self.sim.reporter.warning(self.sim, text))
+        elif style == "h5md":
+            if len(args) < 6:
+                raise MdgpuError("Illegal dump h5md command")
+            from ..dump_h5md import H5MDDump
+            d = H5MDDump(did, every, path, args[5:], group, self.sim, self.protect)
+        elif style in ("xyz", "netcdf", "image", "movie", "local", "cfg", "yaml", "grid"):
             raise NotSupportedError(f"dump style {style} is not supported by mdgpu")
         else:
             raise MdgpuError(f"unknown dump style {style}")
@@ -154,6 +165,8 @@ class OutputCommands:
             if k + 1 >= len(args):
                 raise MdgpuError(f"missing value for dump_modify keyword {key}")
             if key == "sort":
+                if hasattr(d, "modify"):
+                    d.modify(key, args[k + 1:])
                 if args[k + 1] not in ("id", "off"):
                     raise NotSupportedError(f"dump_modify sort {args[k + 1]} is not supported by mdgpu (id or off)")
                 if d.style == "dcd" and args[k + 1] == "off":
@@ -194,7 +207,11 @@ class OutputCommands:
                 k += 4
                 continue
             else:
-                raise NotSupportedError(f"dump_modify keyword {key} is not supported by mdgpu")
+                used = d.modify(key, args[k + 1:]) if hasattr(d, "modify") else 0
+                if not used:
+                    raise NotSupportedError(f"dump_modify keyword {key} is not supported by mdgpu")
+                k += 1 + used
+                continue
             k += 2
 
     def cmd_undump(self, args):
