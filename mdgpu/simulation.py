@@ -14,6 +14,7 @@ Set-up before the first step wraps atoms, builds lists, computes forces, runs th
 """
 from __future__ import annotations
 
+import gc
 import threading
 import time
 from dataclasses import dataclass, field
@@ -512,6 +513,10 @@ class Simulation:
             raise MdgpuError(f"number of steps must not be negative, got {nsteps}")
         if self.state is None:
             raise MdgpuError("the simulation box is not defined yet (create_box comes first)")
+        for name, value in (("start", start), ("stop", stop)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                                      or value < 0):
+                raise MdgpuError(f"Invalid run command {name} value: {value!r}")
         last_step = self.step + nsteps
         self.begin_step = self.step if start is None else start
         self.end_step = last_step if stop is None else stop
@@ -540,6 +545,21 @@ class Simulation:
             callback(self)
         timers = self.stats.timers
         pc = time.perf_counter
+        # Compiled run segments (cpu backend): the steps up to the next one where Python must
+        # act run in one compiled call; `resumed`: that call did the next step's integrate and
+        # decided its rebuild, so the step goes on from the build.
+        segments = getattr(self.backend, "segment_runner", None)
+        segments = segments(self, last_step, every, callback) if segments is not None else None
+        # Compile (or load from numba's cache) what the steps will call before the clock
+        # starts: numba's lock time in the loop is left out anyway, but not the first-call
+        # costs around it, nor the collection of the compiler's garbage.
+        warm_up = getattr(self.backend, "warm_up", None)
+        if warm_up is not None and st.natoms and nsteps:
+            warm_up(st, self.dt, 0.5 * self.dt * self.units.ftm2v)
+        if segments is not None and nsteps:
+            segments.warm_up()
+        if clock.count:
+            gc.collect()
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
         # numba compiling (or loading from its cache) a kernel first used in the loop is not
@@ -554,11 +574,6 @@ class Simulation:
             builds0, danger0 = self.backend.neighbor_stats()
         bar = self._progress_bar(nsteps)
         tick = max(1, nsteps // 200)
-        # Compiled run segments (cpu backend): the steps up to the next one where Python must
-        # act run in one compiled call; `resumed`: that call did the next step's integrate and
-        # decided its rebuild, so the step goes on from the build.
-        segments = getattr(self.backend, "segment_runner", None)
-        segments = segments(self, last_step, every, callback) if segments is not None else None
         k = shown = 0
         while k < nsteps:
             resumed = False

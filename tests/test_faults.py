@@ -495,8 +495,7 @@ API = {}
 for bad in (1.5, "10", None, -1, True, [10], float("nan")):
     api_case(f"sim.run({bad!r})", lambda b=bad: _sim().run(b), err(""))
 api_case("sim.run(2**40)", lambda: _sim().run(2**40), err(""), xfail="iosafety branch (API step bound)")
-api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err(""),
-         xfail="lead (simulation.py): the API's run takes start=-1 (LAMMPS: Invalid run command start value)")
+api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err("Invalid run command start value: -1"))
 api_case("sim.run(5, callback=1)", lambda: _sim().run(5, callback=1), err(""))
 api_case("sim.run(5, every=2)", lambda: _sim().run(5, every=2), err(""))
 api_case("sim.command(5)", lambda: _sim().command(5), err(""))

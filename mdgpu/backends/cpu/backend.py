@@ -13,6 +13,11 @@ from .. import box_change
 from . import cells, ghosts, integrate, neighbors, pair_kernels
 
 
+def precompile(kernel, args):
+    """Compile ``kernel`` (a numba dispatcher) for the types of ``args`` without running it."""
+    kernel.compile(tuple(numba.typeof(a) for a in args))
+
+
 class Buffers:
     """Arrays kept across neighbour builds (fresh multi-MB allocations page-fault on every
     build); a request larger than the capacity reallocates with 25% headroom."""
@@ -156,14 +161,8 @@ class CPUBackend(HostGroupOps, Backend):
         else:
             ghosts.ghost_positions(state.box, state.x, self.xall, self.src, self.img)
             xk = self.xall
-        one_type, multi_type = self.drivers[bool(energy or virial)]
-        if state.ntypes == 1:
-            # One type: a scalar cutoff and the vectorised loop.
-            one_type(xk, self._nbro, state.natoms, self._nbr, self._count, self.stride, self.bounds,
-                     self.p11, self.cutsq[1, 1], self.fbuf, self.tmp, self.acc)
-        else:
-            multi_type(xk, self.types_all, self._nbro, state.natoms, self._nbr, self._count, self.stride,
-                       self.bounds, self.coeff, self.cutsq, self.fbuf, self.acc)
+        driver, args = self._pair_call(state, xk, bool(energy or virial))
+        driver(*args)
         if self.precision == "single":
             pair_kernels.reduce_buffers32(self.fbuf, state.f)
         else:
@@ -174,6 +173,37 @@ class CPUBackend(HostGroupOps, Backend):
         if peratom:
             res.eatom, res.vatom = self._tally_peratom(state, xk)
         return res
+
+    def _pair_call(self, state, xk, ev):
+        """(driver, arguments) of this step's pair kernel: one type has a scalar cutoff and the
+        vectorised loop."""
+        one_type, multi_type = self.drivers[ev]
+        if state.ntypes == 1:
+            return one_type, (xk, self._nbro, state.natoms, self._nbr, self._count, self.stride, self.bounds,
+                              self.p11, self.cutsq[1, 1], self.fbuf, self.tmp, self.acc)
+        return multi_type, (xk, self.types_all, self._nbro, state.natoms, self._nbr, self._count, self.stride,
+                            self.bounds, self.coeff, self.cutsq, self.fbuf, self.acc)
+
+    def warm_up(self, state, dtv, dtf):
+        """Compile (or load from numba's cache) the kernels a run's steps call, without calling
+        them, so that no compilation falls inside the Loop time: the force-only pair driver,
+        the nve integrators (every group), the reduction and the displacement check."""
+        xk = self.xall32 if self.precision == "single" else self.xall
+        precompile(*self._pair_call(state, xk, False))
+        x, v, f, t, m = state.x, state.v, state.f, state.types, state.mass
+        if self.precision == "single":
+            f32 = np.float32
+            m32 = m.astype(f32)
+            precompile(integrate.nve_initial32, (x, v, f, t, m32, f32(dtf), f32(dtv)))
+            precompile(integrate.nve_final32, (v, f, t, m32, f32(dtf)))
+            precompile(pair_kernels.reduce_buffers32, (self.fbuf, f))
+        else:
+            precompile(integrate.nve_initial, (x, v, f, t, m, dtf, dtv))
+            precompile(integrate.nve_final, (v, f, t, m, dtf))
+            precompile(pair_kernels.reduce_buffers, (self.fbuf, f))
+        precompile(integrate.nve_initial_group, (x, v, f, t, m, dtf, dtv, state.mask, 1))
+        precompile(integrate.nve_final_group, (v, f, t, m, dtf, state.mask, 1))
+        precompile(integrate.count_moved, (x, self.xhold, 1.0))
 
     def _tally_peratom(self, state, xk):
         """Per-atom energy (N) and virial (N x 6) of the current list, a second pass over it."""

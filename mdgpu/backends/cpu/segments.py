@@ -32,6 +32,7 @@ import functools
 import os
 import types as pytypes
 
+import numba
 import numpy as np
 from numba import njit
 from numba.extending import register_jitable
@@ -220,6 +221,26 @@ class Segments:
                     return s - s0
         return max(0, end - s0)
 
+    def _call(self, m):
+        """(segment driver, its arguments) for ``m`` steps from the current state."""
+        sim, be, st = self.sim, self.sim.backend, self.sim.state
+        nb = sim.neighbor
+        dtf = 0.5 * sim.dt * sim.units.ftm2v
+        one_type, multi_type = be.drivers[False]
+        seg = make_segment(one_type, multi_type, be.nthreads > 1)
+        half = 0.5 * nb.skin
+        return seg, (
+            m, st.x, st.v, st.f, st.types, st.mass, st.mask, self.ops, self.vals, dtf, float(sim.dt),
+            sim._ago, nb.every, nb.delay, bool(nb.check), be.xhold, half * half, be.xall, be.src, be.img,
+            np.ascontiguousarray(st.box.lengths, dtype=np.float64), st.ntypes == 1, be._nbro, be._nbr,
+            be._count, be.stride, be.bounds, be.p11, be.cutsq[1, 1], be.types_all, be.coeff, be.cutsq,
+            be.fbuf, be.tmp, be.acc)
+
+    def warm_up(self):
+        """Compile (or load from numba's cache) this run's segment driver before the Loop time."""
+        seg, args = self._call(1)
+        seg.compile(tuple(numba.typeof(a) for a in args))
+
     def advance(self, limit):
         """Run up to ``limit`` steps compiled; returns (steps completed, resumed): resumed
         means the next step's initial integrate and rebuild decision are done (rebuild due),
@@ -227,18 +248,9 @@ class Segments:
         m = self.plan(limit)
         if m <= 0:
             return 0, False
-        sim, be, st = self.sim, self.sim.backend, self.sim.state
-        nb = sim.neighbor
-        dtf = 0.5 * sim.dt * sim.units.ftm2v
-        one_type, multi_type = be.drivers[False]
-        seg = make_segment(one_type, multi_type, be.nthreads > 1)
-        half = 0.5 * nb.skin
-        done, status, ago, dangerous = seg(
-            m, st.x, st.v, st.f, st.types, st.mass, st.mask, self.ops, self.vals, dtf, float(sim.dt),
-            sim._ago, nb.every, nb.delay, bool(nb.check), be.xhold, half * half, be.xall, be.src, be.img,
-            np.ascontiguousarray(st.box.lengths, dtype=np.float64), st.ntypes == 1, be._nbro, be._nbr,
-            be._count, be.stride, be.bounds, be.p11, be.cutsq[1, 1], be.types_all, be.coeff, be.cutsq,
-            be.fbuf, be.tmp, be.acc)
+        sim, be = self.sim, self.sim.backend
+        seg, args = self._call(m)
+        done, status, ago, dangerous = seg(*args)
         sim._ago = ago
         sim.step += done
         be.segment_steps = getattr(be, "segment_steps", 0) + done
