@@ -54,6 +54,9 @@ def pytest_collection_modifyitems(config, items):
     cases run in two processes at once (the simulator is single-threaded Python)."""
     shard = os.environ.get("MDGPU_TEST_SHARD")
     if not shard:
+        # The longest tests first, so that under pytest-xdist each starts on its own core at once
+        # instead of one of them starting last and keeping the whole run waiting.
+        items.sort(key=lambda it: 0 if it.get_closest_marker("long_first") else 1)
         return
     i, n = (int(v) for v in shard.split("/"))
     keep = [it for k, it in enumerate(items) if k % n == i]
