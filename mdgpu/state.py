@@ -326,5 +326,23 @@ class State:
         return x, image
 
     def wrap(self) -> None:
-        """Map positions into [lo, hi) in periodic dimensions, updating image flags."""
+        """Map positions into [lo, hi) in periodic dimensions, updating image flags. With
+        fix deform remap v (``box.vremap_bit``) an atom of that group crossing a face takes
+        the box's streaming rate with it, as LAMMPS's pbc(): v -= h_rate terms per crossing,
+        x then y then z."""
+        old = self.image
         self.x, self.image = self.wrapped()
+        bit = getattr(self.box, "vremap_bit", 0)
+        if bit and self.box.changing and len(old):
+            moved = np.flatnonzero(((self.image != old).any(axis=1)) & ((self.mask & bit) != 0))
+            if len(moved):
+                d = (self.image[moved] - old[moved]).astype(np.float64)
+                hr = self.box.h_rate
+                v = self.v[moved]
+                v[:, 0] -= d[:, 0] * hr[0]
+                v[:, 0] -= d[:, 1] * hr[5]
+                v[:, 1] -= d[:, 1] * hr[1]
+                v[:, 0] -= d[:, 2] * hr[4]
+                v[:, 1] -= d[:, 2] * hr[3]
+                v[:, 2] -= d[:, 2] * hr[2]
+                self.v[moved] = v

@@ -185,6 +185,14 @@ class Backend:
         in the new box; ghost/image shifts follow the new lengths at once."""
         raise NotImplementedError
 
+    def box_set(self, state, bit, lo, hi, tilt) -> None:
+        """Give the box new bounds ``lo``, ``hi`` (3 each) and tilts ``tilt`` = (yz, xz, xy)
+        (host float64 values, distance units: fix deform); atoms of group ``bit`` (0: none)
+        keep their lamda coordinates, x -> lamda in the old box -> x in the new one, as
+        LAMMPS's x2lamda / lamda2x. The next neighbour build bins in the new box; ghost and
+        image shifts follow it at once."""
+        raise NotImplementedError
+
     def virial_into(self, state, sc, slot) -> None:
         """sc[slot:slot+6] = the pair virial (xx yy zz xy xz yz) of the last force evaluation,
         which must have computed it; on cuda a device-to-device copy."""

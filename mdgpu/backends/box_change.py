@@ -60,3 +60,42 @@ def trigger_sq(box, lo_hold, hi_hold, skin):
     if delta < 0.0:
         delta = 0.0
     return delta * delta
+
+
+def set_box_host(state, sel, lo, hi, tilt):
+    """Backend.box_set on host arrays: the atoms of ``sel`` (None: none) through lamda."""
+    box = state.box
+    lam = None
+    if sel is not None and sel.any():
+        lam = box.x2lamda(state.x[sel])
+    box.lo = np.array(lo, dtype=np.float64)
+    box.hi = np.array(hi, dtype=np.float64)
+    box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+    if lam is not None:
+        state.x[sel] = box.lamda2x(lam)
+
+
+def corners(box):
+    """LAMMPS's box_corners: the 8 corners (8 x 3) of the box, lamda (0|1)^3 through lamda2x
+    in its order (x fastest)."""
+    lam = np.array([[a, b, c] for c in (0.0, 1.0) for b in (0.0, 1.0) for a in (0.0, 1.0)])
+    return box.lamda2x(lam)
+
+
+def trigger_sq_tri(box, corners_hold, skin):
+    """Neighbor::check_distance for a changing triclinic box: the skin is reduced by the two
+    largest corner displacements as LAMMPS picks them (a corner that is not a new maximum
+    only competes for the second place)."""
+    c = corners(box)
+    delta1 = delta2 = 0.0
+    for i in range(8):
+        d = c[i] - corners_hold[i]
+        delta = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        if delta > delta1:
+            delta1 = delta
+        elif delta > delta2:
+            delta2 = delta
+    delta = 0.5 * (skin - (delta1 + delta2))
+    if delta < 0.0:
+        delta = 0.0
+    return delta * delta

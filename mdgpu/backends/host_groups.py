@@ -51,6 +51,9 @@ class HostGroupOps:
     def box_dilate(self, state, bit, sc, slot, dims):
         box_change.dilate_host(state, state.in_group(bit), sc.data, slot, dims)
 
+    def box_set(self, state, bit, lo, hi, tilt):
+        box_change.set_box_host(state, state.in_group(bit) if bit else None, lo, hi, tilt)
+
     def group_add(self, state, bit, which, sc, slot):
         getattr(state, which)[self._sel(state, bit)] += sc.data[slot:slot + 3]
 

@@ -1,0 +1,68 @@
+"""``compute ID GROUP temp/deform``: temperature after removing the streaming velocity of a
+deforming box (LAMMPS's compute temp/deform): the bias of an atom at lamda coordinates l is
+h_rate l + h_ratelo (h_rate = rates of lx ly lz yz xz xy, h_ratelo = rates of the lo
+bounds, both set by fix deform; zero without one); dof as compute temp.
+
+Evaluated on the host copy of the state in float64, atoms summed in storage order as
+LAMMPS's loop (see _host_temp)."""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..errors import MdgpuError
+from ..styles import compute_style
+from ._host_temp import HostBiasTemp
+
+
+def streaming_velocity(box, x):
+    """(N x 3) h_rate lamda + h_ratelo at positions ``x`` (velocity units), LAMMPS's order."""
+    hr = getattr(box, "h_rate", None)
+    hl = getattr(box, "h_ratelo", None)
+    if hr is None:
+        return np.zeros_like(x)
+    lam = box.x2lamda(x)
+    b = np.empty_like(x)
+    b[:, 0] = hr[0] * lam[:, 0] + hr[5] * lam[:, 1] + hr[4] * lam[:, 2] + hl[0]
+    b[:, 1] = hr[1] * lam[:, 1] + hr[3] * lam[:, 2] + hl[1]
+    b[:, 2] = hr[2] * lam[:, 2] + hl[2]
+    return b
+
+
+@njit(cache=True)
+def _sum_mvv(m, vt):
+    """sum m |vt|^2 atom after atom (LAMMPS's loop order)."""
+    t = 0.0
+    for i in range(vt.shape[0]):
+        t += (vt[i, 0] * vt[i, 0] + vt[i, 1] * vt[i, 1] + vt[i, 2] * vt[i, 2]) * m[i]
+    return t
+
+
+@compute_style("temp/deform")
+class ComputeTempDeform(HostBiasTemp):
+    @classmethod
+    def from_args(cls, compute_id, group, bit, args, sim):
+        if args:
+            raise MdgpuError("Illegal compute temp/deform command")
+        return cls(compute_id, group, bit)
+
+    def init(self, sim):
+        super().init(sim)
+        deform = [f for f in sim.fixes if getattr(f, "style", "") == "deform"]
+        if not deform:
+            sim.reporter.warning(sim, "Using compute temp/deform with no fix deform defined")
+        elif deform[0].remap == "x":
+            sim.reporter.warning(sim, "Using compute temp/deform with inconsistent fix deform remap option")
+
+    def bias(self, sim):
+        st = sim.state
+        b = streaming_velocity(st.box, st.x)
+        b[~st.in_group(self.bit)] = 0.0
+        return b
+
+    def compute_scalar(self, sim):
+        if self.dynamic or self.sc is None:
+            self.dof_compute(sim)
+        self._check_dof()
+        _, m, vt = self._thermal(sim)
+        return float(_sum_mvv(np.ascontiguousarray(m), np.ascontiguousarray(vt))) * self.tfactor
