@@ -176,6 +176,8 @@ class Backend:
         raise NotImplementedError
 
     # --- box change (barostats; see backends/box_change.py) -------------------------------------
+    #: True where the wrap at a neighbour build applies fix deform remap v (State.wrap)
+    remaps_velocity = True
     def box_dilate(self, state, bit, sc, slot, dims) -> None:
         """Dilate the orthogonal box about a fixed point: for each dimension d with dims[d],
         lo/hi = (lo/hi - p_d) f_d + p_d with f = sc[slot:slot+3], p = sc[slot+3:slot+6]; atoms

@@ -281,6 +281,8 @@ class FixDeform(Fix):
             s = sets[i]
             if s.style in (FINAL, DELTA, VEL, ERATE):
                 h_rate[i] = (s.tilt_stop - s.tilt_start) / delt if delt != 0.0 else 0.0
+        if self.remap == "v" and not getattr(sim.backend, "remaps_velocity", True):
+            raise NotSupportedError(f"fix deform remap v is not supported on the {sim.backend.name} backend yet")
         box.h_rate, box.h_ratelo = h_rate, h_ratelo
         # LAMMPS's domain->deform_vremap / deform_groupbit (read by the wrap)
         box.vremap_bit = self.bit if self.remap == "v" else 0

@@ -38,6 +38,7 @@ NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that mus
 class CUDABackend(Fix14DeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
+    remaps_velocity = False  # the device wrap does not apply fix deform remap v yet
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
                  reorder_every=10):
@@ -378,6 +379,22 @@ class CUDABackend(Fix14DeviceOps, Backend):
                      self.lo, self.L)
         self._launch(self.k.update_shifts, blocks(g.ncodes), self.shifts, self.L, int(g.smax), int(g.base),
                      int(g.ncodes))
+
+    def box_set(self, state, bit, lo, hi, tilt):
+        if self.triclinic:
+            raise NotSupportedError("fix deform of a triclinic box is not supported on the cuda backend yet")
+        g = self.grid
+        lo = [float(v) for v in lo]
+        hi = [float(v) for v in hi]
+        self._launch(self.k.box_assign, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, *lo, *hi,
+                     float(self.cutneigh_max * 1.000000001))
+        if bit:
+            self._launch(self.k.dilate_atoms, blocks(self.n), self.x, self.mask, int(bit), self.n, self.box_old,
+                         self.lo, self.L)
+        self._launch(self.k.update_shifts, blocks(g.ncodes), self.shifts, self.L, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        # the host box is the fix's (float64): the device copy follows it
+        state.box.lo, state.box.hi = np.array(lo), np.array(hi)
 
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))

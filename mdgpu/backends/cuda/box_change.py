@@ -96,3 +96,22 @@ def virial_copy(sums, sc, slot):
         sc[slot + k] = sums[1 + k, 0]
 
 
+
+
+def box_assign(ctl, lo, hi, L, size, old, lo0, lo1, lo2, hi0, hi1, hi2, cut):
+    """Backend.box_set on an orthogonal box (fix deform): the new bounds are given (host
+    float64 values as launch arguments, no transfer); ``old`` as box_new leaves it, for
+    dilate_atoms' lamda round trip."""
+    if cuda.grid(1) != 0:
+        return
+    for d in range(3):
+        lo_d = lo0 if d == 0 else (lo1 if d == 1 else lo2)
+        hi_d = hi0 if d == 0 else (hi1 if d == 1 else hi2)
+        old[d] = float(lo[d])
+        old[3 + d] = 1.0 / (float(hi[d]) - float(lo[d]))
+        lo[d] = lo_d
+        hi[d] = hi_d
+        L[d] = hi_d - lo_d
+        size[d] = (hi_d - lo_d) / old[6 + d]
+        if size[d] < cut and old[6 + d] > 1.5:
+            ctl[REGRID] = 1

@@ -71,6 +71,7 @@ def _signatures(prec):
         "count_beyond_fixed": [(I1, S2, i64, S1, S1, I1)],
         "box_new": [(I1, S1, S1, S1, S1, arr(types.float64), arr(types.float64), i64, i64, i64, i64, types.float64)],
         "dilate_atoms": [(S2, I1, i64, i64, arr(types.float64), S1, S1)],
+        "box_assign": [(I1, S1, S1, S1, S1, arr(types.float64), types.float64, types.float64, types.float64, types.float64, types.float64, types.float64, types.float64)],
         "update_shifts": [(S2, S1, i64, i64, i64)],
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
@@ -108,7 +109,7 @@ def pyfuncs(prec, pair=None) -> dict:
         "build_full_list": neighbor_list.build_full_list,
         "closest_pair": neighbor_list.closest_pair,
         "sum_rows": reduce.make_reduce_kernel(prec),
-        "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms,
+        "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms, "box_assign": box_change.box_assign,
         "update_shifts": box_change.update_shifts, "save_box": box_change.save_box,
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
     }
