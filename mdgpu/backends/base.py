@@ -176,6 +176,8 @@ class Backend:
         raise NotImplementedError
 
     # --- box change (barostats; see backends/box_change.py) -------------------------------------
+    #: True where the wrap at a neighbour build applies fix deform remap v (State.wrap)
+    remaps_velocity = True
     def box_dilate(self, state, bit, sc, slot, dims) -> None:
         """Dilate the orthogonal box about a fixed point: for each dimension d with dims[d],
         lo/hi = (lo/hi - p_d) f_d + p_d with f = sc[slot:slot+3], p = sc[slot+3:slot+6]; atoms
@@ -183,6 +185,14 @@ class Backend:
         lo_old) + lo_new in every dimension, as LAMMPS's x2lamda/lamda2x. The new lo and hi
         are written to sc[slot+6:slot+9] and sc[slot+9:slot+12]. The next neighbour build bins
         in the new box; ghost/image shifts follow the new lengths at once."""
+        raise NotImplementedError
+
+    def box_set(self, state, bit, lo, hi, tilt) -> None:
+        """Give the box new bounds ``lo``, ``hi`` (3 each) and tilts ``tilt`` = (yz, xz, xy)
+        (host float64 values, distance units: fix deform); atoms of group ``bit`` (0: none)
+        keep their lamda coordinates, x -> lamda in the old box -> x in the new one, as
+        LAMMPS's x2lamda / lamda2x. The next neighbour build bins in the new box; ghost and
+        image shifts follow it at once."""
         raise NotImplementedError
 
     def virial_into(self, state, sc, slot) -> None:
