@@ -2,7 +2,8 @@
 reduce/region REGION MODE INPUT ...``: LAMMPS's reduction of per-atom quantities over the
 group's atoms (and those inside the region): MODE sum min max ave sumsq avesq sumabs aveabs;
 inputs are atom attributes (x y z vx vy vz fx fy fz), per-atom computes (c_ID, c_ID[I],
-c_ID[*] wildcards) and per-atom fixes (f_ID, f_ID[I]). One input gives a scalar, several a
+c_ID[*] wildcards), per-atom fixes (f_ID, f_ID[I]) and atom-style variables (v_name,
+evaluated through ``sim.variables``, the front end's Variables). One input gives a scalar, several a
 vector; sums are extensive (divided by the atom count in thermo with norm yes), the others
 intensive (LAMMPS 22Jul2025: a vector's aveabs entries are sums, as its code gives).
 ``replace`` (min/max): entry VEC1 becomes input VEC1's value at the atom where
@@ -17,7 +18,7 @@ import re
 
 import numpy as np
 
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 from ..styles import compute_style
 from .base import NOTHING, Compute
 
@@ -104,7 +105,14 @@ class ComputeReduceBase(Compute):
             raise MdgpuError(f"Unknown compute {name} keyword: {word}")
         kind, rid, spec = m.group(1), m.group(2), m.group(3)
         if kind == "v":
-            raise NotSupportedError(f"compute {name} of an atom-style variable is not supported by mdgpu")
+            vs = getattr(sim, "variables", None)
+            if vs is None or not vs.exists(rid):
+                raise MdgpuError(f"Variable name {rid} for compute {name} does not exist")
+            if not vs.is_atom_style(rid):
+                raise MdgpuError(f"Compute {name} variable {rid} is not atom-style variable")
+            if spec is not None:
+                raise MdgpuError(f"Illegal compute {name} command")
+            return [("v", rid, 0)]
         if kind == "c":
             comp = getattr(sim, "computes", {}).get(rid)
             if comp is None:
@@ -146,15 +154,20 @@ class ComputeReduceBase(Compute):
         for kind, rid, _ in self.inputs:
             if kind == "c" and rid in getattr(self, "_sim_computes", {}):
                 d = d | self._sim_computes[rid].demand
+            elif kind == "v" and getattr(self, "_variables", None) is not None:
+                d = d | self._variables.demand(rid)
         return d
 
     def init(self, sim):
         self._sim_computes = sim.computes
+        self._variables = getattr(sim, "variables", None)
         for kind, rid, _ in self.inputs:
             if kind == "c" and rid not in sim.computes:
                 raise MdgpuError(f"Compute ID {rid} for compute {self.style_name} does not exist")
             if kind == "f" and _fix(sim, rid) is None:
                 raise MdgpuError(f"Fix ID {rid} for compute {self.style_name} does not exist")
+            if kind == "v" and (self._variables is None or not self._variables.exists(rid)):
+                raise MdgpuError(f"Variable name {rid} for compute {self.style_name} does not exist")
 
     def _values(self, sim, inp):
         kind, rid, col = inp
@@ -164,6 +177,8 @@ class ComputeReduceBase(Compute):
             return np.asarray(getattr(st, arr)[:, d], dtype=np.float64)
         if kind == "c":
             vals = sim.computes[rid].peratom(sim)
+        elif kind == "v":
+            vals = sim.variables.evaluate_atom(rid)
         else:
             vals = _fix(sim, rid).compute_peratom(sim)
         vals = np.asarray(vals, dtype=np.float64)

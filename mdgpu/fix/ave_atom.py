@@ -102,7 +102,7 @@ class FixAveAtom(Fix):
                 vs = sim.variables
                 if vs is None or not vs.exists(rid):
                     raise MdgpuError(f"Variable name {rid} for fix ave/atom does not exist")
-                if vs.style(rid) != "atom":
+                if not vs.is_atom_style(rid):
                     raise MdgpuError(f"Fix ave/atom variable {rid} is not atom-style variable")
         st = sim.state
         self.table = np.zeros((int(st.ids.max()) + 1 if st.natoms else 1, len(self.words)))
@@ -124,6 +124,8 @@ class FixAveAtom(Fix):
         for _, kind, rid, _ in self._refs():
             if kind == "c" and rid in sim.computes:
                 d = d | sim.computes[rid].demand
+            elif kind == "v" and sim.variables is not None:
+                d = d | sim.variables.demand(rid)
         return d
 
     def _sample(self, sim, word, kind, rid, idx):
@@ -131,6 +133,8 @@ class FixAveAtom(Fix):
         if kind is None:
             arr, dim = ATTRIBUTES[word]
             return getattr(st, arr)[:, dim]
+        if kind == "v":
+            return np.asarray(sim.variables.evaluate_atom(rid), dtype=float)
         src = sim.computes[rid] if kind == "c" else find_fix(sim, rid)
         vals = np.asarray(src.peratom(sim), dtype=float)
         return vals[:, idx - 1] if idx else vals

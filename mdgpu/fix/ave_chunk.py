@@ -95,6 +95,8 @@ class FixAveChunk(Fix):
                     name, idx = name[:-1].split("[", 1)
                     index = idx if idx == "*" else integer(idx, "compute column")
                 values.append((w, "compute", (name, index)))
+            elif w.startswith("v_") and "[" not in w:
+                values.append((w, "variable", w[2:]))
             elif w.startswith(("f_", "v_")):
                 raise NotSupportedError(f"fix ave/chunk value {w} is not supported by mdgpu")
             else:
@@ -174,6 +176,8 @@ class FixAveChunk(Fix):
                     raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom array")
                 if index and index > cols:
                     raise MdgpuError(f"Fix ave/chunk compute {name} array is accessed out-of-range")
+            elif kind == "variable":
+                _atom_variable(sim, arg)
             expanded.append((word, kind, arg))
         self.values = expanded
         if self.nrepeat > 1 or self.ave in ("running", "window"):
@@ -213,6 +217,8 @@ class FixAveChunk(Fix):
                     comp = sim.computes.get(arg[0])
                     if comp is not None:
                         d = d | comp.demand
+                elif kind == "variable" and sim.variables is not None:
+                    d = d | sim.variables.demand(arg)
         return d
 
     def setup(self, sim):
@@ -222,6 +228,8 @@ class FixAveChunk(Fix):
         for _, kind, arg in self.values:
             if kind == "compute" and arg[0] not in sim.computes:
                 raise MdgpuError(f"Compute ID {arg[0]} for fix ave/chunk does not exist")
+            if kind == "variable":
+                _atom_variable(sim, arg)
         if self.nvalid < sim.step:
             self.irepeat = 0
             self.nvalid = self._nextvalid(sim.step)
@@ -270,6 +278,8 @@ class FixAveChunk(Fix):
                 mass = st.per_atom_mass()[sel] if mass is None else mass
                 v = st.v[sel]
                 w = (v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]) * mass
+            elif kind == "variable":
+                w = np.asarray(sim.variables.evaluate_atom(arg), dtype=np.float64)[sel]
             else:
                 name, index = arg
                 per = np.asarray(sim.computes[name].peratom(sim))
@@ -414,3 +424,12 @@ class FixAveChunk(Fix):
         if self.fp is not None:
             self.fp.close()
             self.fp = None
+
+
+def _atom_variable(sim, name):
+    """LAMMPS's checks of a v_name value: the variable exists and is atom-style."""
+    vs = getattr(sim, "variables", None)
+    if vs is None or not vs.exists(name):
+        raise MdgpuError(f"Variable name {name} for fix ave/chunk does not exist")
+    if not vs.is_atom_style(name):
+        raise MdgpuError(f"Fix ave/chunk variable {name} is not atom-style variable")

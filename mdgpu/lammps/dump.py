@@ -187,13 +187,21 @@ class Column:
         return self.kind is None and self.name in INT_FIELDS
 
     def demand(self, sim):
+        if self.kind == "v":
+            vs = getattr(sim, "variables", None)
+            return vs.demand(self.ref) if vs is not None else NOTHING
         return self.source(sim).demand if self.kind == "c" else NOTHING
 
     def values(self, sim, state, order):
         if self.kind is None:
             return _field(state, self.name, order)
         if self.kind == "v":
-            return np.asarray(sim.variables.evaluate_atom(self.ref), dtype=np.float64)[order]
+            vs = sim.variables
+            if not vs.exists(self.ref):  # checked when written: LAMMPS's dump init
+                raise MdgpuError(f"Could not find dump custom variable name {self.ref}")
+            if not vs.is_atom_style(self.ref):
+                raise MdgpuError(f"Dump custom variable {self.ref} is not atom-style variable")
+            return np.asarray(vs.evaluate_atom(self.ref), dtype=np.float64)[order]
         vals = np.asarray(self.source(sim).peratom(sim))
         return vals[order] if self.index is None else vals[order, self.index - 1]
 
@@ -233,7 +241,7 @@ class TextDump(Dump):
         d = NOTHING
         if self.due(step):
             for c in self.columns:
-                if c.kind == "c":
+                if c.kind in ("c", "v"):
                     d = d | c.demand(sim)
         return d
 

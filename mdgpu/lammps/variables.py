@@ -23,6 +23,8 @@ import numpy as np
 
 from .. import parse
 from ..errors import MdgpuError
+from . import atom_vars
+from .atom_vars import ATOM_VECTORS, MASK_FUNCS
 
 NAME_RE = re.compile(r"^[A-Za-z0-9_]+$")
 FUNCS1 = {"sqrt": math.sqrt, "exp": math.exp, "ln": math.log, "log": math.log10, "abs": abs,
@@ -45,6 +47,7 @@ MAXBIGINT = float(2 ** 63)  # stride() past its last step: LAMMPS's largest step
 TOKEN_RE = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_][A-Za-z0-9_]*(?:\[[^\]\[]*\])*)"
                       r"|(\*\*|==|!=|<=|>=|&&|\|\||\|\^|[-+*/^%()<>!,\[\]]))")
 REF_RE = re.compile(r"^([cfv])_([A-Za-z0-9_]+)((?:\[[^\]]*\])*)$")
+WORD_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[[^\]]*\])*)$")
 DIMS = {"x": 0, "y": 1, "z": 2}
 _T0 = time.perf_counter()
 
@@ -208,7 +211,7 @@ class Evaluator:
         if kind == "name":
             if self._peek() == ("op", "("):
                 self._take("(")
-                if val in GROUP_FUNCS or val in SPECIAL_FUNCS:
+                if val in GROUP_FUNCS or val in SPECIAL_FUNCS or val in MASK_FUNCS:
                     return self.call(val, self._raw_args())
                 args = [self._or()]
                 while self._peek() == ("op", ","):
@@ -375,7 +378,7 @@ class Variables:
         self.sim = None
         self._depth = 0
         self._names = []  # variables being evaluated, innermost last (LAMMPS's "Variable NAME:")
-        self._modes = []  # whether each of them is a vector-style formula
+        self._modes = []  # the style of each formula being evaluated: equal | vector | atom
         self._ranmars = None  # random() and normal() draw from one RanMars, as LAMMPS's
 
     # --- definition ------------------------------------------------------------------------
@@ -400,8 +403,6 @@ class Variables:
         elif style in ("equal", "vector", "atom"):
             if not args:
                 raise MdgpuError(f"variable {style} needs a formula")
-            if style == "atom":
-                raise MdgpuError("variable style atom is not supported by mdgpu")
             self._same_style(name, style)
             self.vars[name] = (style, [" ".join(args)])
         elif style == "loop":
@@ -459,7 +460,13 @@ class Variables:
                 raise MdgpuError("Illegal variable timer command: expected no arguments")
             self._same_style(name, "timer")
             self.vars[name] = ("timer", [_fmt(time.perf_counter() - _T0)])
-        elif style in ("world", "universe", "uloop", "atomfile", "python"):
+        elif style == "atomfile":
+            if len(args) != 1:
+                raise MdgpuError("Illegal variable atomfile command: expected 1 argument")
+            # LAMMPS reads atomfile values by atom ID through the atom map, which atom_style
+            # atomic has only after atom_modify map (not modelled by mdgpu)
+            raise MdgpuError("Cannot use atomfile-style variable unless an atom map exists")
+        elif style in ("world", "universe", "uloop", "python"):
             raise MdgpuError(f"variable style {style} is not supported by mdgpu")
         else:
             raise MdgpuError(f"unknown variable style {style}")
@@ -498,7 +505,24 @@ class Variables:
 
     def vector(self, name: str) -> np.ndarray:
         style, vals = self.vars[name]
-        return np.atleast_1d(self._evaluate(vals[0], name, vector=True)).astype(float)
+        return np.atleast_1d(self._evaluate(vals[0], name, mode="vector")).astype(float)
+
+    def is_atom_style(self, name: str) -> bool:
+        """LAMMPS's atomstyle(): atom (and atomfile) variables give one value per atom."""
+        return self.style(name) in ("atom", "atomfile")
+
+    def evaluate_atom(self, name: str) -> np.ndarray:
+        """Atom-style variable ``name``: one float64 per atom, in storage order."""
+        if not self.is_atom_style(name):
+            raise MdgpuError(f"Variable {name} is not an atom-style variable")
+        self._need_sim()
+        return atom_vars.per_atom(self.sim, self._evaluate(self.vars[name][1][0], name, mode="atom"))
+
+    def demand(self, name: str):
+        """What evaluating ``name`` needs from the step's force evaluation (its computes'
+        demands; energy and virial where it names thermo keywords that need them)."""
+        from .thermo_output import ENERGY_KEYWORDS, VIRIAL_KEYWORDS
+        return atom_vars.formula_demand(self, name, ENERGY_KEYWORDS, VIRIAL_KEYWORDS)
 
     def substitute(self, text: str) -> str:
         """``$x``, ``${name}`` and ``$(expr)`` replaced in ``text`` (fix print's string)."""
@@ -520,6 +544,8 @@ class Variables:
             return os.environ.get(vals[0], "")
         if style == "format":
             return vals[1] % self.equal(vals[0]) if vals[0] in self.vars else self._fail_format(vals[0])
+        if style in ("atom", "atomfile"):  # one value per atom: no string (LAMMPS's retrieve)
+            raise MdgpuError(f"Substitution for illegal variable {name}")
         return vals[0]
 
     def _fail_format(self, vname):
@@ -528,15 +554,18 @@ class Variables:
     def evaluate_formula(self, formula: str) -> float:
         return self._evaluate(formula, None)
 
-    def _evaluate(self, formula, name, vector=False):
+    def _evaluate(self, formula, name, mode="equal"):
+        if name is not None and name in self._names:
+            # LAMMPS's eval_in_progress: a variable that needs its own value
+            raise MdgpuError(f"Variable {name}: has a circular dependency")
         self._depth += 1
         self._names.append(name)
-        self._modes.append(vector)
+        self._modes.append(mode)
         try:
             if self._depth > 50:
                 raise MdgpuError("variable formulas refer to each other in a loop")
-            v = Evaluator(formula, self._resolve, self._call, vector).parse()
-            if isinstance(v, np.ndarray) and not vector:
+            v = Evaluator(formula, self._resolve, self._call, mode == "vector").parse()
+            if isinstance(v, np.ndarray) and mode == "equal":
                 raise self._error("Vector-style variable in equal-style variable formula")
             return v
         finally:
@@ -549,6 +578,10 @@ class Variables:
         name = next((n for n in reversed(self._names) if n is not None), None)
         return MdgpuError(f"Variable {name}: {msg}" if name else msg)
 
+    @property
+    def _mode(self):
+        return self._modes[-1] if self._modes else "equal"
+
     def _value_of(self, vname, indexed):
         # LAMMPS names the referenced variable in these errors, not the one being evaluated.
         style, vals = self.vars[vname]
@@ -556,8 +589,16 @@ class Variables:
             if indexed:
                 raise MdgpuError(f"Variable {vname}: Invalid index into variable {vname} in variable formula")
             return self._evaluate(vals[0], vname)
+        if style in ("atom", "atomfile"):
+            if indexed:  # v_name[ID]: one atom's value, found through the atom map
+                raise MdgpuError("Indexed per-atom vector in variable formula without atom map")
+            if self._mode != "atom":
+                raise MdgpuError(f"Variable {vname}: Atom-style variable in {self._mode}-style variable formula")
+            return self.evaluate_atom(vname)
         if style == "vector":
-            if not indexed and self._modes and self._modes[-1]:
+            if not indexed and self._mode == "atom":
+                raise self._error("Vector-style variable in atom-style variable formula")
+            if not indexed and self._mode == "vector":
                 return self.vector(vname)  # a vector in a vector-style formula
             if not indexed:
                 raise MdgpuError(f"Variable {vname}: Vector-style variable in equal-style variable formula")
@@ -582,6 +623,13 @@ class Variables:
             return self._value_of(vname, _indices(m.group(3), 1))
         if m and m.group(1) in "cf":
             return self._reference(m.group(1), m.group(2), _indices(m.group(3), 2))
+        w = WORD_RE.match(name)
+        if w and w.group(1) in ATOM_VECTORS:
+            sim = self._need_sim()
+            if w.group(2):  # x[ID]: one atom's value, found through the atom map
+                _indices(w.group(2), 1)
+                raise MdgpuError("Indexed per-atom vector in variable formula without atom map")
+            return atom_vars.atom_vector(sim, name, self._mode, self._error)
         if self.thermo is not None:
             return self.thermo(name)
         raise MdgpuError(f"invalid thermo keyword {name!r} in variable formula")
@@ -603,14 +651,28 @@ class Variables:
             if not idx:
                 if comp.scalar_flag:
                     return float(comp.scalar(sim))
+                if comp.peratom_flag and not comp.size_peratom_cols and self._mode == "atom":
+                    return atom_vars.peratom_source(comp, sim, 0, "compute", self._mode, self._error)
                 raise self._error("Mismatched compute in variable formula")
             if len(idx) == 1 and comp.vector_flag:
                 vec = comp.vector(sim)
                 if idx[0] > len(vec):
                     raise self._error("Variable formula compute vector is accessed out-of-range")
                 return float(vec[idx[0] - 1])
+            if len(idx) == 1 and comp.peratom_flag and comp.size_peratom_cols and self._mode == "atom":
+                return atom_vars.peratom_source(comp, sim, idx[0], "compute", self._mode, self._error)
             raise self._error("Mismatched compute in variable formula")
         fix = self._find_fix(rid)
+        peratom = getattr(fix, "peratom_flag", False)
+        cols = getattr(fix, "size_peratom_cols", 0)
+        if peratom and not getattr(fix, "scalar_flag", False) and not getattr(fix, "vector_flag", False):
+            # LAMMPS reads a fix's per-atom values in a run only on multiples of peratom_freq
+            freq = getattr(fix, "peratom_freq", 1) or 1
+            if getattr(sim, "running", False) and sim.step % freq:
+                raise self._error("Fix in variable not computed at a compatible time")
+            if self._mode == "atom" and (not idx and not cols or len(idx) == 1 and cols):
+                return atom_vars.peratom_source(fix, sim, idx[0] if idx else 0, "fix", self._mode, self._error)
+            raise self._error("Mismatched fix in variable formula")
         self._fix_time_check(fix)
         if not idx:
             if getattr(fix, "scalar_flag", False):
@@ -676,6 +738,8 @@ class Variables:
 
     # --- group and special functions ------------------------------------------------------
     def _call(self, func, args):
+        if func in MASK_FUNCS:
+            return atom_vars.mask_function(self._need_sim(), func, args, self._mode, self._error)
         if func in SPECIAL_FUNCS:
             if len(args) != 1:
                 raise self._error(f"Invalid special function {func}() in variable formula")

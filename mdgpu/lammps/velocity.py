@@ -126,13 +126,19 @@ def velocity_create(state: State, t_target: float, seed: int, dist: str = "unifo
 
 
 def velocity_set(state, sel, values, scale, sum_=False):
-    """values: 3 entries, None for NULL (component unchanged); ``scale``: lattice spacing or 1."""
+    """values: 3 entries, None for NULL (component unchanged), a number (times ``scale``, the
+    lattice spacing or 1) or an array of one value per atom (an atom-style variable: unscaled,
+    as LAMMPS's)."""
+    if state.box.dimension == 2 and isinstance(values[2], np.ndarray):
+        raise MdgpuError("Cannot set variable z velocity for 2d simulation")
     if state.box.dimension == 2 and values[2] is not None and values[2] != 0.0:
         raise MdgpuError("Cannot set non-zero z velocity for 2d simulation")
     for d, val in enumerate(values):
         if val is None:
             continue
-        if sum_:
+        if isinstance(val, np.ndarray):
+            state.v[sel, d] = state.v[sel, d] + val[sel] if sum_ else val[sel]
+        elif sum_:
             state.v[sel, d] += val * scale[d]
         else:
             state.v[sel, d] = val * scale[d]

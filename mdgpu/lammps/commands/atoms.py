@@ -101,6 +101,18 @@ class AtomCommands:
         st.mask[sel] |= bit
         self.out.print(f"{int(st.in_group(bit).sum())} atoms in group {name}")
 
+    def _velocity_variable(self, word):
+        """velocity set v_name: an equal-style variable's value (a number) or an atom-style
+        variable's values (one per atom), evaluated now."""
+        name = word[2:]
+        if not self.vars.exists(name):
+            raise MdgpuError(f"Variable name {name} for velocity command does not exist")
+        if self.vars.is_equal_style(name):  # unscaled as an atom-style one (LAMMPS's)
+            return np.full(self.sim.state.natoms, self.vars.equal(name))
+        if self.vars.is_atom_style(name):
+            return self.vars.evaluate_atom(name)
+        raise MdgpuError(f"Variable {name} for velocity command is invalid style")
+
     def _velocity_options(self, args, style):
         opts = {"dist": "uniform", "loop": "all", "mom": True, "rot": False, "sum": False, "units": "lattice",
                 "temp": None, "bias": False}
@@ -186,7 +198,8 @@ class AtomCommands:
                             temperature=temperature, bias=bias)
         elif style == "set":
             _check_args(args, 5, "velocity GROUP set VX VY VZ")
-            values = [None if w == "NULL" else _finite(w, "velocity") for w in args[2:5]]
+            values = [None if w == "NULL" else self._velocity_variable(w) if w.startswith("v_")
+                      else _finite(w, "velocity") for w in args[2:5]]
             o = self._velocity_options(args[5:], style)
             velocity_set(st, sel, values, self._velocity_scale(o["units"]) if any(
                 v is not None for v in values) else np.ones(3), o["sum"])

@@ -135,7 +135,7 @@ class SetCommands:
             if len(vals) < NVALUES[key]:
                 raise MdgpuError(f"missing values for set keyword {key}")
             for v in vals:
-                if v.startswith("v_"):
+                if v.startswith("v_") and key not in ("x", "y", "z", "vx", "vy", "vz"):
                     raise NotSupportedError(f"set {key} with an atom-style variable ({v}) is not supported by mdgpu")
             actions.append((key, self._set_action(key, vals, st)))
             k += 1 + NVALUES[key]
@@ -155,9 +155,19 @@ class SetCommands:
                 st.types[sel] = t
             return apply
         if key in ("x", "y", "z", "vx", "vy", "vz"):
-            value = _finite(vals[0], f"set {key}")
             d = "xyz".index(key[-1])
             arr = "v" if key.startswith("v") else "x"
+            if vals[0].startswith("v_"):  # an atom-style variable, evaluated when set
+                name = vals[0][2:]
+                if not self.vars.exists(name):
+                    raise MdgpuError(f"Variable name {name} for set command does not exist")
+                if not self.vars.is_atom_style(name):
+                    raise MdgpuError("Variable for set command is invalid style")
+
+                def apply(sel):
+                    getattr(st, arr)[sel, d] = self.vars.evaluate_atom(name)[sel]
+                return apply
+            value = _finite(vals[0], f"set {key}")
 
             def apply(sel):
                 getattr(st, arr)[sel, d] = value
