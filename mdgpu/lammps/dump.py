@@ -353,3 +353,70 @@ class DCDDump(Dump):
         # The header's frame count (offset 8) and last step (offset 20) follow every frame.
         self._emit(frame.getvalue(), ((8, struct.pack("<i", nframes)), (20, struct.pack("<i", step))))
         self.nframes = nframes
+
+
+class LocalDump(Dump):
+    """``dump local``: one line per entry of local computes (c_ID, c_ID[i]) and ``index``,
+    LAMMPS's format (ITEM: NUMBER OF ENTRIES, ITEM: ENTRIES col ...; %g for values)."""
+
+    style = "local"
+
+    def __init__(self, dump_id, every, path, fields, protect=(), sim=None):
+        super().__init__(dump_id, every, path, protect)
+        self.sim, self.fields = sim, list(fields)
+        self.columns = []
+        for w in self.fields:
+            if w == "index":
+                self.columns.append(None)
+                continue
+            m = REFERENCE.match(w)
+            if m is None or m.group(1) == "v" or m.group(3) == "*":
+                raise MdgpuError(f"Invalid attribute {w} in dump local command")
+            if m.group(1) == "f":
+                raise NotSupportedError(f"dump local {w}: fixes with local values are not supported by mdgpu")
+            comp = sim.computes.get(m.group(2))
+            if comp is None:
+                raise MdgpuError(f"Could not find dump local compute ID {m.group(2)}")
+            if not getattr(comp, "local_flag", False):
+                raise MdgpuError(f"Dump local compute {m.group(2)} does not compute local info")
+            idx = None if m.group(3) is None else int(m.group(3))
+            cols = comp.size_local_cols
+            if idx is None and cols:
+                raise MdgpuError(f"Dump local compute {m.group(2)} does not calculate local vector")
+            if idx is not None and not cols:
+                raise MdgpuError(f"Dump local compute {m.group(2)} does not calculate local array")
+            if idx is not None and not 1 <= idx <= cols:
+                raise MdgpuError(f"Dump local compute {m.group(2)} vector is accessed out-of-range")
+            self.columns.append((m.group(2), idx))
+        if all(c is None for c in self.columns):
+            raise MdgpuError("Dump local attributes contain no compute or fix")
+
+    def write(self, state, step):
+        self.last_step = step
+        sim = self.sim
+        cols, n = [], None
+        for c in self.columns:
+            if c is None:
+                cols.append(None)
+                continue
+            vals = np.asarray(sim.computes[c[0]].local(sim), dtype=np.float64)
+            vals = vals if c[1] is None else vals[:, c[1] - 1]
+            if n is not None and len(vals) != n:
+                raise MdgpuError("Dump local count is not consistent across input fields")
+            n = len(vals)
+            cols.append(vals)
+        cols = [np.arange(1, n + 1) if c is None else c for c in cols]
+        box = state.box
+        frame = io.StringIO()
+        frame.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{n}\n")
+        frame.write(f"ITEM: BOX BOUNDS {box.boundary_string}\n")
+        for d in range(3):
+            frame.write(f"{box.lo[d]:-1.16e} {box.hi[d]:-1.16e}\n")
+        frame.write("ITEM: ENTRIES " + " ".join(self.fields) + "\n")
+        fmt = " ".join("%d" if c is None else "%g" for c in self.columns) + " "  # LAMMPS ends lines with a space
+        if n:
+            table = np.empty((n, len(cols)), dtype=object)
+            for k, col in enumerate(cols):
+                table[:, k] = col
+            np.savetxt(frame, table, fmt=fmt)
+        self._emit(frame.getvalue().encode())

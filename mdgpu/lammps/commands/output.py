@@ -131,7 +131,10 @@ class OutputCommands:
             if len(args) > 5:
                 raise MdgpuError("dump dcd takes no field list")
             d = dumps.DCDDump(did, every, path, self.sim.dt, self.protect)
-        elif style in ("xyz", "xtc", "netcdf", "h5md", "image", "movie", "local", "cfg", "yaml", "grid"):
+        elif style == "local":
+            _check_args(args, 6, "dump ID all local N FILE FIELDS")
+            d = dumps.LocalDump(did, every, path, args[5:], self.protect, sim=self.sim)
+        elif style in ("xyz", "xtc", "netcdf", "h5md", "image", "movie", "cfg", "yaml", "grid"):
             raise NotSupportedError(f"dump style {style} is not supported by mdgpu")
         else:
             raise MdgpuError(f"unknown dump style {style}")
