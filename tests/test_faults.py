@@ -332,9 +332,8 @@ for text, reason in [
     ("thermo_style custom step c_nope\nrun 0", ""), ("unfix nope", ""), ("undump nope", ""),
 ]:
     add("syntax", "script", text, err(reason))
-# main's variables.py (averages merge) recurses without bound on a self-reference: RecursionError
-add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err(""),
-    xfail="variables.py (averages, after merge): v_a referring to itself is a RecursionError traceback")
+# a self-reference: LAMMPS's one-line circular-dependency error, not a RecursionError
+add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err("Variable a: has a circular dependency"))
 # a formula deep or long enough to exhaust a recursive evaluator
 add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
     xfail="iosafety branch (formula evaluator limits)")

@@ -148,9 +148,9 @@ class FixStoreState(Fix):
                 expanded += [(f"{kind}_{rid}[{i}]", kind, rid, i) for i in range(1, cols + 1)]
                 continue
             if idx == 0 and cols:
-                raise MdgpuError(f"{what} does not calculate a per-atom vector")
+                raise MdgpuError(f"{what} does not calculate per-atom vector")
             if idx and not cols:
-                raise MdgpuError(f"{what} does not calculate a per-atom array")
+                raise MdgpuError(f"{what} does not calculate per-atom array")
             if idx and idx > cols:
                 raise MdgpuError(f"{what} array is accessed out-of-range")
             expanded.append((word, kind, rid, idx))

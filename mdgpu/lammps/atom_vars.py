@@ -36,7 +36,7 @@ def atom_vector(sim, word, mode, error):
     if mode != "atom":
         raise MdgpuError(f"Atom vector in {mode}-style variable formula")
     if word in UNALLOCATED:
-        raise error("Variable uses atom property that isn't allocated")
+        raise MdgpuError(f"Variable uses atom property '{word}' that isn't allocated")
     st = host_state(sim)
     if word == "id":
         return st.ids.astype(np.float64)
