@@ -97,7 +97,7 @@ def test_delete_atoms_matches_lammps(tmp_path, extra):
 @pytest.mark.parametrize("extra,reason", [
     ("set atom 1 mass 2.0\n", "set: cannot set attribute mass for atom style atomic"),
     ("set atom 1 charge 1.0\n", "set: cannot set attribute charge for atom style atomic"),
-    ("set atom 1 vx v_a\n", "set: set vx with an atom-style variable (v_a) is not supported by mdgpu"),
+    ("set atom 1 vx v_a\n", "set: Variable name v_a for set command does not exist"),
     ("set type 1 type 4\n", "set: invalid atom type 4 in set command (1-3)"),
     ("set type 1 type/fraction 2 1.5 3\n", "set: invalid fraction 1.5 in set command (0-1)"),
     ("set type 1 type/ratio 2 0.5 0\n", "set: invalid random number seed 0 in set command"),

@@ -111,7 +111,7 @@ class AtomCommands:
             return np.full(self.sim.state.natoms, self.vars.equal(name))
         if self.vars.is_atom_style(name):
             return self.vars.evaluate_atom(name)
-        raise MdgpuError(f"Variable {name} for velocity command is invalid style")
+        raise MdgpuError("Variable for velocity set is invalid style")
 
     def _velocity_options(self, args, style):
         opts = {"dist": "uniform", "loop": "all", "mom": True, "rot": False, "sum": False, "units": "lattice",

@@ -160,9 +160,9 @@ class SetCommands:
             if vals[0].startswith("v_"):  # an atom-style variable, evaluated when set
                 name = vals[0][2:]
                 if not self.vars.exists(name):
-                    raise MdgpuError(f"Variable name {name} for set command does not exist")
+                    raise MdgpuError(f"Variable name {vals[0]} for set command does not exist")
                 if not self.vars.is_atom_style(name):
-                    raise MdgpuError("Variable for set command is invalid style")
+                    raise MdgpuError(f"Variable {vals[0]} for set command is invalid style")
 
                 def apply(sel):
                     getattr(st, arr)[sel, d] = self.vars.evaluate_atom(name)[sel]
