@@ -12,5 +12,6 @@ fix 1 all nve
 compute pe all pe/atom
 compute ke all ke/atom
 compute st all stress/atom NULL
-variable a atom 1
-velocity all set 0 0 v_a
+variable a atom vx
+thermo_style custom step v_a
+run 0

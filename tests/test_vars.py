@@ -126,6 +126,7 @@ REFUSALS = [  # (script after HEAD, LAMMPS's message)
     ("variable a equal 1\ndump d all custom 1 d.txt id v_a\nrun 0", "Dump custom variable a is not atom-style variable"),
     ("dump d all local 1 d.txt c_pe", "Dump local compute pe does not compute local info"),
     ("variable a equal 1\nset atom 1 vx v_a", "Variable v_a for set command is invalid style"),
+    ("variable a atom vx\nthermo_style custom step v_a\nrun 0", "Thermo custom variable a is not an equal-style variable"),
     ("variable a string 1\nvelocity all set v_a 0 0", "Variable for velocity set is invalid style"),
 ]
 

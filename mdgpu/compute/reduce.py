@@ -179,8 +179,9 @@ class ComputeReduceBase(Compute):
             vals = sim.computes[rid].peratom(sim)
         elif kind == "v":
             vals = sim.variables.evaluate_atom(rid)
-        else:
-            vals = _fix(sim, rid).compute_peratom(sim)
+        else:  # fixes name it peratom (ave/atom, store/state) or compute_peratom
+            fix = _fix(sim, rid)
+            vals = fix.peratom(sim) if hasattr(fix, "peratom") else fix.compute_peratom(sim)
         vals = np.asarray(vals, dtype=np.float64)
         return vals[:, col - 1] if col else vals
 

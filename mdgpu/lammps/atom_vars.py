@@ -22,7 +22,6 @@ UNALLOCATED = ("mol", "radius", "q")  # atom_style atomic has none of them
 MASK_FUNCS = ("gmask", "rmask", "grmask")
 _COLUMNS = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0), "vy": ("v", 1),
             "vz": ("v", 2), "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
-STYLE_WORD = {"equal": "equal", "vector": "vector", "atom": "atom"}
 
 
 def host_state(sim):

@@ -299,6 +299,8 @@ class ThermoContext:
         if k.startswith("v_"):
             if sim.variables is None:
                 raise MdgpuError(f"thermo keyword {k}: no variables are defined")
+            if getattr(sim.variables, "is_atom_style", lambda n: False)(k[2:].split("[")[0]):
+                raise MdgpuError(f"Thermo custom variable {k[2:]} is not an equal-style variable")
             return sim.variables.evaluate_formula(k)
         raise MdgpuError(f"unknown thermo keyword {k}")
 
