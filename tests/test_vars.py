@@ -166,7 +166,8 @@ run 7
 
 def test_set_and_velocity_with_atom_variables_equal_lammps(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    text = HEAD + """variable vx0 atom 0.1*id
+    text = HEAD + """region r block INF INF INF INF INF 1.0
+variable vx0 atom 0.1*id+rmask(r)-grmask(all,r)*0.5
 variable shift atom x+0.01*type
 variable c equal 0.5
 set group all x v_shift

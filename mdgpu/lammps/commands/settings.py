@@ -106,6 +106,7 @@ class SettingsCommands:
 
     def cmd_variable(self, args):
         _check_args(args, 2, "variable NAME STYLE ARGS")
+        self.sim.regions = self.regions  # rmask()/grmask() of atom-style variables find them here
         self.vars.define(args[0], args[1], args[2:])
 
     def cmd_print(self, args):
