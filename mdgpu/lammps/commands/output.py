@@ -142,7 +142,10 @@ class OutputCommands:
                 raise MdgpuError("Illegal dump h5md command")
             from ..dump_h5md import H5MDDump
             d = H5MDDump(did, every, path, args[5:], group, self.sim, self.protect)
-        elif style in ("xyz", "netcdf", "image", "movie", "local", "cfg", "yaml", "grid"):
+        elif style == "local":
+            _check_args(args, 6, "dump ID all local N FILE FIELDS")
+            d = dumps.LocalDump(did, every, path, args[5:], self.protect, sim=self.sim)
+        elif style in ("xyz", "netcdf", "image", "movie", "cfg", "yaml", "grid"):
             raise NotSupportedError(f"dump style {style} is not supported by mdgpu")
         else:
             raise MdgpuError(f"unknown dump style {style}")
