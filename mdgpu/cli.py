@@ -25,6 +25,8 @@ def _parser():
     r.add_argument("--backend", default="auto", help="auto (cuda if a GPU is usable, else cpu), reference, cpu, cuda")
     r.add_argument("--precision", default="double", help="double, mixed or single")
     r.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
+    r.add_argument("--max-memory", default=None, metavar="SIZE",
+                   help="refuse runs estimated to need more memory (e.g. 8G; default: what is available)")
     r.add_argument("--engine", choices=("mdgpu", "lammps"), default="mdgpu",
                    help="lammps: run the script in LAMMPS itself (mpiexec -n NP lmp -in INPUT)")
     r.add_argument("--np", type=int, default=1, help="--engine lammps: MPI ranks (default 1)")
@@ -99,6 +101,7 @@ def _sweep(args):
 
 def _run(args):
     from .lammps.script import run_script
+    from .memory import parse_size
     variables = _vars(args.var)
     if args.engine == "lammps":
         return _run_lammps(args, variables)
@@ -113,8 +116,9 @@ def _run(args):
     if not os.path.isfile(args.input):
         raise MdgpuError(f"cannot open input script {args.input}: no such file")
     log = None if args.log == "none" else (args.log or "log.mdgpu")
+    max_memory = None if args.max_memory is None else parse_size(args.max_memory)
     sim = run_script(args.input, variables=variables, backend=args.backend, precision=args.precision,
-                     threads=args.threads, screen=args.screen is None, log=log)
+                     threads=args.threads, screen=args.screen is None, log=log, max_memory=max_memory)
     sim.close()
     return 0
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import domain
+from . import domain, memory
 from .compile_clock import CompileClock
 from .compute.base import NOTHING, Demand
 from .errors import MdgpuError, PhysicsError
@@ -104,9 +104,12 @@ class Simulation:
     Quantities are in the unit style ``units`` (an mdgpu.units.Units; default LAMMPS lj).
     """
 
-    def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None):
+    def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None,
+                 max_memory=None):
         self.state = state
         self.backend = backend
+        if max_memory is not None:  # bytes or "8G": runs and big tables refuse beyond it
+            backend.max_memory = memory.parse_size(max_memory)
         self.pair = pair
         self.neighbor = NeighborSettings()
         self.thermo_settings = ThermoSettings()
@@ -269,17 +272,19 @@ class Simulation:
 
     @classmethod
     def from_lammps(cls, path, variables=None, backend="auto", precision="double", threads=None,
-                    screen=False, log=None, skip_runs=False, progress=None):
+                    screen=False, log=None, skip_runs=False, progress=None, max_memory=None):
         """Run a LAMMPS input script; returns the Simulation in the state the script left it.
 
         ``variables``: {name: value or [values]} as ``-var`` on the command line.
         ``skip_runs``: execute set-up commands but take 0 steps in every ``run``.
         ``progress``: tqdm bar during runs (None: when ``screen`` and >= 1000 steps).
+        ``max_memory``: bytes or a size such as "8G": refuse runs and tables estimated larger.
         """
         if "lammps" not in FRONTENDS:
             raise MdgpuError("the LAMMPS front end is not loaded (import mdgpu)")
         return FRONTENDS["lammps"](path, variables=variables, backend=backend, precision=precision,
-                          threads=threads, screen=screen, log=log, skip_runs=skip_runs, progress=progress)
+                          threads=threads, screen=screen, log=log, skip_runs=skip_runs, progress=progress,
+                          max_memory=max_memory)
 
     @property
     def positions(self) -> np.ndarray:
@@ -455,6 +460,7 @@ class Simulation:
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
         st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
+        memory.check_run(self)  # refuse a run that cannot fit before the backend allocates
         self.backend.attach(st, self.tables, self.neighbor.skin)
         if resume is None:
             self._rebuild(setup=True)

@@ -54,6 +54,8 @@ class Values:
 
 class Backend:
     name = "base"
+    #: bytes a run may use at most (``--max-memory``); None: what the system has available
+    max_memory = None
 
     def __init__(self, precision: str = "double", threads: int | None = None):
         if precision not in PRECISIONS:
@@ -65,14 +67,8 @@ class Backend:
     def memory_bytes(self, state) -> int:
         """Bytes held now by the state's per-atom arrays and this backend's arrays (neighbour
         lists, cells, ghosts, device copies), for the log's memory line."""
-        def held(obj):
-            total = 0
-            for v in vars(obj).values():
-                n = getattr(v, "nbytes", None)
-                if isinstance(n, (int, np.integer)) and hasattr(v, "shape"):
-                    total += int(n)
-            return total
-        return held(state) + held(self)
+        from ..memory import array_bytes
+        return array_bytes(state, self)
 
     def attach(self, state, tables, skin: float) -> None:
         """Prepare for a run: pair tables (PairTables of the pair style) and neighbour skin (distance)."""

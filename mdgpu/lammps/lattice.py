@@ -218,9 +218,14 @@ class Lattice:
         r = q @ self.rotaterow  # R^T applied to each point (R is orthonormal)
         return np.linalg.solve(self.primitive, (r / self.scale).T).T
 
-    def points_in(self, lo: np.ndarray, hi: np.ndarray):
-        """Lattice points covering the box ``[lo, hi]`` (a superset), in LAMMPS's creation
-        order (cells with z slowest, then y, x, basis fastest). Returns (positions, basis index)."""
+    def count_in(self, lo: np.ndarray, hi: np.ndarray) -> float:
+        """Candidate points :meth:`points_in` would make for ``[lo, hi]`` (a float: the count
+        may exceed any integer), without making them."""
+        lo_f, hi_f = self._cell_range(lo, hi)
+        return float(np.prod(hi_f - lo_f + 1.0)) * len(self.basis)
+
+    def _cell_range(self, lo, hi):
+        """(first, last) lattice cell per dimension, as floats, covering the box [lo, hi]."""
         if self.style == "none":
             raise MdgpuError("cannot create atoms with an undefined lattice (lattice none)")
         corners = np.array([(lo[0] if i == 0 else hi[0], lo[1] if j == 0 else hi[1], lo[2] if k == 0 else hi[2])
@@ -229,10 +234,15 @@ class Lattice:
         # one extra cell each side: the inverse map may round either way
         lo_f = np.floor(lat.min(axis=0)) - 1.0
         hi_f = np.floor(lat.max(axis=0)) + 1.0
-        ncells = float(np.prod(hi_f - lo_f + 1.0))  # in floats: the bounds may exceed any integer
-        if not ncells * len(self.basis) <= 1e9:  # also catches nan
-            raise MdgpuError(f"the region spans {ncells * len(self.basis):.3g} lattice points, "
-                             "more than mdgpu can create (1e9)")
+        return lo_f, hi_f
+
+    def points_in(self, lo: np.ndarray, hi: np.ndarray):
+        """Lattice points covering the box ``[lo, hi]`` (a superset), in LAMMPS's creation
+        order (cells with z slowest, then y, x, basis fastest). Returns (positions, basis index)."""
+        lo_f, hi_f = self._cell_range(lo, hi)
+        npoints = float(np.prod(hi_f - lo_f + 1.0)) * len(self.basis)  # floats: may exceed any integer
+        if not npoints <= 1e9:  # also catches nan
+            raise MdgpuError(f"the region spans {npoints:.3g} lattice points, more than mdgpu can create (1e9)")
         lo_i, hi_i = lo_f.astype(np.int64), hi_f.astype(np.int64)
         ranges = [np.arange(lo_i[d], hi_i[d] + 1, dtype=np.float64) for d in range(3)]
         k, j, i = np.meshgrid(ranges[2], ranges[1], ranges[0], indexing="ij")

@@ -313,7 +313,8 @@ def _close_after_failure(runner, output):
 
 
 def run_script(path, variables=None, backend="auto", precision="double", threads=None,
-               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False):
+               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False,
+               max_memory=None):
     """Run the script at ``path`` and return its Simulation (see Simulation.from_lammps).
 
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
@@ -322,7 +323,7 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     # The log opens before the script runs: it must not be a file the script will read.
     output = lmplog.Output.open(screen=screen, log_path=log, protect=[path, *files_read(path)], echo=echo,
                                 unbuffered=unbuffered)
-    sim = Simulation(None, be, output=output)
+    sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
@@ -340,14 +341,14 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
 
 def run_string(text, variables=None, backend="auto", precision="double", threads=None,
                screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False,
-               label="<string>"):
+               label="<string>", max_memory=None):
     """Run LAMMPS commands given as a string; the Simulation they leave (Simulation.from_string)."""
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
     output = lmplog.Output.open(screen=screen, log_path=log, protect=files_read(None, text), echo=echo,
                                 unbuffered=unbuffered)
-    sim = Simulation(None, be, output=output)
+    sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)

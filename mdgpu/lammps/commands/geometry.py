@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from ... import memory
 from ...errors import MdgpuError, NotSupportedError
 from ...state import State
 from ..lattice import Lattice
@@ -146,8 +147,9 @@ class GeometryCommands:
         ntypes = _int(args[0], "number of atom types")
         if ntypes < 1:
             raise MdgpuError(f"number of atom types must be at least 1, got {ntypes}")
-        if ntypes > 10000:  # per-type tables are (ntypes+1)^2
-            raise MdgpuError(f"number of atom types {ntypes} is more than mdgpu supports (10000)")
+        # per-type tables are (ntypes+1)^2: refuse a count whose tables cannot fit now
+        memory.check(f"create_box with {ntypes} atom types (per-type tables)", memory.type_table_bytes(ntypes),
+                     memory.backend_limit(self.sim.backend))
         if len(args) > 2:
             raise NotSupportedError(f"create_box keyword {args[2]} is not supported by mdgpu")
         if self.sim.dimension == 2 and getattr(self, "boundary", (("p", "p"),) * 3)[2][0] != "p":
@@ -245,6 +247,8 @@ class GeometryCommands:
         if random is not None:
             if box.triclinic:
                 raise NotSupportedError("create_atoms random in a triclinic box is not supported by mdgpu")
+            memory.check(f"create_atoms random {random[0]}", (st.natoms + random[0]) * memory.STATE_PER_ATOM * 2,
+                         memory.backend_limit(self.sim.backend))
             if overlap is not None and units == "lattice":
                 overlap *= self._lattice_scale("create_atoms overlap")[0]  # as LAMMPS: x spacing
             self._create_random(st, atype, random[0], random[1], region, overlap, maxtry)
@@ -266,6 +270,10 @@ class GeometryCommands:
             if not 1 <= m <= nb:
                 raise MdgpuError(f"basis index {m} is out of range 1-{nb}")
         blo, bhi = box.bounds
+        npoints = self.lattice.count_in(blo, bhi)
+        memory.check(f"create_atoms on {npoints:.4g} lattice points",
+                     memory.lattice_bytes(npoints) + st.natoms * memory.STATE_PER_ATOM,
+                     memory.backend_limit(self.sim.backend))
         pos, bidx = self.lattice.points_in(blo, bhi)
         # Points exactly on an upper periodic face duplicate the lower face: LAMMPS shrinks
         # the accepted interval by a relative 1e-6 of the box length at both ends (in lamda
