@@ -26,6 +26,18 @@ FLOW = ("include", "jump", "label", "next", "log", "clear", "quit")
 class _Frame:
     def __init__(self, path, lines):
         self.path, self.lines, self.pc = path, lines, 0
+        self._labels = None
+
+    def label_line(self, name):
+        """Index of the first ``label NAME`` line, or None. The labels are found in one pass
+        over the lines at the first jump (a pass per jump made loops quadratic in long files)."""
+        if self._labels is None:
+            self._labels = {}
+            for k, ln in enumerate(self.lines):
+                words = strip_comment(ln.text).split()
+                if len(words) == 2 and words[0] == "label":
+                    self._labels.setdefault(words[1], k)
+        return self._labels.get(name)
 
 
 class _Quit(Exception):
@@ -182,12 +194,11 @@ class ScriptRunner:
             lines = self._load(args[0])
             fr = self.frames[-1] = _Frame(args[0], lines)
         if len(args) == 2:
-            for k, ln in enumerate(fr.lines):
-                words = strip_comment(ln.text).split()
-                if len(words) == 2 and words[0] == "label" and words[1] == args[1]:
-                    fr.pc = k + 1
-                    return
-            raise MdgpuError(f"label {args[1]} not found in {fr.path}")
+            k = fr.label_line(args[1])
+            if k is None:
+                raise MdgpuError(f"label {args[1]} not found in {fr.path}")
+            fr.pc = k + 1
+            return
         fr.pc = 0
 
     def flow_next(self, args, line):

@@ -69,6 +69,34 @@ def _indices(text, allowed):
     return out
 
 
+class LoopValues:
+    """The values of a loop variable, lo..hi zero-padded to ``width``, made on demand: ``next``
+    drops the first one in O(1) (a list copied per pass made N-pass loops quadratic) and a loop
+    of 1e9 holds no list of 1e9 strings."""
+
+    __slots__ = ("lo", "hi", "width")
+
+    def __init__(self, lo: int, hi: int, width: int = 0):
+        self.lo, self.hi, self.width = lo, hi, width
+
+    def __len__(self):
+        return max(0, self.hi - self.lo + 1)
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            start, stop, step = k.indices(len(self))
+            if step != 1:
+                return [self[j] for j in range(start, stop, step)]
+            return LoopValues(self.lo + start, self.lo + max(start, stop) - 1, self.width)
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(k)
+        return str(self.lo + k).zfill(self.width)
+
+    def __eq__(self, other):
+        return list(self) == list(other)
+
 class Evaluator:
     """One formula. ``resolve(name)`` gives references and thermo keywords; ``call(name,
     raw_args)`` the group and special functions (their arguments are IDs, not numbers)."""
@@ -416,7 +444,7 @@ class Variables:
             if lo < 0 or hi < lo:
                 raise MdgpuError(f"invalid variable loop range {lo} {hi}")
             width = len(str(hi)) if pad else 0
-            self.vars[name] = ("loop", [str(k).zfill(width) for k in range(lo, hi + 1)])
+            self.vars[name] = ("loop", LoopValues(lo, hi, width))
         elif style == "internal":
             if len(args) != 1:
                 raise MdgpuError("Illegal variable internal command: expected 1 argument")

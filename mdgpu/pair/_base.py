@@ -22,20 +22,36 @@ from ..parse import check_args, finite, type_bounds, yesno
 MIX_RULES = ("geometric", "arithmetic", "sixthpower")
 
 
+def _sixth_energy(eps1, eps2, sig1, sig2):
+    return 2.0 * math.sqrt(eps1 * eps2) * sig1**3.0 * sig2**3.0 / (sig1**6.0 + sig2**6.0)
+
+
+def _sixth_distance(sig1, sig2):
+    return (0.5 * (sig1**6.0 + sig2**6.0)) ** (1.0 / 6.0)
+
+
+def _elementwise(f, *args):
+    """``f`` on scalars, or element by element on arrays with Python's float pow (numpy's
+    vectorised pow may differ from LAMMPS's libm in the last bit)."""
+    if all(np.ndim(a) == 0 for a in args):
+        return f(*args)
+    return np.frompyfunc(f, len(args), 1)(*args).astype(np.float64)
+
+
 def mix_energy(eps1, eps2, sig1, sig2, rule):
-    """LAMMPS's Pair::mix_energy."""
+    """LAMMPS's Pair::mix_energy, on scalars or arrays of type pairs."""
     if rule == "sixthpower":
-        return 2.0 * math.sqrt(eps1 * eps2) * sig1**3.0 * sig2**3.0 / (sig1**6.0 + sig2**6.0)
-    return math.sqrt(eps1 * eps2)
+        return _elementwise(_sixth_energy, eps1, eps2, sig1, sig2)
+    return np.sqrt(eps1 * eps2)  # correctly rounded, as libm's sqrt
 
 
 def mix_distance(sig1, sig2, rule):
-    """LAMMPS's Pair::mix_distance."""
+    """LAMMPS's Pair::mix_distance, on scalars or arrays of type pairs."""
     if rule == "geometric":
-        return math.sqrt(sig1 * sig2)
+        return np.sqrt(sig1 * sig2)
     if rule == "arithmetic":
         return 0.5 * (sig1 + sig2)
-    return (0.5 * (sig1**6.0 + sig2**6.0)) ** (1.0 / 6.0)
+    return _elementwise(_sixth_distance, sig1, sig2)
 
 
 @dataclass
@@ -123,10 +139,12 @@ class PairStyle:
         jlo, jhi = type_bounds(args[1], self.ntypes)
         vals = [finite(w, name) for w, name in zip(args[2:], self.coeff_names + ("cutoff",))]
         count = 0
+        # one row at a time: pair_coeff * * with N types is N numpy calls, not N^2/2 Python ones
         for i in range(ilo, ihi + 1):
-            for j in range(max(jlo, i), jhi + 1):
-                self.set(i, j, *vals)
-                count += 1
+            js = np.arange(max(jlo, i), jhi + 1)
+            if len(js):
+                self.set(i, js, *vals)
+                count += len(js)
         if count == 0:
             raise MdgpuError("no type pair i <= j in these ranges (write the smaller type first)")
 
@@ -163,8 +181,8 @@ class PairStyle:
 
     # --- coefficients ----------------------------------------------------------------------
     def set(self, i: int, j: int, *vals) -> None:
-        """Set the coefficients of type pair (i, j), i <= j, both 1-based; a value after the
-        style's coefficients (or a keyword ``cut``) is the pair's cutoff."""
+        """Set the coefficients of type pair (i, j), i <= j, both 1-based (or index arrays of
+        pairs); a value after the style's coefficients is the pair's cutoff."""
         nc = len(self.coeff_names)
         coeffs, rest = vals[:nc], vals[nc:]
         if len(coeffs) != nc or len(rest) > 1:
@@ -195,16 +213,23 @@ class PairStyle:
                 raise MdgpuError(f"pair coefficients are not set for type pair {i} {i}")
         out = {name: np.zeros((n, n)) for name in self.coeff_names}
         cut = np.zeros((n, n))
+        # row by row, each row's pairs j >= i at once: N numpy calls for N types
         for i in range(1, n):
-            for j in range(i, n):
-                if self.setflag[i, j]:
-                    vals = tuple(self.values[name][i, j] for name in self.coeff_names)
-                    c = self.cut[i, j]
-                else:
-                    vals, c = self.mix_pair(i, j, self.values)
-                for name, v in zip(self.coeff_names, vals):
-                    out[name][i, j] = out[name][j, i] = v
-                cut[i, j] = cut[j, i] = c
+            js = np.arange(i, n)
+            given = self.setflag[i, i:]
+            vals = {name: self.values[name][i, i:].copy() for name in self.coeff_names}
+            c = self.cut[i, i:].copy()
+            if not given.all():
+                mj = js[~given]
+                mixed_vals, mixed_cut = self.mix_pair(np.full(len(mj), i), mj, self.values)
+                for name, v in zip(self.coeff_names, mixed_vals):
+                    vals[name][~given] = v
+                c[~given] = mixed_cut
+            for name in self.coeff_names:
+                out[name][i, i:] = vals[name]
+                out[name][i:, i] = vals[name]
+            cut[i, i:] = c
+            cut[i:, i] = c
         return out, cut
 
     def kernel_columns(self, m, cut):
@@ -235,8 +260,8 @@ class PairStyle:
         """(section title, rows) for write_data: Pair Coeffs when the like pairs carry
         everything (no cross terms, the global cutoff), else PairIJ Coeffs, mixed."""
         nt = self.ntypes
-        cross = any(self.setflag[i, j] for i in range(1, nt + 1) for j in range(i + 1, nt + 1))
-        own_cut = any(self.cut[t, t] != self.cut_global for t in range(1, nt + 1))
+        cross = bool(np.triu(self.setflag[1:, 1:], 1).any())
+        own_cut = bool((np.diagonal(self.cut)[1:] != self.cut_global).any())
         if cross or own_cut:
             m, cut = self.mixed()
             rows = [((i, j), [m[name][i, j] for name in self.coeff_names] + [cut[i, j]])

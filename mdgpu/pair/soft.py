@@ -42,7 +42,7 @@ class Soft(PairStyle):
 
     def mix_pair(self, i, j, v):
         a, cut = v["a"], self.cut
-        return (math.sqrt(a[i, i] * a[j, j]),), mix_distance(cut[i, i], cut[j, j], self.mix)
+        return (np.sqrt(a[i, i] * a[j, j]),), mix_distance(cut[i, i], cut[j, j], self.mix)
 
     def kernel_columns(self, m, cut):
         safe = np.where(cut > 0, cut, 1.0)  # row and column 0 are unused
