@@ -470,8 +470,7 @@ for text in ["region b block 0 1 0 1 0 1\ncreate_box 1000000 b",
              "lattice fcc 0.8442\nregion b block 0 600 0 600 0 600\ncreate_box 1 b\ncreate_atoms 1 box",
              "region b block 0 10000 0 10000 0 10000\ncreate_box 1 b\ncreate_atoms 1 single 1 1 1\n"
              "mass 1 1\npair_style lj/cut 0.001\npair_coeff 1 1 1 1\nrun 1"]:
-    add("resources", "script", text, err(""), head=False, slow=True,
-        xfail="fail-fast size checks not built (issue 16 'Fail fast on size')")
+    add("resources", "script", text, err(""), head=False)
 add("resources", "script", "label a\nvariable i loop 3000\nnext i\njump SELF a", ok(), head=False)
 
 # --- API ---------------------------------------------------------------------------------------
