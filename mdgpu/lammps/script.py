@@ -26,6 +26,18 @@ FLOW = ("include", "jump", "label", "next", "log", "clear", "quit")
 class _Frame:
     def __init__(self, path, lines):
         self.path, self.lines, self.pc = path, lines, 0
+        self._labels = None
+
+    def label_line(self, name):
+        """Index of the first ``label NAME`` line, or None. The labels are found in one pass
+        over the lines at the first jump (a pass per jump made loops quadratic in long files)."""
+        if self._labels is None:
+            self._labels = {}
+            for k, ln in enumerate(self.lines):
+                words = strip_comment(ln.text).split()
+                if len(words) == 2 and words[0] == "label":
+                    self._labels.setdefault(words[1], k)
+        return self._labels.get(name)
 
 
 class _Quit(Exception):
@@ -182,12 +194,11 @@ class ScriptRunner:
             lines = self._load(args[0])
             fr = self.frames[-1] = _Frame(args[0], lines)
         if len(args) == 2:
-            for k, ln in enumerate(fr.lines):
-                words = strip_comment(ln.text).split()
-                if len(words) == 2 and words[0] == "label" and words[1] == args[1]:
-                    fr.pc = k + 1
-                    return
-            raise MdgpuError(f"label {args[1]} not found in {fr.path}")
+            k = fr.label_line(args[1])
+            if k is None:
+                raise MdgpuError(f"label {args[1]} not found in {fr.path}")
+            fr.pc = k + 1
+            return
         fr.pc = 0
 
     def flow_next(self, args, line):
@@ -313,7 +324,8 @@ def _close_after_failure(runner, output):
 
 
 def run_script(path, variables=None, backend="auto", precision="double", threads=None,
-               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False):
+               screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False,
+               max_memory=None):
     """Run the script at ``path`` and return its Simulation (see Simulation.from_lammps).
 
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
@@ -322,7 +334,7 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     # The log opens before the script runs: it must not be a file the script will read.
     output = lmplog.Output.open(screen=screen, log_path=log, protect=[path, *files_read(path)], echo=echo,
                                 unbuffered=unbuffered)
-    sim = Simulation(None, be, output=output)
+    sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
@@ -340,14 +352,14 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
 
 def run_string(text, variables=None, backend="auto", precision="double", threads=None,
                screen=False, log=None, skip_runs=False, progress=None, echo="log", unbuffered=False,
-               label="<string>"):
+               label="<string>", max_memory=None):
     """Run LAMMPS commands given as a string; the Simulation they leave (Simulation.from_string)."""
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
     output = lmplog.Output.open(screen=screen, log_path=log, protect=files_read(None, text), echo=echo,
                                 unbuffered=unbuffered)
-    sim = Simulation(None, be, output=output)
+    sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
