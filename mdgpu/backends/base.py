@@ -12,7 +12,44 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import MdgpuError
+
 PRECISIONS = ("double", "mixed", "single")
+
+# Positions must resolve this fraction of the neighbour skin: coarser spacing would let the
+# half-skin displacement check and the separations of the pair math err by a visible amount.
+RESOLUTION_OF_SKIN = 1.0e-3
+
+
+def position_origin(box, precision: str) -> np.ndarray:
+    """The point (distance, float64) that float32 positions are stored relative to: the
+    box's lower corner in single precision, so the spacing of the stored numbers depends on
+    the box's size and not on where it sits (a box at x = 1e6 would otherwise hold
+    positions 0.0625 apart). Zero in double and mixed, whose positions are float64 and
+    absolute, so their numbers stay bit for bit what they were."""
+    if precision == "single":
+        return np.array(box.lo, dtype=np.float64)
+    return np.zeros(3)
+
+
+def check_resolution(box, skin: float, precision: str) -> None:
+    """Refuse a run whose stored positions cannot resolve RESOLUTION_OF_SKIN of the skin:
+    float32 relative to the box's lower corner (single) or float64 absolute (double, mixed).
+    The spacing is that of the largest stored magnitude an atom of the box can have (a
+    triclinic box's tilts included)."""
+    lo, hi = (np.asarray(b, dtype=np.float64) for b in box.bounds)
+    if precision == "single":
+        extent = float(np.max(hi - lo))
+        eps, what = float(np.finfo(np.float32).eps), "float32 positions relative to the box"
+    else:
+        extent = float(np.max(np.maximum(np.abs(lo), np.abs(hi))))
+        eps, what = float(np.finfo(np.float64).eps), "float64 positions"
+    spacing = eps * extent
+    need = RESOLUTION_OF_SKIN * float(skin)
+    if skin > 0 and spacing > need:
+        hint = "; use --precision mixed or double" if precision == "single" else ""
+        raise MdgpuError(f"precision {precision} cannot hold this box: {what} are {spacing:.3g} apart at "
+                         f"{extent:.6g}, more than {RESOLUTION_OF_SKIN:g} of the neighbour skin {skin:g}{hint}")
 
 
 @dataclass

@@ -7,7 +7,7 @@ import numba
 import numpy as np
 
 from ...errors import MdgpuError
-from ..base import Backend, ForceResult
+from ..base import Backend, ForceResult, check_resolution, position_origin
 from ..host_groups import HostGroupOps
 from .. import box_change
 from . import cells, ghosts, integrate, neighbors, pair_kernels
@@ -59,6 +59,9 @@ class CPUBackend(HostGroupOps, Backend):
         numba.set_num_threads(1 if state.natoms < self.SERIAL_BELOW else self._max_threads)
         self.tables = tables
         self.skin = skin
+        check_resolution(state.box, skin, self.precision)
+        # single: the float32 positions' origin (the box's lower corner at set-up; zero otherwise)
+        self.origin = position_origin(state.box, self.precision)
         cutneigh = np.where(tables.cut > 0, tables.cut + skin, 0.0)
         self.cutneighsq = np.ascontiguousarray(cutneigh * cutneigh)
         self.cutneigh_max = tables.cut_max + skin
@@ -151,7 +154,7 @@ class CPUBackend(HostGroupOps, Backend):
 
     def compute_forces(self, state, energy, virial, peratom=False):
         if self.precision == "single":
-            ghosts.ghost_positions(state.box, state.x, self.xall32, self.src, self.img, single=True)
+            ghosts.ghost_positions(state.box, state.x, self.xall32, self.src, self.img, self.origin)
             xk = self.xall32
         else:
             ghosts.ghost_positions(state.box, state.x, self.xall, self.src, self.img)
@@ -193,7 +196,7 @@ class CPUBackend(HostGroupOps, Backend):
         if self.precision == "single":
             f32 = np.float32
             integrate.nve_initial32(state.x, state.v, state.f, state.types, state.mass.astype(f32),
-                               f32(dtf), f32(dtv))
+                                    f32(dtf), f32(dtv), self.origin)
             return
         integrate.nve_initial(state.x, state.v, state.f, state.types, state.mass, dtf, dtv)
 

@@ -94,19 +94,20 @@ def update_positions(x, xall, src, img, L):
 
 
 @njit(parallel=True, cache=True)
-def update_positions32(x, xall32, src, img, L):
-    """single: the kernel's float32 copy of locals and ghosts (ghost = x[src] + img * L,
-    formed in float64 and rounded once)."""
+def update_positions32(x, xall32, src, img, L, o):
+    """single: the kernel's float32 copy of locals and ghosts relative to the origin ``o``
+    (the box's lower corner: the float32 spacing then follows the box's size, not its
+    offset); ghost = x[src] - o + img * L, formed in float64 and rounded once."""
     n = x.shape[0]
     for i in prange(n):
-        xall32[i, 0] = np.float32(x[i, 0])
-        xall32[i, 1] = np.float32(x[i, 1])
-        xall32[i, 2] = np.float32(x[i, 2])
+        xall32[i, 0] = np.float32(x[i, 0] - o[0])
+        xall32[i, 1] = np.float32(x[i, 1] - o[1])
+        xall32[i, 2] = np.float32(x[i, 2] - o[2])
     for g in prange(src.shape[0]):
         s = src[g]
-        xall32[n + g, 0] = np.float32(x[s, 0] + img[g, 0] * L[0])
-        xall32[n + g, 1] = np.float32(x[s, 1] + img[g, 1] * L[1])
-        xall32[n + g, 2] = np.float32(x[s, 2] + img[g, 2] * L[2])
+        xall32[n + g, 0] = np.float32((x[s, 0] - o[0]) + img[g, 0] * L[0])
+        xall32[n + g, 1] = np.float32((x[s, 1] - o[1]) + img[g, 1] * L[1])
+        xall32[n + g, 2] = np.float32((x[s, 2] - o[2]) + img[g, 2] * L[2])
 
 
 @njit(parallel=True, cache=True)
@@ -126,23 +127,31 @@ def update_positions_tri(x, xall, src, img, h):
 
 
 @njit(parallel=True, cache=True)
-def update_positions_tri32(x, xall32, src, img, h):
-    """single precision of :func:`update_positions_tri` (formed in float64, rounded once)."""
+def update_positions_tri32(x, xall32, src, img, h, o):
+    """single precision of :func:`update_positions_tri`, relative to the origin ``o`` as
+    :func:`update_positions32` (formed in float64, rounded once)."""
     n = x.shape[0]
     for i in prange(n):
-        xall32[i, 0] = np.float32(x[i, 0])
-        xall32[i, 1] = np.float32(x[i, 1])
-        xall32[i, 2] = np.float32(x[i, 2])
+        xall32[i, 0] = np.float32(x[i, 0] - o[0])
+        xall32[i, 1] = np.float32(x[i, 1] - o[1])
+        xall32[i, 2] = np.float32(x[i, 2] - o[2])
     for g in prange(src.shape[0]):
         s = src[g]
-        xall32[n + g, 0] = np.float32(x[s, 0] + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4]))
-        xall32[n + g, 1] = np.float32(x[s, 1] + (img[g, 1] * h[1] + img[g, 2] * h[3]))
-        xall32[n + g, 2] = np.float32(x[s, 2] + img[g, 2] * h[2])
+        xall32[n + g, 0] = np.float32((x[s, 0] - o[0]) + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4]))
+        xall32[n + g, 1] = np.float32((x[s, 1] - o[1]) + (img[g, 1] * h[1] + img[g, 2] * h[3]))
+        xall32[n + g, 2] = np.float32((x[s, 2] - o[2]) + img[g, 2] * h[2])
 
 
-def ghost_positions(box, x, xall, src, img, single=False):
-    """Locals and ghosts into ``xall`` (float32 when ``single``) for the box's shape."""
-    if box.triclinic:
-        (update_positions_tri32 if single else update_positions_tri)(x, xall, src, img, box.h)
+def ghost_positions(box, x, xall, src, img, origin=None):
+    """Locals and ghosts into ``xall`` for the box's shape: float64 and absolute, or, given
+    the single-precision ``origin`` (3,), float32 relative to it."""
+    if origin is not None:
+        o = np.asarray(origin, dtype=np.float64)
+        if box.triclinic:
+            update_positions_tri32(x, xall, src, img, box.h, o)
+        else:
+            update_positions32(x, xall, src, img, box.lengths, o)
+    elif box.triclinic:
+        update_positions_tri(x, xall, src, img, box.h)
     else:
-        (update_positions32 if single else update_positions)(x, xall, src, img, box.lengths)
+        update_positions(x, xall, src, img, box.lengths)

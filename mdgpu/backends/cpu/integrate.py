@@ -62,15 +62,17 @@ def nve_final_group(v, f, types, mass, dtf, mask, bit):
 
 
 @njit(parallel=True, cache=True)
-def nve_initial32(x, v, f, types, mass32, dtf, dtv):
-    """single: velocity Verlet first half in float32; x and v keep float32 values (stored
-    in the State's float64 arrays, so every value is exactly a float32 number)."""
+def nve_initial32(x, v, f, types, mass32, dtf, dtv, o):
+    """single: velocity Verlet first half in float32. v keeps float32 values; x is a float32
+    offset from the origin ``o`` (float64, the box's lower corner at set-up), kept in the
+    State's float64 array as o + offset: the float32 spacing follows the box's size, not
+    where the box sits, and every absolute reader of state.x sees ordinary positions."""
     for i in prange(x.shape[0]):
         dtfm = dtf / mass32[types[i]]
         for d in range(3):
             vi = np.float32(v[i, d]) + dtfm * np.float32(f[i, d])
             v[i, d] = vi
-            x[i, d] = np.float32(x[i, d]) + dtv * vi
+            x[i, d] = o[d] + np.float64(np.float32(x[i, d] - o[d]) + dtv * vi)
 
 
 @njit(parallel=True, cache=True)

@@ -19,7 +19,7 @@ import numpy as np
 from numba import cuda
 
 from ...errors import MdgpuError, NotSupportedError
-from ..base import Backend, ForceResult, Values
+from ..base import Backend, ForceResult, Values, check_resolution, position_origin
 from . import control as C
 from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
@@ -28,6 +28,7 @@ from .box_extent import face_codes
 from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, Fix14DeviceOps, program_kernel
 from .kernels import Kernels
+from .origin import shift3_kernel
 from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
 
@@ -56,6 +57,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self._programs = {}
         self.list_growths = 0
         self.n = 0
+        self.origin = np.zeros(3)
 
     # --- helpers ---------------------------------------------------------------------------
     def _launch(self, kernel, nblocks, *args):
@@ -72,12 +74,38 @@ class CUDABackend(Fix14DeviceOps, Backend):
             h = np.zeros((3, 1), dtype=dtype)
         return cuda.to_device(h)
 
+    # --- the single-precision origin (origin.py) ------------------------------------------------
+    @property
+    def _shifted(self) -> bool:
+        return bool(self.origin.any())
+
+    def _rel(self, a):
+        """Absolute host positions (or bounds) -> the device frame (float64 still)."""
+        a = np.asarray(a, dtype=np.float64)
+        return a - self.origin if self._shifted else a
+
+    def _abs(self, a):
+        """Device-frame host copies (float64) -> absolute."""
+        return a + self.origin if self._shifted else a
+
+    def _shift_sc(self, sc, slot, sign, weight=None):
+        """sc[slot:slot+3] += sign * origin (times the weight's first value, e.g. a group mass)."""
+        o = sign * self.origin
+        w = weight if weight is not None else self._unit
+        shift3_kernel()[1, 1](sc.data, int(slot), float(o[0]), float(o[1]), float(o[2]), w.data, 0)
+        self.launches += 1
+
     # --- set-up ---------------------------------------------------------------------------
     def attach(self, state, tables, skin):
         if state.box.triclinic and not all(state.box.periodic):
             raise NotSupportedError("a triclinic box with non-periodic boundaries is not supported on the cuda "
                                     "backend yet")
         self.triclinic = state.box.triclinic
+        check_resolution(state.box, skin, self.precision)
+        self.origin = position_origin(state.box, self.precision)
+        if self._shifted:
+            self._unit = self.scalars([1.0])
+            self._gmass = self.scalars([0.0])
         prec = self.prec
         S, P = prec.store, prec.pair
         n = state.natoms
@@ -103,7 +131,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         if n >= g.max_atoms():
             raise MdgpuError(f"{n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
                              "with this box's image shifts")
-        self.x = self._vec(state.x, S)
+        self.x = self._vec(self._rel(state.x), S)
         self.v = self._vec(state.v, S)
         self.f = cuda.to_device(np.zeros((3, max(n, 1)), dtype=prec.acc))
         self.image = self._vec(state.image, np.int32)
@@ -112,8 +140,8 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self.ids = cuda.to_device(np.ascontiguousarray(state.ids, dtype=np.int64) if n else np.zeros(1, np.int64))
         self.mask = cuda.to_device(self._host_mask(state))
         self.mass = cuda.to_device(np.ascontiguousarray(state.mass, dtype=S))
-        self.lo = cuda.to_device(box.lo.astype(S))
-        self.hi = cuda.to_device(box.hi.astype(S))
+        self.lo = cuda.to_device(self._rel(box.lo).astype(S))
+        self.hi = cuda.to_device(self._rel(box.hi).astype(S))
         self.L = cuda.to_device(box.lengths.astype(S))
         self.size = cuda.to_device(g.size.astype(S))
         # Shrink-wrapping happens on the device at every build (box_extent); atoms beyond a
@@ -123,8 +151,8 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self.decides_rebuild_on_device = not box.has_fixed_face
         self.faces = cuda.to_device(face_codes(box.boundary))
         self.pad = cuda.to_device(np.asarray(box.pad).astype(S))
-        self.min_lo = cuda.to_device(np.asarray(box.min_lo).astype(S))
-        self.min_hi = cuda.to_device(np.asarray(box.min_hi).astype(S))
+        self.min_lo = cuda.to_device(self._rel(box.min_lo).astype(S))
+        self.min_hi = cuda.to_device(self._rel(box.min_hi).astype(S))
         self.shifts = cuda.to_device(g.shift_table(S))
         cutneigh = np.where(tables.cut > 0, tables.cut + skin, 0.0)
         self.cutneighsq = cuda.to_device(np.ascontiguousarray(cutneigh * cutneigh, dtype=S))
@@ -156,7 +184,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
-        self.box_hold = cuda.to_device(np.concatenate([box.lo, box.hi]).astype(S))
+        self.box_hold = cuda.to_device(np.concatenate([self._rel(box.lo), self._rel(box.hi)]).astype(S))
         self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
 
     @staticmethod
@@ -279,7 +307,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
     def moved_too_far(self, state, half_skin):
         if abs(half_skin - self.half_skin) > 1e-12 * max(1.0, self.half_skin):
             self.sync_to_host(state)
-            xh = self.xhold.copy_to_host()[:, :self.n].T
+            xh = self._abs(self.xhold.copy_to_host()[:, :self.n].T.astype(np.float64))
             return bool((((state.x - xh) ** 2).sum(axis=1) > half_skin * half_skin).any())
         return bool(self._read_control()[C.MOVED])
 
@@ -352,9 +380,19 @@ class CUDABackend(Fix14DeviceOps, Backend):
         q, width = QUANTITY[quantity]
         nb = min(REDUCE_BLOCKS, blocks(self.n))
         vec = self.f if quantity == "f" else self.v
+        # single: positions are relative to the origin; a centre moves into that frame for the
+        # sum and back after, and m x gets origin * (group mass) added
+        about = self._shifted and center >= 0 and quantity in ("angmom", "inertia")
+        if about:
+            self._shift_sc(sc, center, -1.0)
         self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
                      self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
         self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
+        if about:
+            self._shift_sc(sc, center, 1.0)
+        if self._shifted and quantity == "mx":
+            self.group_reduce(state, bit, "mass", self._gmass, 0)
+            self._shift_sc(sc, slot, 1.0, self._gmass)
 
     def scalar_program(self, program, sc, a=0.0, b=0.0):
         kern = self._programs.get(program)
@@ -371,6 +409,8 @@ class CUDABackend(Fix14DeviceOps, Backend):
 
     def box_dilate(self, state, bit, sc, slot, dims):
         g = self.grid
+        if self._shifted:  # the fixed point into the device frame; the new lo, hi out of it
+            self._shift_sc(sc, slot + 3, -1.0)
         self._launch(self.k.box_new, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, sc.data,
                      int(slot), int(bool(dims[0])), int(bool(dims[1])), int(bool(dims[2])),
                      float(self.cutneigh_max * 1.000000001))
@@ -378,6 +418,9 @@ class CUDABackend(Fix14DeviceOps, Backend):
                      self.lo, self.L)
         self._launch(self.k.update_shifts, blocks(g.ncodes), self.shifts, self.L, int(g.smax), int(g.base),
                      int(g.ncodes))
+        if self._shifted:
+            for off in (3, 6, 9):
+                self._shift_sc(sc, slot + off, 1.0)
 
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))
@@ -392,13 +435,17 @@ class CUDABackend(Fix14DeviceOps, Backend):
 
     def group_reflect(self, state, bit, dim, hi, coord):
         self._launch(self.k.group_reflect, blocks(self.n), self.x, self.v, self.mask, int(bit), self.n, int(dim),
-                     int(bool(hi)), self.prec.store(coord))
+                     int(bool(hi)), self.prec.store(coord - self.origin[dim]))
 
     def group_remove_rotation(self, state, bit, sc, slot):
         if self.triclinic:
             raise NotSupportedError("removing rotation in a triclinic box is not supported on the cuda backend yet")
+        if self._shifted:
+            self._shift_sc(sc, slot + 3, -1.0)
         self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
                      int(bit), self.n, sc.data, int(slot))
+        if self._shifted:
+            self._shift_sc(sc, slot + 3, 1.0)
 
     def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
         if self._rnd is None or self._rnd.shape[0] < 3 * max(nslots, 1):
@@ -429,9 +476,9 @@ class CUDABackend(Fix14DeviceOps, Backend):
                 raise MdgpuError("the box shrank by more than the cell grid made at the run's set-up allows "
                                  "(13% in a length): split the run into shorter runs")
         if self.shrink or self.box_change:
-            state.box.lo = self.lo.copy_to_host().astype(np.float64)
-            state.box.hi = self.hi.copy_to_host().astype(np.float64)
-        state.x = np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64)
+            state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
+            state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
+        state.x = self._abs(np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64))
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
         state.image = np.ascontiguousarray(self.image.copy_to_host()[:, :n].T, dtype=np.int32)
@@ -446,7 +493,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         if self.n == 0:
             return
         S = self.prec.store
-        self.x.copy_to_device(np.ascontiguousarray(state.x.T, dtype=S))
+        self.x.copy_to_device(np.ascontiguousarray(self._rel(state.x).T, dtype=S))
         self.v.copy_to_device(np.ascontiguousarray(state.v.T, dtype=S))
         self.f.copy_to_device(np.ascontiguousarray(state.f.T, dtype=self.prec.acc))
         self.image.copy_to_device(np.ascontiguousarray(state.image.T, dtype=np.int32))

@@ -385,6 +385,19 @@ class Fix14DeviceOps:
     """The CUDABackend's primitives of fix viscous, gravity, spring, spring/self, recenter and
     the walls (Backend's host versions: backends/host_groups.py)."""
 
+    def _origin_frame(self, xorig):
+        """Per-id absolute positions (3 per id, float64) in the device's position frame: the
+        same array when the origin is zero, else a shifted copy made once per array (single
+        precision: see origin.py)."""
+        if not self.origin.any():
+            return xorig.data
+        cache = self.__dict__.setdefault("_xorig_frames", {})
+        hit = cache.get(id(xorig))
+        if hit is None or hit[0] is not xorig:
+            vals = np.asarray(xorig.values(), dtype=np.float64).reshape(-1, 3) - self.origin
+            hit = cache[id(xorig)] = (xorig, cuda.to_device(np.ascontiguousarray(vals.reshape(-1))))
+        return hit[1]
+
     def _rows14(self, nrows):
         rows = getattr(self, "_fix14_rows", None)
         if rows is None or rows.shape[1] < max(self.n, 1):
@@ -417,12 +430,12 @@ class Fix14DeviceOps:
         rows = self._rows14(1)
         fx, fy, fz = (int(f != 0) for f in flags)
         self._launch(self.k.spring_self, blocks(self.n), self.x, self.image, self.L, self.f, self.ids, self.mask,
-                     int(bit), self.n, xorig.data, float(k), fx, fy, fz, rows)
+                     int(bit), self.n, self._origin_frame(xorig), float(k), fx, fy, fz, rows)
         self._sum_rows14(rows, 1, sc, slot, 0.5)
 
     def group_wall(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
         from .precision import blocks
         rows = self._rows14(3)
         self._launch(self.k.wall_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, int(style),
-                     int(dim), float(side), float(coord), coeff.data, float(cutoff), rows)
+                     int(dim), float(side), float(coord - self.origin[dim]), coeff.data, float(cutoff), rows)
         self._sum_rows14(rows, 3, sc, slot)

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..base import Backend, ForceResult
+from ..base import Backend, ForceResult, check_resolution
 from ..host_groups import HostGroupOps
 
 
@@ -45,6 +45,7 @@ class ReferenceBackend(HostGroupOps, Backend):
     name = "reference"
 
     def attach(self, state, tables, skin):
+        check_resolution(state.box, skin, self.precision)
         self.tables = tables
 
     def build_neighbors(self, state):
