@@ -32,7 +32,7 @@ from precision_offset_system import data_text, script  # noqa: E402
 OFFSETS = (0.0, 1.0e3, 1.0e6, 1.0e7)
 NSTEPS = 100
 CUT = 2.5
-BOUND_FACTOR = 30.0
+BOUND_FACTOR = 10.0
 EPS32 = float(np.finfo(np.float32).eps)
 EPS64 = float(np.finfo(np.float64).eps)
 
