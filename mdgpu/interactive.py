@@ -72,8 +72,9 @@ class Interactive:
     def __init__(self, sim, chunk: int = 10, checkpoint_every: int = 10, depth: int = 64):
         if sim.state is None:
             raise MdgpuError("the simulation has no box yet")
-        if chunk <= 0 or checkpoint_every <= 0 or depth <= 0:
-            raise MdgpuError("chunk, checkpoint_every and depth must be positive")
+        chunk = _count(chunk, "chunk", 1)
+        checkpoint_every = _count(checkpoint_every, "checkpoint_every", 1)
+        depth = _count(depth, "depth", 1)
         if sim.step % chunk:
             raise MdgpuError(f"start at a multiple of the chunk ({chunk} steps); the simulation is at step {sim.step}")
         self.sim = sim
@@ -89,6 +90,9 @@ class Interactive:
         self._lock = threading.RLock()
         self._thread = None
         self._stop = threading.Event()
+        # An exception of the background thread, kept for the caller: play(), pause() and
+        # wait() raise it (the thread itself stops at once and prints nothing).
+        self._error: BaseException | None = None
         self.frame: Frame | None = None
         self.on_frame = None  # callback(frame) after each chunk (viewers)
         self._quiet()
@@ -132,35 +136,67 @@ class Interactive:
 
     def advance(self, steps: int):
         """Run ``steps`` steps in this thread."""
-        if steps < 0:
+        if not isinstance(steps, bool) and isinstance(steps, (int, np.integer)) and steps < 0:
             raise MdgpuError("advance takes a number of steps (>= 0); use rewind to go back")
+        steps = _count(steps, "advance steps", 0)
         with self._lock:
             self._forward_to(self.sim.step + steps)
             self._take_frame()
 
     def play(self, steps_per_frame: int | None = None):
         """Run in a background thread, ``steps_per_frame`` (default one chunk) at a time,
-        until :meth:`pause`."""
+        until :meth:`pause`. An error of an earlier background run that nobody has seen yet
+        is raised here instead of starting (see :meth:`wait`)."""
+        n = self.chunk if steps_per_frame is None else _count(steps_per_frame, "steps_per_frame", 1)
         if self._thread is not None and self._thread.is_alive():
             return
+        self._raise_error()
         self._stop.clear()
-        n = steps_per_frame or self.chunk
 
         def loop():
-            while not self._stop.is_set():
-                with self._lock:
-                    self._forward_to(self.sim.step + n)
-                    self._take_frame()
-                time.sleep(0)  # let other threads (the notebook) in between frames
+            try:
+                while not self._stop.is_set():
+                    with self._lock:
+                        self._forward_to(self.sim.step + n)
+                        self._take_frame()
+                    time.sleep(0)  # let other threads (the notebook) in between frames
+            except BaseException as exc:  # handed to the caller by play/pause/wait
+                self._error = exc
+                self._stop.set()
 
         self._thread = threading.Thread(target=loop, name="mdgpu-interactive", daemon=True)
         self._thread.start()
 
     def pause(self):
+        """Stop the background run after its current frame; raises the exception (an
+        MdgpuError as the run raised it) if the background run stopped on one."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
             self._thread = None
+        self._raise_error()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until the background run ends (it ends on an error, or on :meth:`pause`
+        from another thread), at most ``timeout`` seconds (None: no limit). Raises the run's
+        exception if it stopped on one; returns True when no background run is left."""
+        if timeout is not None:
+            timeout = _real(timeout, "timeout")
+            if timeout < 0.0:
+                raise MdgpuError(f"timeout must not be negative, got {timeout:g}")
+        t = self._thread
+        if t is not None:
+            t.join(timeout)
+            if t.is_alive():
+                return False
+            self._thread = None
+        self._raise_error()
+        return True
+
+    def _raise_error(self):
+        exc, self._error = self._error, None
+        if exc is not None:
+            raise exc
 
     @property
     def playing(self) -> bool:
@@ -283,8 +319,9 @@ class Interactive:
     def rewind(self, steps: int):
         """Go back ``steps`` steps: restore the nearest checkpoint, re-run forward with the
         logged changes to exactly that step (positions bitwise equal to the first time)."""
-        if steps < 0:
+        if not isinstance(steps, bool) and isinstance(steps, (int, np.integer)) and steps < 0:
             raise MdgpuError("rewind takes a number of steps back (>= 0)")
+        steps = _count(steps, "rewind steps", 0)
         with self._lock:
             target = self.sim.step - steps
             usable = [s for s in self.checkpoints if s <= target]
@@ -307,6 +344,7 @@ class Interactive:
             other._lock = threading.RLock()
             other._thread = None
             other._stop = threading.Event()
+            other._error = None
             other._parked = copy.deepcopy(getattr(self, "_parked", []))
             return other
 
@@ -461,6 +499,15 @@ def _real(value, what):
     if not math.isfinite(value):
         raise MdgpuError(f"{what} must be finite, got {value!r}")
     return value
+
+
+def _count(value, what, minimum):
+    """An integer setter argument >= ``minimum`` (bools, floats and strings refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise MdgpuError(f"{what} must be an integer, got {value!r}")
+    if value < minimum:
+        raise MdgpuError(f"{what} must be at least {minimum}, got {value}")
+    return int(value)
 
 
 def _type_index(value, sim):

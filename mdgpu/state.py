@@ -325,6 +325,25 @@ class State:
                 image[under, d] -= 1
         return x, image
 
+    def count_lost_by_pbc(self) -> int:
+        """Atoms LAMMPS would lose at the next reneighbouring: its pbc() moves an atom by one
+        period per periodic dimension only, and the exchange that follows drops an atom still
+        outside the box (more than a box length beyond a face, or not finite); thermo then
+        stops with "Lost atoms"."""
+        box = self.box
+        per = [d for d in range(3) if box.periodic[d]]
+        if not per or self.natoms == 0:
+            return 0
+        if box.triclinic:
+            c, lo, L = box.x2lamda(self.x), np.zeros(3), np.ones(3)
+        else:
+            c, lo, L = self.x, np.asarray(box.lo, dtype=np.float64), box.lengths
+        out = np.zeros(self.natoms, dtype=bool)
+        for d in per:
+            u = c[:, d] - lo[d]
+            out |= ~((u >= -L[d]) & (u < 2.0 * L[d]))
+        return int(out.sum())
+
     def wrap(self) -> None:
         """Map positions into [lo, hi) in periodic dimensions, updating image flags."""
         self.x, self.image = self.wrapped()

@@ -336,8 +336,7 @@ for text, reason in [
 add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err(""),
     xfail="variables.py (averages, after merge): v_a referring to itself is a RecursionError traceback")
 # a formula deep or long enough to exhaust a recursive evaluator
-add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
-    xfail="iosafety branch (formula evaluator limits)")
+add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""))
 add("syntax", "script", "variable a equal " + "+".join(["1"] * 20000) + "\nprint \"${a}\"", ok())
 
 for text, reason in [("dump 1 all custom 1 d.lammpstrj id x\ndump_modify 1 thresh x > 1_0", E_FLOAT.format("1_0")),
@@ -419,9 +418,9 @@ for text, reason in [
 ]:
     add("files", "script", text, err(reason), head=False)
 add("files", "script", "include inc.in", err(""), head=False,
-    files={"inc.in": b"\xff\xfe\x00garbage\x00\n"}, xfail="iosafety branch (undecodable include)")
+    files={"inc.in": b"\xff\xfe\x00garbage\x00\n"})
 add("files", "script", "read_data bin.data", err(""), head=False,
-    files={"bin.data": b"\x00\x01\x02\xff\xfe" * 40}, xfail="iosafety branch (binary data file)")
+    files={"bin.data": b"\x00\x01\x02\xff\xfe" * 40})
 add("files", "script", "units lj\nlog data.keep\nread_data data.keep", err(""), head=False,
     files={"data.keep": (DATA_HEAD + MASSES + ATOMS).encode()},
     xfail="iosafety branch (input protection of data files)")
@@ -444,10 +443,9 @@ for text, reason in [
      "set atom 1 z 0\nset atom 2 z 0\nrun 1", ""),
 ]:
     add("physics", "script", text, err(reason))
-# dt 100: every atom crosses the box many times per step. LAMMPS: "Lost atoms: original 32 current 0";
-# mdgpu wraps them and prints E_pair 0 and a constant Temp on every later row.
-add("physics", "script", "timestep 100\nrun 6", err(""),
-    xfail="lead (simulation.py): atoms moving more than a box length per step are wrapped, not lost")
+# dt 100: every atom crosses the box many times per step. LAMMPS's pbc() maps an atom back by one
+# period only, the exchange drops the ones still outside, and thermo stops the run with its message.
+add("physics", "script", "timestep 100\nrun 6", err("Lost atoms: original 32 current 0"), lammps=True)
 add("physics", "script", "pair_coeff 1 1 1.0 1e30\nrun 1", err(""))  # one line (its wording: iosafety)
 add("physics", "script", "run 0", ok(same_as("run 0")))
 add("physics", "script", "velocity all create 0.0 5\nrun 5", ok())
@@ -568,8 +566,7 @@ def _run_after_close():
         raise AssertionError(f"dump has {frames} frames after close and run, expected 6")
 
 
-api_case("sim.run() after sim.close() keeps the dump", _run_after_close, ok(),
-         xfail="iosafety branch (append after close)")
+api_case("sim.run() after sim.close() keeps the dump", _run_after_close, ok())
 
 # --- threads -----------------------------------------------------------------------------------
 
@@ -593,19 +590,101 @@ def _two_threads():
         raise AssertionError(f"two concurrent runs: step {sim.step}, errors {errors}")
 
 
-def _play_error():
+def _blown_up_player():
+    """An Interactive whose background run has stopped on its error (timestep 100 loses
+    every atom), the error not yet handed over."""
     it = _interactive()
-    it.sim.command("timestep 100")  # the background run blows up
+    it.sim.command("timestep 100")
     it.play()
-    time.sleep(1.0)
+    for _ in range(2000):
+        if not it.playing:
+            return it
+        time.sleep(0.005)
+    raise AssertionError("the background run did not stop on its error")
+
+
+def _play_error():
+    _interactive_error("wait")
+
+
+def _interactive_error(where):
+    it = _blown_up_player()
+    if where == "wait":
+        it.wait()
+    elif where == "pause":
+        it.pause()
+    elif where == "play":
+        it.play()
+    raise AssertionError(f"{where}() did not raise the background run's error")
+
+
+def _interactive_error_once():
+    """The error is handed over once: the next pause() is quiet and play() runs again."""
+    it = _blown_up_player()
+    try:
+        it.wait()
+    except mdgpu.MdgpuError as exc:
+        if not str(exc).endswith("Lost atoms: original 32 current 0"):
+            raise AssertionError(f"wrong error {exc}") from None
+    else:
+        raise AssertionError("wait() did not raise")
     it.pause()
-    getattr(it, "wait")()
+    if it.wait(0.0) is not True:
+        raise AssertionError("wait() with no background run must return True")
+    it.sim.dt = 0.005
+    it.rewind(it.sim.step - min(it.checkpoints))
+    it.play()
+    it.pause()
+
+
+def _interactive_wait_timeout():
+    it = _interactive()
+    it.play()
+    try:
+        if it.wait(0.05) is not False:
+            raise AssertionError("wait(0.05) on a running player must return False")
+    finally:
+        it.pause()
 
 
 add("threads", "api", "two threads call sim.run()", ok())
 API["two threads call sim.run()"] = _two_threads
-api_case("interactive thread error reaches wait()", _play_error, err(""),
-         xfail="threads: play()/wait() re-raise not built (issue 16 'Threads')")
+
+
+def thread_case(name, call, expect):
+    add("threads", "api", name, expect)
+    API[name] = call
+
+
+thread_case("interactive thread error reaches wait()", _play_error, err("Lost atoms: original 32 current 0"))
+for _where in ("pause", "play"):
+    thread_case(f"interactive thread error reaches {_where}()", lambda w=_where: _interactive_error(w),
+                err("Lost atoms: original 32 current 0"))
+thread_case("interactive thread error is handed over once", _interactive_error_once, ok())
+thread_case("interactive wait(timeout) while playing", _interactive_wait_timeout, ok())
+for _call, _reason in [
+    (lambda it: it.play(0), "steps_per_frame must be at least 1, got 0"),
+    (lambda it: it.play(2.5), "steps_per_frame must be an integer, got 2.5"),
+    (lambda it: it.advance(1.5), "advance steps must be an integer, got 1.5"),
+    (lambda it: it.advance("10"), "advance steps must be an integer, got '10'"),
+    (lambda it: it.rewind(True), "rewind steps must be an integer, got True"),
+    (lambda it: it.wait(-1), "timeout must not be negative, got -1"),
+    (lambda it: it.wait("1"), "timeout must be a number, got '1'"),
+    (lambda it: it.set_temperature(-1.0), "thermostat target temperature must not be negative, got -1"),
+    (lambda it: it.set_temperature(float("nan")), "temperature must be finite, got nan"),
+    (lambda it: it.set_timestep(0), "timestep must be positive"),
+    (lambda it: it.set_pair(1, 2, 1.0, 1.0), "atom type 2 is out of range 1-1"),
+    (lambda it: it.rescale_velocities("2"), "velocity factor must be a number, got '2'"),
+]:
+    api_case(f"interactive setter: {_reason}", lambda c=_call: c(_interactive()), err(_reason))
+
+
+def _interactive_chunk0():
+    from mdgpu.interactive import Interactive
+    Interactive(_sim(), chunk=0)
+
+
+api_case("interactive Interactive(sim, chunk=0)", _interactive_chunk0, err("chunk must be at least 1, got 0"))
 add("threads", "cli", ["run", "in.x", "--threads", "0"], err("mdgpu: --threads must be at least 1"))
 add("threads", "cli", ["run", "in.x", "--threads", "-3"], err("mdgpu: --threads must be at least 1"))
 add("threads", "cli", ["run", "in.x", "--threads", "64", "--backend", "cpu"], err(""),
@@ -620,7 +699,7 @@ add("api", "cli", ["run", "in.x", "--screen", "yes"], err("mdgpu: --screen takes
 # --- signals, files written, cache (the iosafety branch; run in subprocesses) -------------------
 for sig in ("SIGTERM", "SIGHUP", "SIGINT"):
     add("signals", "proc", sig, ("signal", sig), xfail="iosafety branch (signal handler)")
-add("files", "proc", "log-truncates-include", ("data_loss",), xfail="iosafety branch (input protection)")
+add("files", "proc", "log-truncates-include", ("data_loss",))
 add("cache", "proc", "corrupt numba cache", ("cache",), slow=True, xfail="iosafety branch (numba cache check)")
 
 

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from ...errors import MdgpuError
 from ..base import Backend, ForceResult, check_resolution
 from ..host_groups import HostGroupOps
 
@@ -48,7 +49,17 @@ class ReferenceBackend(HostGroupOps, Backend):
         check_resolution(state.box, skin, self.precision)
         self.tables = tables
 
+    @staticmethod
+    def _check_lost(state):
+        """LAMMPS's default ``thermo_modify lost error`` for atoms its pbc() cannot map back
+        (more than a box length out): such an atom moved more than half the skin, so LAMMPS
+        reneighbours and loses it on this step."""
+        lost = state.count_lost_by_pbc()
+        if lost:
+            raise MdgpuError(f"Lost atoms: original {state.natoms} current {state.natoms - lost}")
+
     def build_neighbors(self, state):
+        self._check_lost(state)
         state.wrap()  # no lists: forces are summed over all images every step
         self.xhold = state.x.copy()
 
@@ -140,6 +151,7 @@ class ReferenceBackend(HostGroupOps, Backend):
     def moved_too_far(self, state, half_skin):
         # Forces need no rebuilds; a box with non-periodic faces does (shrink-wrap, lost atoms),
         # so those follow LAMMPS's displacement rule like the other backends.
+        self._check_lost(state)
         if all(state.box.periodic) or len(self.xhold) != state.natoms:
             return False
         d = state.x - self.xhold
