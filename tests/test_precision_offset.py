@@ -1,5 +1,5 @@
-"""Precision that does not depend on where the box sits: the same 256-atom LJ liquid (108 on
-the reference backend, whose forces are O(N^2)) at box offsets 0, 1e3, 1e6 and 1e7 in every
+"""Precision that does not depend on where the box sits: the same 256-atom LJ liquid (108 atoms
+and 25 steps on the reference backend, whose forces are O(N^2)) at box offsets 0, 1e3, 1e6 and 1e7 in every
 precision, and the refusals where a precision cannot resolve the skin. The cuda backend's
 cases run under the simulator from tests/cuda_sim_precision.py (test_cuda_simulator.py).
 
@@ -90,7 +90,8 @@ def test_offset_cpu(tmp_path, precision):
 
 
 def test_offset_reference(tmp_path):
-    check_offsets(tmp_path, 3, "reference", "double")
+    # 108 atoms and 25 steps: the reference backend's forces are O(N^2) Python loops
+    check_offsets(tmp_path, 3, "reference", "double", nsteps=25)
 
 
 def test_single_at_an_offset_tracks_double(tmp_path):

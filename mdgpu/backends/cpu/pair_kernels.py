@@ -18,7 +18,8 @@ Precision (pair dtype P, accumulator dtype A = fbuf's):
 - double: P = A = float64 (LAMMPS's numbers digit for digit).
 - mixed: positions float64; the separation is formed in float64 and rounded to float32, the
   pair math is float32, per-atom sums and the reaction scatter are float64.
-- single: positions (``xall32``), pair math and force buffers float32.
+- single: positions (``xall32``, relative to the box's lower corner), pair math and force
+  buffers float32.
 Energy and virial are summed in float64 in every mode. numba types a Python float literal as
 float64, which would promote a float32 expression; so the drivers use only constants bound
 as numpy scalars of the right dtype (ONE, ZERO, AZERO) and the evaluator gets ``one``.

@@ -14,7 +14,8 @@ Precision per mode:
   mode    positions/velocities  pair math  force/energy accumulators
   double  float64               float64    float64
   mixed   float64               float32    float64   (separation formed in float64, then rounded)
-  single  float32               float32    float32
+  single  float32               float32    float32   (positions and box bounds relative to
+                                                      the box's lower corner: origin.py)
 In float32 paths every literal is a numpy float32 constant bound at kernel-factory time:
 a bare Python float literal would promote the expression to float64 in numba.
 """
