@@ -191,23 +191,16 @@ class CPUBackend(HostGroupOps, Backend):
     def warm_up(self, state, dtv, dtf):
         """Compile (or load from numba's cache) the kernels a run's steps call, without calling
         them, so that no compilation falls inside the Loop time: the force-only pair driver,
-        the nve integrators (every group), the reduction and the displacement check."""
+        the nve integrators (all atoms and a group), the reduction and the displacement check.
+        The calls are built by the same methods the steps use, so their types are the steps'."""
         xk = self.xall32 if self.precision == "single" else self.xall
         precompile(*self._pair_call(state, xk, False))
-        x, v, f, t, m = state.x, state.v, state.f, state.types, state.mass
-        if self.precision == "single":
-            f32 = np.float32
-            m32 = m.astype(f32)
-            precompile(integrate.nve_initial32, (x, v, f, t, m32, f32(dtf), f32(dtv)))
-            precompile(integrate.nve_final32, (v, f, t, m32, f32(dtf)))
-            precompile(pair_kernels.reduce_buffers32, (self.fbuf, f))
-        else:
-            precompile(integrate.nve_initial, (x, v, f, t, m, dtf, dtv))
-            precompile(integrate.nve_final, (v, f, t, m, dtf))
-            precompile(pair_kernels.reduce_buffers, (self.fbuf, f))
-        precompile(integrate.nve_initial_group, (x, v, f, t, m, dtf, dtv, state.mask, 1))
-        precompile(integrate.nve_final_group, (v, f, t, m, dtf, state.mask, 1))
-        precompile(integrate.count_moved, (x, self.xhold, 1.0))
+        for bit in (1, 2):
+            precompile(*self._initial_call(state, dtv, dtf, bit))
+            precompile(*self._final_call(state, dtf, bit))
+        red = pair_kernels.reduce_buffers32 if self.precision == "single" else pair_kernels.reduce_buffers
+        precompile(red, (self.fbuf, state.f))
+        precompile(integrate.count_moved, (state.x, self.xhold, 1.0))
 
     def _tally_peratom(self, state, xk):
         """Per-atom energy (N) and virial (N x 6) of the current list, a second pass over it."""
@@ -219,26 +212,33 @@ class CPUBackend(HostGroupOps, Backend):
         tot = ebuf.sum(axis=0) if ebuf.shape[0] > 1 else ebuf[0].copy()
         return np.ascontiguousarray(tot[:, 0]), np.ascontiguousarray(tot[:, 1:7])
 
-    def initial_integrate(self, state, dtv, dtf, bit=1):
+    def _initial_call(self, state, dtv, dtf, bit):
+        """(kernel, arguments) of the nve first half for group ``bit``."""
         if bit != 1:  # a group other than all (bit 0 is set on every atom)
-            integrate.nve_initial_group(state.x, state.v, state.f, state.types, state.mass, dtf, dtv,
-                                        state.mask, bit)
-            return
+            return integrate.nve_initial_group, (state.x, state.v, state.f, state.types, state.mass, dtf, dtv,
+                                                 state.mask, bit)
         if self.precision == "single":
             f32 = np.float32
-            integrate.nve_initial32(state.x, state.v, state.f, state.types, state.mass.astype(f32),
-                                    f32(dtf), f32(dtv), self.origin)
-            return
-        integrate.nve_initial(state.x, state.v, state.f, state.types, state.mass, dtf, dtv)
+            return integrate.nve_initial32, (state.x, state.v, state.f, state.types, state.mass.astype(f32),
+                                             f32(dtf), f32(dtv), self.origin)
+        return integrate.nve_initial, (state.x, state.v, state.f, state.types, state.mass, dtf, dtv)
+
+    def _final_call(self, state, dtf, bit):
+        """(kernel, arguments) of the nve second half for group ``bit``."""
+        if bit != 1:
+            return integrate.nve_final_group, (state.v, state.f, state.types, state.mass, dtf, state.mask, bit)
+        if self.precision == "single":
+            return integrate.nve_final32, (state.v, state.f, state.types, state.mass.astype(np.float32),
+                                           np.float32(dtf))
+        return integrate.nve_final, (state.v, state.f, state.types, state.mass, dtf)
+
+    def initial_integrate(self, state, dtv, dtf, bit=1):
+        kernel, args = self._initial_call(state, dtv, dtf, bit)
+        kernel(*args)
 
     def final_integrate(self, state, dtf, bit=1):
-        if bit != 1:
-            integrate.nve_final_group(state.v, state.f, state.types, state.mass, dtf, state.mask, bit)
-            return
-        if self.precision == "single":
-            integrate.nve_final32(state.v, state.f, state.types, state.mass.astype(np.float32), np.float32(dtf))
-            return
-        integrate.nve_final(state.v, state.f, state.types, state.mass, dtf)
+        kernel, args = self._final_call(state, dtf, bit)
+        kernel(*args)
 
     def segment_runner(self, sim, last_step, every, callback):
         """Compiled run segments for this run (segments.py), or None: every step in Python."""

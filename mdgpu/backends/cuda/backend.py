@@ -429,7 +429,10 @@ class CUDABackend(Fix14DeviceOps, Backend):
         g = self.grid
         lo = [float(v) for v in lo]
         hi = [float(v) for v in hi]
-        self._launch(self.k.box_assign, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, *lo, *hi,
+        # the device holds the box in its frame (relative to the origin in single precision)
+        dlo = [float(v) for v in self._rel(lo)]
+        dhi = [float(v) for v in self._rel(hi)]
+        self._launch(self.k.box_assign, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, *dlo, *dhi,
                      float(self.cutneigh_max * 1.000000001))
         if bit:
             self._launch(self.k.dilate_atoms, blocks(self.n), self.x, self.mask, int(bit), self.n, self.box_old,
