@@ -165,6 +165,8 @@ class Value:
         """Rows of the vector or array column (vector mode)."""
         if self.kind == "c":
             comp = sim.computes[self.id]
+            if self.index and hasattr(comp, "lock_length"):  # per-chunk rows (LAMMPS's lock_length)
+                return int(comp.lock_length(sim))
             return int(getattr(comp, "size_array_rows", 0) if self.index else comp.size_vector)
         if self.kind == "f":
             fix = find_fix(sim, self.id)
