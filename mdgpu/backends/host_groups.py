@@ -117,6 +117,32 @@ class HostGroupOps:
         _wall_host(state.x, state.f, state.mask, int(bit), int(style), int(dim), float(side), float(coord),
                    coeff.data, float(cutoff), sc.data, int(slot))
 
+    # --- devcomp: fix virials (fix_modify virial) and device-reduced computes -----------------
+    def group_sum_unwrapped(self, state, bit, sc, slot):
+        """sc[slot:slot + 3] = sum of the group's unwrapped positions (fix addforce's virial)."""
+        sc.data[slot:slot + 3] = state.unwrapped()[state.in_group(bit)].sum(axis=0)
+
+    def group_wall_virial(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
+        """sc[slot] = sum of fwall delta over the group atoms within the wall's cutoff (LAMMPS's
+        v_tally(dim, i, vn) of a flat wall: its virial on component ``dim``)."""
+        sc.data[slot] = _wall_virial_host(state.x, state.mask, int(bit), int(style), int(dim), float(side),
+                                          float(coord), coeff.data, float(cutoff))
+
+    def group_vacf(self, state, bit, vorig, sc, slot):
+        """sc[slot:slot + 4] = sum over the group of v0_d v_d (d = x y z) and of v0 . v, with v0
+        the per-id table ``vorig`` (3 id + d)."""
+        sel = state.in_group(bit)
+        p = vorig.data.reshape(-1, 3)[state.ids[sel]] * state.v[sel]
+        sc.data[slot:slot + 4] = (p[:, 0].sum(), p[:, 1].sum(), p[:, 2].sum(), p.sum(axis=1).sum())
+
+    def group_msd(self, state, bit, xorig, sc, shift_slot, slot):
+        """sc[slot:slot + 4] = sum over the group of dx_d^2 and |dx|^2, dx = x_unwrapped -
+        sc[shift_slot:shift_slot + 3] - x0[id] (x0: the per-id table ``xorig``, 3 id + d)."""
+        sel = state.in_group(bit)
+        d = state.unwrapped()[sel] - sc.data[shift_slot:shift_slot + 3] - xorig.data.reshape(-1, 3)[state.ids[sel]]
+        d2 = d * d
+        sc.data[slot:slot + 4] = (d2[:, 0].sum(), d2[:, 1].sum(), d2[:, 2].sum(), d2.sum(axis=1).sum())
+
 
 @njit(cache=True)
 def _spring_self_host(x, image, L, f, ids, mask, bit, xorig, k, flags):
@@ -156,3 +182,17 @@ def _wall_host(x, f, mask, bit, style, dim, side, coord, c, cutoff, out, slot):
     out[slot] = e
     out[slot + 1] = fw
     out[slot + 2] = on
+
+
+@njit(cache=True)
+def _wall_virial_host(x, mask, bit, style, dim, side, coord, c, cutoff):
+    w = 0.0
+    for i in range(x.shape[0]):
+        if (mask[i] & bit) == 0:
+            continue
+        delta = x[i, dim] - coord if side < 0.0 else coord - x[i, dim]
+        if delta >= cutoff or delta <= 0.0:
+            continue
+        fwall, ei = wall_terms(style, delta, c)
+        w += fwall * delta
+    return w

@@ -24,9 +24,9 @@ class ComputePressure(Compute):
     extvector = False
     pressflag = True
 
-    def __init__(self, compute_id, group, bit, temp_id, keflag=True, pairflag=True):
+    def __init__(self, compute_id, group, bit, temp_id, keflag=True, pairflag=True, fixflag=True):
         super().__init__(compute_id, group, bit)
-        self.id_temp, self.keflag, self.pairflag = temp_id, keflag, pairflag
+        self.id_temp, self.keflag, self.pairflag, self.fixflag = temp_id, keflag, pairflag, fixflag
         self.temperature = None
 
     @property
@@ -46,21 +46,22 @@ class ComputePressure(Compute):
                 raise MdgpuError(f"Could not find compute pressure temperature ID {temp_id}")
             if not comp.tempflag:
                 raise MdgpuError(f"Compute pressure temperature ID {temp_id} does not compute temperature")
-        keflag = pairflag = True
+        keflag = pairflag = fixflag = True
         if len(args) > 1:
-            keflag = pairflag = False
+            keflag = pairflag = fixflag = False
             for a in args[1:]:
                 if a == "ke":
                     keflag = True
                 elif a in VIRIAL_KEYWORDS or a == "virial":
                     pairflag = pairflag or a in ("pair", "virial")
+                    fixflag = fixflag or a in ("fix", "virial")
                 elif a == "pair/hybrid":
                     raise NotSupportedError("compute pressure keyword pair/hybrid is not supported by mdgpu")
                 else:
                     raise MdgpuError(f"Unknown compute pressure keyword {a}")
         if keflag and temp_id is None:
             raise MdgpuError("Compute pressure requires temperature ID to include kinetic energy")
-        return cls(compute_id, group, bit, temp_id, keflag, pairflag)
+        return cls(compute_id, group, bit, temp_id, keflag, pairflag, fixflag)
 
     def reset_extra_compute_fix(self, temp_id):
         """thermo_modify temp / fix_modify temp: use another temperature compute."""
@@ -80,14 +81,21 @@ class ComputePressure(Compute):
         return self.temperature
 
     def _virial(self, sim, ndiag):
-        """The pair virial of the step with the tail correction on ``ndiag`` diagonal entries."""
+        """The pair virial of the step, plus the virial of the fixes given fix_modify virial yes
+        (LAMMPS's order: pair, then fixes), with the tail correction on ``ndiag`` diagonal
+        entries."""
         w = np.zeros(6)
+        if self.pairflag:
+            res = step_result(sim)
+            if res is None or res.virial is None:
+                raise MdgpuError("Virial was not tallied on needed timestep")
+            w += res.virial
+        if getattr(self, "fixflag", True):
+            for fix in sim.fixes:
+                if getattr(fix, "thermo_virial", False):
+                    w += fix.virial(sim)
         if not self.pairflag:
             return w
-        res = step_result(sim)
-        if res is None or res.virial is None:
-            raise MdgpuError("Virial was not tallied on needed timestep")
-        w[:] = res.virial
         ptail = sim.tables.ptail
         if ptail:
             inv_volume = 1.0 / self._volume(sim)

@@ -4,7 +4,10 @@ face when the fix is defined, or a number in lattice spacings by default), keywo
 lattice|box``, ``fld no``, ``pbc yes|no``. After the pair forces (post_force, and at set-up) each
 wall in turn pushes the group's atoms within its cutoff along its normal; the formulas are
 mdgpu.wallmath's. f_ID is the total wall energy (compute_scalar), f_ID[m] the force on wall m
-(compute_vector); neither enters pe or the virial (fix_modify energy/virial are not modelled).
+(compute_vector); with ``fix_modify ID energy yes`` the energy enters pe, with ``fix_modify ID
+virial yes`` each wall's virial sum fwall delta enters the pressure on its normal component
+(LAMMPS's v_tally(dim, i, vn)), both off by default. The virial is evaluated when the pressure
+reads it (:meth:`virial`), at the positions of the step's forces, on the backend.
 
 An atom on or behind a wall is LAMMPS's error "Particle on or inside fix wall surface": at once
 on host backends; on cuda when the wall sums are next read (f_ID, the next set-up).
@@ -26,6 +29,9 @@ class FixWallBase(Fix):
     # fix_modify energy yes puts compute_scalar into pe (off by default, as LAMMPS)
     energy_global_flag = True
     thermo_energy = False
+    # fix_modify virial yes puts virial() into the pressure (off by default, as LAMMPS)
+    virial_global_flag = True
+    thermo_virial = False
     # f_ID (energy) and f_ID[m] (force on wall m) are extensive, as LAMMPS's
     extscalar = True
     extvector = True
@@ -146,3 +152,21 @@ class FixWallBase(Fix):
         s = self.sc.values()
         self._check(s)
         return float(s[3 * i + 1])
+
+    def virial(self, sim):
+        """The walls' virial (xx yy zz xy xz yz, energy units) at the current positions: the
+        sum of fwall delta of each wall on its normal component."""
+        be = sim.backend
+        vsc = getattr(self, "_vsc", None)
+        if vsc is None or getattr(self, "_vsc_backend", None) is not be:
+            self._vsc = vsc = be.scalars(np.zeros(max(len(self.walls), 1)))
+            self._vsc_backend = be
+        for m, ((face, _, _, _, cutoff), coord) in enumerate(zip(self.walls, self.coords)):
+            dim, hi = divmod(face, 2)
+            be.group_wall_virial(sim.state, self.bit, self.wall_style, dim, 1.0 if hi else -1.0, coord,
+                                 self.coeff[m], cutoff, vsc, m)
+        s = vsc.values()
+        w = np.zeros(6)
+        for m, (face, *_) in enumerate(self.walls):
+            w[face // 2] += s[m]
+        return w

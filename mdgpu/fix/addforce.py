@@ -1,7 +1,8 @@
 """``fix ID GROUP addforce fx fy fz [every N]``: after the pair forces (post_force, and at
 set-up, as LAMMPS), add the constant force (force units) to every atom of the group, on steps
-that are multiples of N (default 1). Its energy and virial (fix_modify energy/virial, both off
-by default in LAMMPS) are not tallied."""
+that are multiples of N (default 1). With ``fix_modify ID virial yes`` (off by default, as
+LAMMPS) its virial F_a sum x_b (unwrapped positions of the group) enters the pressure; its
+energy (fix_modify energy) is not tallied."""
 from __future__ import annotations
 
 import numpy as np
@@ -18,7 +19,10 @@ USAGE = "fix ID GROUP addforce fx fy fz [every N]"
 
 @fix_style("addforce")
 class FixAddForce(Fix):
-    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
+    in_minimize = True
+    # fix_modify virial yes puts virial() into the pressure (off by default, as LAMMPS)
+    virial_global_flag = True
+    thermo_virial = False  # LAMMPS's min_setup/min_post_force: it acts during minimize too
 
     def __init__(self, fix_id, group, bit, force, every=1):
         super().__init__(fix_id, group, bit)
@@ -64,3 +68,19 @@ class FixAddForce(Fix):
     def compute_vector(self, i, sim=None):
         """f_ID[i+1]: component i of the group's total force before the addition (force units)."""
         return float(self.sc.values()[3 + i])
+
+    def virial(self, sim):
+        """LAMMPS's addforce virial (xx yy zz xy xz yz): F_a times the sum over the group of
+        the unwrapped x_b, at the current positions (the forces' step)."""
+        if self.every != 1:
+            from ..errors import NotSupportedError
+            raise NotSupportedError("fix addforce every > 1 with fix_modify virial yes is not supported by mdgpu")
+        be = sim.backend
+        vsc = getattr(self, "_vsc", None)
+        if vsc is None or getattr(self, "_vsc_backend", None) is not be:
+            self._vsc = vsc = be.scalars(np.zeros(3))
+            self._vsc_backend = be
+        be.group_sum_unwrapped(sim.state, self.bit, vsc, 0)
+        x = vsc.values()
+        fx, fy, fz = self.force
+        return np.array([fx * x[0], fy * x[1], fz * x[2], fx * x[1], fx * x[2], fy * x[2]])

@@ -426,3 +426,126 @@ class Fix14DeviceOps:
         self._launch(self.k.wall_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, int(style),
                      int(dim), float(side), float(coord), coeff.data, float(cutoff), rows)
         self._sum_rows14(rows, 3, sc, slot)
+
+
+# --- devcomp: fix virials (fix_modify virial) and the reductions of global computes ----------
+# Layout and precision as above: per-atom float64 rows (N columns) summed by rows_partial +
+# group_final into a float64 scalar array, so only the sums the caller reads come back.
+# Kernels are compiled on first use (cuda.jit of the plain functions below).
+
+def unwrapped_rows(x, image, L, mask, bit, n, rows):
+    """rows[0:3, i] = the unwrapped position of group atom i (0 outside the group)."""
+    i = cuda.grid(1)
+    if i >= n:
+        return
+    on = (mask[i] & bit) != 0
+    for d in range(3):
+        rows[d, i] = float64(x[d, i]) + float64(image[d, i]) * float64(L[d]) if on else 0.0
+
+
+def make_wall_virial(prec):
+    from ...wallmath import wall_terms
+    terms = cuda.jit(device=True, inline=True)(wall_terms)
+
+    def wall_virial_rows(x, mask, bit, n, style, dim, side, coord, c, cutoff, rows):
+        """rows[0, i] = fwall delta of group atom i within the wall's cutoff (LAMMPS's vn of
+        v_tally(dim, i, vn), float64), 0 elsewhere."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        rows[0, i] = 0.0
+        if (mask[i] & bit) == 0:
+            return
+        xi = float64(x[dim, i])
+        delta = xi - coord if side < 0.0 else coord - xi
+        if delta >= cutoff or delta <= 0.0:
+            return
+        fwall, e = terms(style, delta, c)
+        rows[0, i] = fwall * delta
+    return wall_virial_rows
+
+
+def vacf_rows(v, ids, mask, bit, n, vorig, rows):
+    """rows[0:3, i] = v0_d[id] v_d of group atom i, rows[3, i] their sum (float64; v0 a per-id
+    table, 3 id + d); 0 outside the group."""
+    i = cuda.grid(1)
+    if i >= n:
+        return
+    on = (mask[i] & bit) != 0
+    k = 3 * ids[i]
+    t = 0.0
+    for d in range(3):
+        p = vorig[k + d] * float64(v[d, i]) if on else 0.0
+        rows[d, i] = p
+        t += p
+    rows[3, i] = t
+
+
+def msd_rows(x, image, L, ids, mask, bit, n, xorig, sc, slot, rows):
+    """rows[0:3, i] = dx_d^2, dx = x_unwrapped - sc[slot:slot+3] (a centre) - x0[id], rows[3, i]
+    their sum, for group atoms (LAMMPS's order of the differences); 0 elsewhere."""
+    i = cuda.grid(1)
+    if i >= n:
+        return
+    on = (mask[i] & bit) != 0
+    k = 3 * ids[i]
+    t = 0.0
+    for d in range(3):
+        dx = float64(x[d, i]) + float64(image[d, i]) * float64(L[d]) - sc[slot + d] - xorig[k + d]
+        q = dx * dx if on else 0.0
+        rows[d, i] = q
+        t += q
+    rows[3, i] = t
+
+
+class DevCompDeviceOps:
+    """The CUDABackend's primitives of fix_modify virial and the device-reduced computes (vacf,
+    msd); host versions in backends/host_groups.py (HostGroupOps)."""
+
+    def _devcomp_kernel(self, name, fn):
+        cache = self.__dict__.setdefault("_devcomp_kernels", {})
+        if name not in cache:
+            cache[name] = cuda.jit(fn)
+        return cache[name]
+
+    def _rows_devcomp(self):
+        rows = getattr(self, "_devcomp_rows", None)
+        if rows is None or rows.shape[1] < max(self.n, 1):
+            rows = self._devcomp_rows = cuda.device_array((4, max(self.n, 1)), dtype=np.float64)
+        return rows
+
+    def group_sum_unwrapped(self, state, bit, sc, slot):
+        from .precision import blocks
+        if self.triclinic:
+            from ...errors import NotSupportedError
+            raise NotSupportedError("sums of unwrapped positions in a triclinic box are not supported on the "
+                                    "cuda backend yet")
+        rows = self._rows_devcomp()
+        self._launch(self._devcomp_kernel("unwrapped_rows", unwrapped_rows), blocks(self.n), self.x, self.image,
+                     self.L, self.mask, int(bit), self.n, rows)
+        self._sum_rows14(rows, 3, sc, slot)
+
+    def group_wall_virial(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
+        from .precision import blocks
+        rows = self._rows_devcomp()
+        kern = self._devcomp_kernel("wall_virial_rows", make_wall_virial(self.prec))
+        self._launch(kern, blocks(self.n), self.x, self.mask, int(bit), self.n, int(style), int(dim), float(side),
+                     float(coord), coeff.data, float(cutoff), rows)
+        self._sum_rows14(rows, 1, sc, slot)
+
+    def group_vacf(self, state, bit, vorig, sc, slot):
+        from .precision import blocks
+        rows = self._rows_devcomp()
+        self._launch(self._devcomp_kernel("vacf_rows", vacf_rows), blocks(self.n), self.v, self.ids, self.mask,
+                     int(bit), self.n, vorig.data, rows)
+        self._sum_rows14(rows, 4, sc, slot)
+
+    def group_msd(self, state, bit, xorig, sc, shift_slot, slot):
+        from .precision import blocks
+        if self.triclinic:
+            from ...errors import NotSupportedError
+            raise NotSupportedError("compute msd in a triclinic box is not supported on the cuda backend yet")
+        rows = self._rows_devcomp()
+        self._launch(self._devcomp_kernel("msd_rows", msd_rows), blocks(self.n), self.x, self.image, self.L,
+                     self.ids, self.mask, int(bit), self.n, xorig.data, sc.data, int(shift_slot), rows)
+        self._sum_rows14(rows, 4, sc, slot)

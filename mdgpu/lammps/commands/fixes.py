@@ -50,8 +50,8 @@ class FixCommands:
         """``fix_modify ID temp CID ...``: thermostats take their temperature from a compute
         (fix nvt, temp/rescale, langevin); ``energy yes|no`` for the fixes whose energy LAMMPS
         lets into pe (walls, spring, spring/self: ``energy_global_flag``); other keywords as
-        LAMMPS refuses them for fixes that do not support them (``virial yes`` of the walls
-        is not modelled: NotSupportedError)."""
+        LAMMPS refuses them for fixes that do not support them; ``virial yes|no`` for the
+        fixes whose virial LAMMPS lets into the pressure (walls, addforce: ``virial_global_flag``)."""
         _check_args(args, 2, "fix_modify ID keyword value ...")
         fix = next((f for f in self.sim.fixes if f.id == args[0]), None)
         if fix is None:
@@ -69,8 +69,10 @@ class FixCommands:
                 if k + 1 >= len(args):
                     raise MdgpuError("Illegal fix_modify command")
                 fix.thermo_energy = _yesno(args[k + 1], "energy")
-            elif key == "virial" and getattr(fix, "energy_global_flag", False) and fix.style.startswith("wall/"):
-                raise NotSupportedError(f"fix_modify virial of fix {fix.style} is not supported by mdgpu")
+            elif key == "virial" and getattr(fix, "virial_global_flag", False):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.thermo_virial = _yesno(args[k + 1], "virial")
             elif key in ("energy", "virial", "respa", "dynamic/dof", "bodyforces", "colname", "temp", "press"):
                 raise MdgpuError(f"Fix {fix.id} {fix.style} does not support fix_modify {key} command")
             else:
