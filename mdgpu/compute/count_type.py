@@ -15,6 +15,8 @@ from .base import Compute
 class ComputeCountType(Compute):
     vector_flag = True
     extvector = False
+    # reduced on the backend (or copies what it needs itself): fix ave/* need not sync for it
+    reads_host_state = False
 
     @classmethod
     def from_args(cls, compute_id, group, bit, args, sim):

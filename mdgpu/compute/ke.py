@@ -12,6 +12,8 @@ from .temp import SCRATCH, live_ops
 class ComputeKE(Compute):
     scalar_flag = True
     extscalar = True
+    # reduced on the backend (or copies what it needs itself): fix ave/* need not sync for it
+    reads_host_state = False
 
     @classmethod
     def from_args(cls, compute_id, group, bit, args, sim):

@@ -86,6 +86,8 @@ class TempCompute(Compute):
     extscalar = False
     extvector = True
     tempflag = True
+    # reduced on the backend (or copies what it needs itself): fix ave/* need not sync for it
+    reads_host_state = False
     #: scalar programs run on the backend (compiled for the device by the PTX test)
     programs = (copy_slot, scale_slot, sum_tensor_diagonal)
 

@@ -185,10 +185,12 @@ def parse_values(args, start, style):
 
 
 def sync_for(sim, values) -> None:
-    """Thermo keywords in variables and the per-atom computes (msd, ...) read the host state:
-    copy it from the backend (a no-op on host backends; a device-to-host copy on cuda, on
-    sampling steps only)."""
-    if any(v.kind in "cv" for v in values):
+    """Thermo keywords in variables and the per-atom computes read the host state: copy it
+    from the backend (a no-op on host backends; a device-to-host copy on cuda, on sampling
+    steps only). Computes with ``reads_host_state = False`` reduce on the backend (or copy
+    what they need themselves), so sampling only them copies nothing."""
+    if any(v.kind == "v" or (v.kind == "c" and getattr(sim.computes.get(v.id), "reads_host_state", True))
+           for v in values):
         sim.backend.sync_to_host(sim.state)
 
 
