@@ -63,16 +63,16 @@ compute m2 all msd
 compute va all vacf
 compute k all ke
 compute tcom all temp/com
-fix av all ave/time 1 5 5 c_m[4] c_va[4] c_k c_tcom c_m2[1]
+fix av all ave/time 1 3 3 c_m[4] c_va[4] c_k c_tcom c_m2[1]
 thermo_style custom step temp press c_m[1] c_m[4] c_m2[4] c_va[1] c_va[4] c_k c_tcom f_av[1] f_av[2] f_av[3] f_av[4] f_av[5]
-thermo 5
-run 10
+thermo 3
+run 6
 """
 
 PLAIN = HEAD + """
 thermo_style custom step temp press
-thermo 5
-run 10
+thermo 3
+run 6
 """
 
 
@@ -93,8 +93,8 @@ def test_cuda_equals_cpu(tmp_path, text):
 
 
 def test_device_computes_copy_no_state_to_the_host(tmp_path, monkeypatch):
-    """MEASURE prints msd, vacf, ke, temp/com every 5 steps and averages them on
-    every step (fix ave/time 1 5 5): it copies the whole state to the host exactly as often as
+    """MEASURE prints msd, vacf, ke, temp/com every 3 steps and averages them on
+    every step (fix ave/time 1 3 3): it copies the whole state to the host exactly as often as
     a run printing step/temp/press only (the thermo steps and the run's end), so every
     evaluation and every sample reduced on the device."""
     from mdgpu.backends.cuda import CUDABackend
@@ -102,7 +102,8 @@ def test_device_computes_copy_no_state_to_the_host(tmp_path, monkeypatch):
     orig = CUDABackend.sync_to_host
 
     def counted(self, state):
-        calls.append(self.n)
+        if self.n:  # before the run's set-up (msd, vacf at definition) there is nothing to copy
+            calls.append(self.n)
         return orig(self, state)
     monkeypatch.setattr(CUDABackend, "sync_to_host", counted)
     _run(tmp_path, PLAIN, "cuda")

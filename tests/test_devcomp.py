@@ -188,3 +188,27 @@ def test_cuda_simulator_cases():
                            os.path.join(HERE, "cuda_sim_devcomp.py")], env=env, cwd=ROOT,
                           capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
+
+
+def test_stress_atom_includes_the_fix_virials_as_lammps(tmp_path):
+    """compute stress/atom (default terms: pair, fix, ke) with fix_modify virial yes: the sums
+    of its columns equal LAMMPS's (the walls' and addforce's per-atom virials included)."""
+    text = (VIRIAL.replace("VW", "yes").replace("VH", "yes").replace("VA", "yes")
+            .replace("thermo_style custom step temp press pxx pyy pzz pxy pxz pyz c_pv c_pf c_pp",
+                     "compute s all stress/atom NULL\ncompute sr all reduce sum c_s[1] c_s[2] c_s[3] c_s[4] c_s[6]\n"
+                     "compute sp all stress/atom NULL pair\ncompute spr all reduce sum c_sp[3]\n"
+                     "thermo_style custom step temp c_sr[1] c_sr[2] c_sr[3] c_sr[4] c_sr[5] c_spr")
+            .replace("run 30", "run 20"))
+    lammps_run(text, log=str(tmp_path / "log.lammps")).close()
+    mdgpu_run(tmp_path, text, log=str(tmp_path / "log.mdgpu")).close()
+    ref, ours = (_thermo_rows(open(tmp_path / f).read()) for f in ("log.lammps", "log.mdgpu"))
+    assert len(ref) == 4
+    assert ours == ref
+
+
+def test_fix_modify_virial_with_a_barostat_is_refused(tmp_path):
+    text = VIRIAL.replace("VW", "yes").replace("VH", "no").replace("VA", "no").replace(
+        "fix 1 all nve", "fix 1 all nph x 1.0 1.0 1.0").replace("boundary p p f", "boundary p p f")
+    with pytest.raises(Exception) as err:
+        mdgpu_run(tmp_path, text)
+    assert "fix_modify virial yes of fix wall/lj93 with fix nph is not supported by mdgpu" in str(err.value)

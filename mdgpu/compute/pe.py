@@ -21,6 +21,9 @@ class ComputePE(Compute):
     scalar_flag = True
     extscalar = True
     peflag = True
+    # reduced on the backend; the volume is the host box's (fix ave/* copy it when the device moves it)
+    reads_host_state = False
+    reads_host_box = True
     demand = Demand(energy=True)
 
     def __init__(self, compute_id, group="all", bit=1, pairflag=True):

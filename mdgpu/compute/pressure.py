@@ -23,6 +23,9 @@ class ComputePressure(Compute):
     extscalar = False
     extvector = False
     pressflag = True
+    # reduced on the backend; the volume is the host box's (fix ave/* copy it when the device moves it)
+    reads_host_state = False
+    reads_host_box = True
 
     def __init__(self, compute_id, group, bit, temp_id, keflag=True, pairflag=True, fixflag=True):
         super().__init__(compute_id, group, bit)

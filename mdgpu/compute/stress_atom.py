@@ -26,6 +26,7 @@ class ComputeStressAtom(Compute):
         self.temp_id = temp_id
         self.ke = "ke" in terms
         self.pair = "pair" in terms or "virial" in terms
+        self.fixterm = "fix" in terms or "virial" in terms
         self.demand = Demand(peratom=True) if self.pair else NOTHING
 
     @classmethod
@@ -71,6 +72,11 @@ class ComputeStressAtom(Compute):
         if self.pair:
             _, vatom = step_tallies(sim, "virial")
             s += vatom
+        if getattr(self, "fixterm", True):
+            # fixes given fix_modify virial yes (LAMMPS's virial_peratom_flag && thermo_virial)
+            for fix in sim.fixes:
+                if getattr(fix, "thermo_virial", False):
+                    s += fix.virial_peratom(sim)
         if self.ke:
             v = self._velocities(sim)
             mv = (sim.units.mvv2e * st.per_atom_mass())[:, None] * v

@@ -188,10 +188,17 @@ def sync_for(sim, values) -> None:
     """Thermo keywords in variables and the per-atom computes read the host state: copy it
     from the backend (a no-op on host backends; a device-to-host copy on cuda, on sampling
     steps only). Computes with ``reads_host_state = False`` reduce on the backend (or copy
-    what they need themselves), so sampling only them copies nothing."""
-    if any(v.kind == "v" or (v.kind == "c" and getattr(sim.computes.get(v.id), "reads_host_state", True))
-           for v in values):
-        sim.backend.sync_to_host(sim.state)
+    what they need themselves), so sampling only them copies nothing; those that also read
+    the host box (``reads_host_box``: pe's tail term, pressure's volume) copy it when the
+    device moves the box (a barostat, shrink-wrapping), as the host box is updated by the copy."""
+    be = sim.backend
+    box_moves = getattr(be, "box_change", False) or getattr(be, "shrink", False)
+    for v in values:
+        comp = sim.computes.get(v.id) if v.kind == "c" else None
+        if v.kind == "v" or (comp is not None and (getattr(comp, "reads_host_state", True)
+                                                   or (box_moves and getattr(comp, "reads_host_box", False)))):
+            be.sync_to_host(sim.state)
+            return
 
 
 def next_valid(step, nevery, nrepeat, nfreq, start=0):

@@ -19,10 +19,26 @@ import numpy as np
 from .. import parse
 from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
-from ..wallmath import wall_coefficients
+from numba import njit
+
+from ..wallmath import wall_coefficients, wall_terms
 from .base import Fix
 
 FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
+
+
+BAROSTATS = ("npt", "nph", "press/berendsen", "box/relax")
+
+
+def refuse_virial_with_barostat(fix, sim):
+    """A barostat's pressure (on the device, from the pair virial) leaves out fix virials, which
+    LAMMPS's includes: refused rather than run with another pressure."""
+    if not getattr(fix, "thermo_virial", False):
+        return
+    for other in sim.fixes:
+        if other.style in BAROSTATS:
+            raise NotSupportedError(f"fix_modify virial yes of fix {fix.style} with fix {other.style} is not "
+                                    "supported by mdgpu")
 
 
 class FixWallBase(Fix):
@@ -119,6 +135,7 @@ class FixWallBase(Fix):
         self.coords = coords
 
     def setup(self, sim):
+        refuse_virial_with_barostat(self, sim)
         be = sim.backend
         self.coeff = [be.scalars(wall_coefficients(self.wall_style, eps, sigma, cut))
                       for _, _, eps, sigma, cut in self.walls]
@@ -170,3 +187,27 @@ class FixWallBase(Fix):
         for m, (face, *_) in enumerate(self.walls):
             w[face // 2] += s[m]
         return w
+
+    def virial_peratom(self, sim):
+        """Per-atom virial (N x 6, storage order, host state): fwall delta on the normal
+        component of each wall (LAMMPS's vatom of v_tally(dim, i, vn))."""
+        st = sim.state
+        out = np.zeros((st.natoms, 6))
+        for m, ((face, _, eps, sigma, cutoff), coord) in enumerate(zip(self.walls, self.coords)):
+            dim, hi = divmod(face, 2)
+            c = wall_coefficients(self.wall_style, eps, sigma, cutoff)
+            _wall_virial_atoms(st.x, st.mask, int(self.bit), int(self.wall_style), int(dim), 1.0 if hi else -1.0,
+                               float(coord), c, float(cutoff), out)
+        return out
+
+
+@njit(cache=True)
+def _wall_virial_atoms(x, mask, bit, style, dim, side, coord, c, cutoff, out):
+    for i in range(x.shape[0]):
+        if (mask[i] & bit) == 0:
+            continue
+        delta = x[i, dim] - coord if side < 0.0 else coord - x[i, dim]
+        if delta >= cutoff or delta <= 0.0:
+            continue
+        fwall, e = wall_terms(style, delta, c)
+        out[i, dim] += fwall * delta

@@ -55,6 +55,8 @@ class FixAddForce(Fix):
         return cls(fix_id, group, bit, force, every=every)
 
     def setup(self, sim):
+        from ._wall import refuse_virial_with_barostat
+        refuse_virial_with_barostat(self, sim)
         # 0..2 the added force, 3..5 the group's force before it (f_ID[1..3])
         self.sc = sim.backend.scalars(np.array(self.force + [0.0] * 3, dtype=np.float64))
         self.post_force(sim)
@@ -84,3 +86,17 @@ class FixAddForce(Fix):
         x = vsc.values()
         fx, fy, fz = self.force
         return np.array([fx * x[0], fy * x[1], fz * x[2], fx * x[1], fx * x[2], fy * x[2]])
+
+    def virial_peratom(self, sim):
+        """Per-atom virial (N x 6, storage order, host state): F_a x_b of each group atom."""
+        if self.every != 1:
+            from ..errors import NotSupportedError
+            raise NotSupportedError("fix addforce every > 1 with fix_modify virial yes is not supported by mdgpu")
+        st = sim.state
+        out = np.zeros((st.natoms, 6))
+        sel = st.in_group(self.bit)
+        xu = st.unwrapped()[sel]
+        fx, fy, fz = self.force
+        out[sel] = np.stack([fx * xu[:, 0], fy * xu[:, 1], fz * xu[:, 2], fx * xu[:, 1], fx * xu[:, 2],
+                             fy * xu[:, 2]], axis=1)
+        return out
