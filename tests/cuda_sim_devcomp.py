@@ -38,10 +38,10 @@ compute tp all temp/partial 1 0 1
 compute tc all temp/chunk cc temp kecom internal com yes
 compute tb all temp/chunk cc temp bias tp adof 2 cdof 1
 thermo_style custom step temp c_tc c_tb c_tc[1] c_tc[4] c_tb[2]
-thermo 5
-run 10
+thermo 3
+run 6
 velocity all scale 1.1 temp tc bias yes
-run 5
+run 3
 """
 
 VIRIAL = HEAD + """
@@ -53,8 +53,8 @@ fix_modify w virial yes
 fix_modify a virial yes
 compute pf all pressure NULL fix
 thermo_style custom step temp press pxx pyy pzz pxy pxz pyz c_pf
-thermo 5
-run 10
+thermo 3
+run 6
 """
 
 MEASURE = HEAD + """

@@ -212,3 +212,33 @@ def test_fix_modify_virial_with_a_barostat_is_refused(tmp_path):
     with pytest.raises(Exception) as err:
         mdgpu_run(tmp_path, text)
     assert "fix_modify virial yes of fix wall/lj93 with fix nph is not supported by mdgpu" in str(err.value)
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="compile_ptx needs the real target")
+@pytest.mark.parametrize("mode", ["double", "mixed", "single"])
+def test_devcomp_kernels_compile_to_ptx(mode):
+    """The kernels this part adds (compiled on first use, so not in kernels.KERNELS) compile for
+    sm_80 in every precision with the argument types the backend launches them with; msd's
+    scalar program compiles as the one-thread kernel."""
+    from numba import cuda, float64, from_dtype, int32, int64, types
+
+    import numpy as np
+    from mdgpu.backends.cuda import groups
+    from mdgpu.backends.cuda.precision import PRECISION
+    from mdgpu.compute.msd import xcm_program
+    prec = PRECISION[mode]
+    S = from_dtype(np.dtype(prec.store))
+
+    def arr(t, nd=1):
+        return types.Array(t, nd, "C")
+    S1, S2, I1, I2, L1, F1, F2 = arr(S), arr(S, 2), arr(int32), arr(int32, 2), arr(int64), arr(float64), arr(float64, 2)
+    cases = [
+        (groups.unwrapped_rows, (S2, I2, S1, I1, int64, int64, F2)),
+        (groups.make_wall_virial(prec), (S2, I1, int64, int64, int64, int64, float64, float64, F1, float64, F2)),
+        (groups.vacf_rows, (S2, L1, I1, int64, int64, F1, F2)),
+        (groups.msd_rows, (S2, I2, S1, L1, I1, int64, int64, F1, F1, int64, F2)),
+        (groups.program_kernel(xcm_program), (F1, float64, float64)),
+    ]
+    for fn, sig in cases:
+        ptx = cuda.compile_ptx(fn, sig, cc=(8, 0))[0]
+        assert ".entry" in ptx, fn.__name__

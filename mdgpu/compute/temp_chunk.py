@@ -10,11 +10,14 @@ and c is 0. Per-chunk values (a global array, Nchunk rows, one column per value)
 ``temp`` the chunk's temperature (dof cdof + adof n_chunk), ``kecom`` 1/2 M |vcm|^2 and
 ``internal`` 1/2 sum m |v - vcm|^2 (energy units), vcm always from the (bias-removed) velocities.
 
-``com yes`` makes the chunk vcm a velocity bias (tempbias): a thermostat given the compute
-(fix_modify ID temp) scales v - vcm of the chunk each atom is in (0 for atoms in none). Chunk
-assignment is a host computation (compute chunk/atom), so this compute evaluates on the host
-copy of the state: on the cuda backend each evaluation copies the state to the host, and a
-thermostat cannot use it there (NotSupportedError from HostBiasTemp).
+``com yes`` makes the chunk vcm a velocity bias (tempbias), removed and restored by
+``velocity ... temp ID bias yes`` and by a thermostat given the compute (fix_modify ID temp),
+from the chunk each atom is in (none: no bias). The chunk vcm is computed at most once per step,
+as LAMMPS's. LAMMPS's temp/chunk never sets the compute's dof that thermostats read (it stays 0),
+so fix temp/rescale given it does nothing; here too. Chunk assignment is a host computation
+(compute chunk/atom), so this compute evaluates on the host copy of the state: on the cuda
+backend each evaluation copies the state to the host, and a thermostat cannot use it there
+(NotSupportedError from HostBiasTemp).
 """
 from __future__ import annotations
 
