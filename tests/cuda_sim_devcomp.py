@@ -1,5 +1,5 @@
-"""cuda backend under the CUDA simulator (run by test_devcomp.py and test_cuda_simulator.py in a
-subprocess with NUMBA_ENABLE_CUDASIM=1): compute temp/chunk, fix_modify virial of the walls
+"""cuda backend under the CUDA simulator (run by test_cuda_simulator.py in a subprocess with
+NUMBA_ENABLE_CUDASIM=1; the LAMMPS tests of the same features are in test_devcomp.py): compute temp/chunk, fix_modify virial of the walls
 and addforce, and the device-reduced computes (vacf, msd, ke, temp/com, pressure) against the
 cpu backend; and the host copies a run makes for them. Tiny systems: the simulator runs each
 thread as Python."""
@@ -84,7 +84,7 @@ def _run(tmp_path, text, backend):
     return sim
 
 
-@pytest.mark.parametrize("text", [TEMPCHUNK, VIRIAL, MEASURE], ids=["temp-chunk", "fix-virial", "measure"])
+@pytest.mark.parametrize("text", [TEMPCHUNK, VIRIAL], ids=["temp-chunk", "fix-virial"])
 def test_cuda_equals_cpu(tmp_path, text):
     cpu, gpu = _run(tmp_path, text, "cpu"), _run(tmp_path, text, "cuda")
     assert set(gpu.thermo) == set(cpu.thermo)
@@ -93,10 +93,10 @@ def test_cuda_equals_cpu(tmp_path, text):
 
 
 def test_device_computes_copy_no_state_to_the_host(tmp_path, monkeypatch):
-    """MEASURE prints msd, vacf, ke, temp/com every 3 steps and averages them on
-    every step (fix ave/time 1 3 3): it copies the whole state to the host exactly as often as
-    a run printing step/temp/press only (the thermo steps and the run's end), so every
-    evaluation and every sample reduced on the device."""
+    """MEASURE prints msd, vacf, ke and temp/com every 3 steps and averages them on every step
+    (fix ave/time 1 3 3): it copies the whole state to the host exactly as often as a run
+    printing step/temp/press only (the thermo steps, the run's end), so every evaluation and
+    every sample reduced on the device; and its numbers equal the cpu backend's."""
     from mdgpu.backends.cuda import CUDABackend
     calls = []
     orig = CUDABackend.sync_to_host
@@ -109,6 +109,10 @@ def test_device_computes_copy_no_state_to_the_host(tmp_path, monkeypatch):
     _run(tmp_path, PLAIN, "cuda")
     plain = len(calls)
     calls.clear()
-    _run(tmp_path, MEASURE, "cuda")
+    gpu = _run(tmp_path, MEASURE, "cuda")
     assert plain > 0
     assert len(calls) == plain
+    cpu = _run(tmp_path, MEASURE, "cpu")
+    assert set(gpu.thermo) == set(cpu.thermo)
+    for key in cpu.thermo:
+        np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)

@@ -1,17 +1,14 @@
 """compute temp/chunk and fix_modify virial against LAMMPS (the lammps module, same process):
 printed thermo rows character for character and the fix ave/time file of the per-chunk values;
-LAMMPS's refusals as one-line errors; the cuda backend under the CUDA simulator against cpu,
-and the host copies of device-reduced computes (cuda_sim_devcomp.py, in a subprocess)."""
+LAMMPS's refusals as one-line errors; PTX of the kernels added for them. The cuda backend under
+the CUDA simulator against cpu, and the host copies of device-reduced computes, are in
+cuda_sim_devcomp.py, run by test_cuda_simulator.py (every tests/cuda_sim_*.py, in a subprocess)."""
 import os
-import subprocess
-import sys
 
 import pytest
 
-from conftest import ROOT, lammps_run, mdgpu_run, script_error, write
+from conftest import lammps_run, mdgpu_run, script_error, write
 from test_lammps_agreement import _thermo_rows
-
-HERE = os.path.dirname(os.path.abspath(__file__))
 
 # 256-atom binary LJ liquid with a shear profile vy(x); four bin/1d chunks along x. tcom removes
 # each chunk's vcm (a bias: fix temp/rescale given it, and velocity scale ... bias yes), tb
@@ -179,15 +176,6 @@ def test_fix_modify_virial_refusals_are_lammps_one_liners(tmp_path, fix, message
         lammps_run(text)
     assert message in str(err.value)
     assert message in script_error(write(tmp_path, text))
-
-
-@pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") == "1", reason="already under the simulator")
-def test_cuda_simulator_cases():
-    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
-                           os.path.join(HERE, "cuda_sim_devcomp.py")], env=env, cwd=ROOT,
-                          capture_output=True, text=True, timeout=1800)
-    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-3000:]
 
 
 def test_stress_atom_includes_the_fix_virials_as_lammps(tmp_path):
