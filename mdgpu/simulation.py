@@ -14,13 +14,14 @@ Set-up before the first step wraps atoms, builds lists, computes forces, runs th
 """
 from __future__ import annotations
 
+import gc
 import threading
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import domain
+from . import domain, memory
 from .compile_clock import CompileClock
 from .compute.base import NOTHING, Demand
 from .errors import MdgpuError, PhysicsError
@@ -103,9 +104,12 @@ class Simulation:
     Quantities are in the unit style ``units`` (an mdgpu.units.Units; default LAMMPS lj).
     """
 
-    def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None):
+    def __init__(self, state: State, backend, pair=None, output=None, reporter=None, order_tracker=None,
+                 max_memory=None):
         self.state = state
         self.backend = backend
+        if max_memory is not None:  # bytes or "8G": runs and big tables refuse beyond it
+            backend.max_memory = memory.parse_size(max_memory)
         self.pair = pair
         self.neighbor = NeighborSettings()
         self.thermo_settings = ThermoSettings()
@@ -268,17 +272,19 @@ class Simulation:
 
     @classmethod
     def from_lammps(cls, path, variables=None, backend="auto", precision="double", threads=None,
-                    screen=False, log=None, skip_runs=False, progress=None):
+                    screen=False, log=None, skip_runs=False, progress=None, max_memory=None):
         """Run a LAMMPS input script; returns the Simulation in the state the script left it.
 
         ``variables``: {name: value or [values]} as ``-var`` on the command line.
         ``skip_runs``: execute set-up commands but take 0 steps in every ``run``.
         ``progress``: tqdm bar during runs (None: when ``screen`` and >= 1000 steps).
+        ``max_memory``: bytes or a size such as "8G": refuse runs and tables estimated larger.
         """
         if "lammps" not in FRONTENDS:
             raise MdgpuError("the LAMMPS front end is not loaded (import mdgpu)")
         return FRONTENDS["lammps"](path, variables=variables, backend=backend, precision=precision,
-                          threads=threads, screen=screen, log=log, skip_runs=skip_runs, progress=progress)
+                          threads=threads, screen=screen, log=log, skip_runs=skip_runs, progress=progress,
+                          max_memory=max_memory)
 
     @property
     def positions(self) -> np.ndarray:
@@ -454,6 +460,7 @@ class Simulation:
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         self.tables = self.pair.tables(counts)
         st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
+        memory.check_run(self)  # refuse a run that cannot fit before the backend allocates
         self.backend.attach(st, self.tables, self.neighbor.skin)
         if resume is None:
             self._rebuild(setup=True)
@@ -512,6 +519,10 @@ class Simulation:
             raise MdgpuError(f"number of steps must not be negative, got {nsteps}")
         if self.state is None:
             raise MdgpuError("the simulation box is not defined yet (create_box comes first)")
+        for name, value in (("start", start), ("stop", stop)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                                      or value < 0):
+                raise MdgpuError(f"Invalid run command {name} value: {value!r}")
         last_step = self.step + nsteps
         self.begin_step = self.step if start is None else start
         self.end_step = last_step if stop is None else stop
@@ -540,6 +551,21 @@ class Simulation:
             callback(self)
         timers = self.stats.timers
         pc = time.perf_counter
+        # Compiled run segments (cpu backend): the steps up to the next one where Python must
+        # act run in one compiled call; `resumed`: that call did the next step's integrate and
+        # decided its rebuild, so the step goes on from the build.
+        segments = getattr(self.backend, "segment_runner", None)
+        segments = segments(self, last_step, every, callback) if segments is not None else None
+        # Compile (or load from numba's cache) what the steps will call before the clock
+        # starts: numba's lock time in the loop is left out anyway, but not the first-call
+        # costs around it, nor the collection of the compiler's garbage.
+        warm_up = getattr(self.backend, "warm_up", None)
+        if warm_up is not None and st.natoms and nsteps:
+            warm_up(st, self.dt, 0.5 * self.dt * self.units.ftm2v)
+        if segments is not None and nsteps:
+            segments.warm_up()
+        if clock.count:
+            gc.collect()
         cpu0 = time.process_time()
         t0 = self._loop_t0 = pc()
         # numba compiling (or loading from its cache) a kernel first used in the loop is not
@@ -554,11 +580,6 @@ class Simulation:
             builds0, danger0 = self.backend.neighbor_stats()
         bar = self._progress_bar(nsteps)
         tick = max(1, nsteps // 200)
-        # Compiled run segments (cpu backend): the steps up to the next one where Python must
-        # act run in one compiled call; `resumed`: that call did the next step's integrate and
-        # decided its rebuild, so the step goes on from the build.
-        segments = getattr(self.backend, "segment_runner", None)
-        segments = segments(self, last_step, every, callback) if segments is not None else None
         k = shown = 0
         while k < nsteps:
             resumed = False

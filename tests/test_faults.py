@@ -332,9 +332,8 @@ for text, reason in [
     ("thermo_style custom step c_nope\nrun 0", ""), ("unfix nope", ""), ("undump nope", ""),
 ]:
     add("syntax", "script", text, err(reason))
-# main's variables.py (averages merge) recurses without bound on a self-reference: RecursionError
-add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err(""),
-    xfail="variables.py (averages, after merge): v_a referring to itself is a RecursionError traceback")
+# a self-reference: LAMMPS's one-line circular-dependency error, not a RecursionError
+add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err("Variable a: has a circular dependency"))
 # a formula deep or long enough to exhaust a recursive evaluator
 add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
     xfail="iosafety branch (formula evaluator limits)")
@@ -470,8 +469,7 @@ for text in ["region b block 0 1 0 1 0 1\ncreate_box 1000000 b",
              "lattice fcc 0.8442\nregion b block 0 600 0 600 0 600\ncreate_box 1 b\ncreate_atoms 1 box",
              "region b block 0 10000 0 10000 0 10000\ncreate_box 1 b\ncreate_atoms 1 single 1 1 1\n"
              "mass 1 1\npair_style lj/cut 0.001\npair_coeff 1 1 1 1\nrun 1"]:
-    add("resources", "script", text, err(""), head=False, slow=True,
-        xfail="fail-fast size checks not built (issue 16 'Fail fast on size')")
+    add("resources", "script", text, err(""), head=False)
 add("resources", "script", "label a\nvariable i loop 3000\nnext i\njump SELF a", ok(), head=False)
 
 # --- API ---------------------------------------------------------------------------------------
@@ -495,8 +493,7 @@ API = {}
 for bad in (1.5, "10", None, -1, True, [10], float("nan")):
     api_case(f"sim.run({bad!r})", lambda b=bad: _sim().run(b), err(""))
 api_case("sim.run(2**40)", lambda: _sim().run(2**40), err(""), xfail="iosafety branch (API step bound)")
-api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err(""),
-         xfail="lead (simulation.py): the API's run takes start=-1 (LAMMPS: Invalid run command start value)")
+api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err("Invalid run command start value: -1"))
 api_case("sim.run(5, callback=1)", lambda: _sim().run(5, callback=1), err(""))
 api_case("sim.run(5, every=2)", lambda: _sim().run(5, every=2), err(""))
 api_case("sim.command(5)", lambda: _sim().command(5), err(""))

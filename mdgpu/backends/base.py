@@ -54,6 +54,8 @@ class Values:
 
 class Backend:
     name = "base"
+    #: bytes a run may use at most (``--max-memory``); None: what the system has available
+    max_memory = None
 
     def __init__(self, precision: str = "double", threads: int | None = None):
         if precision not in PRECISIONS:
@@ -65,14 +67,8 @@ class Backend:
     def memory_bytes(self, state) -> int:
         """Bytes held now by the state's per-atom arrays and this backend's arrays (neighbour
         lists, cells, ghosts, device copies), for the log's memory line."""
-        def held(obj):
-            total = 0
-            for v in vars(obj).values():
-                n = getattr(v, "nbytes", None)
-                if isinstance(n, (int, np.integer)) and hasattr(v, "shape"):
-                    total += int(n)
-            return total
-        return held(state) + held(self)
+        from ..memory import array_bytes
+        return array_bytes(state, self)
 
     def attach(self, state, tables, skin: float) -> None:
         """Prepare for a run: pair tables (PairTables of the pair style) and neighbour skin (distance)."""
@@ -176,6 +172,8 @@ class Backend:
         raise NotImplementedError
 
     # --- box change (barostats; see backends/box_change.py) -------------------------------------
+    #: True where the wrap at a neighbour build applies fix deform remap v (State.wrap)
+    remaps_velocity = True
     def box_dilate(self, state, bit, sc, slot, dims) -> None:
         """Dilate the orthogonal box about a fixed point: for each dimension d with dims[d],
         lo/hi = (lo/hi - p_d) f_d + p_d with f = sc[slot:slot+3], p = sc[slot+3:slot+6]; atoms
@@ -183,6 +181,14 @@ class Backend:
         lo_old) + lo_new in every dimension, as LAMMPS's x2lamda/lamda2x. The new lo and hi
         are written to sc[slot+6:slot+9] and sc[slot+9:slot+12]. The next neighbour build bins
         in the new box; ghost/image shifts follow the new lengths at once."""
+        raise NotImplementedError
+
+    def box_set(self, state, bit, lo, hi, tilt) -> None:
+        """Give the box new bounds ``lo``, ``hi`` (3 each) and tilts ``tilt`` = (yz, xz, xy)
+        (host float64 values, distance units: fix deform); atoms of group ``bit`` (0: none)
+        keep their lamda coordinates, x -> lamda in the old box -> x in the new one, as
+        LAMMPS's x2lamda / lamda2x. The next neighbour build bins in the new box; ghost and
+        image shifts follow it at once."""
         raise NotImplementedError
 
     def virial_into(self, state, sc, slot) -> None:
