@@ -165,6 +165,8 @@ class Value:
         """Rows of the vector or array column (vector mode)."""
         if self.kind == "c":
             comp = sim.computes[self.id]
+            if self.index and hasattr(comp, "lock_length"):  # per-chunk rows (LAMMPS's lock_length)
+                return int(comp.lock_length(sim))
             return int(getattr(comp, "size_array_rows", 0) if self.index else comp.size_vector)
         if self.kind == "f":
             fix = find_fix(sim, self.id)
@@ -183,11 +185,20 @@ def parse_values(args, start, style):
 
 
 def sync_for(sim, values) -> None:
-    """Thermo keywords in variables and the per-atom computes (msd, ...) read the host state:
-    copy it from the backend (a no-op on host backends; a device-to-host copy on cuda, on
-    sampling steps only)."""
-    if any(v.kind in "cv" for v in values):
-        sim.backend.sync_to_host(sim.state)
+    """Thermo keywords in variables and the per-atom computes read the host state: copy it
+    from the backend (a no-op on host backends; a device-to-host copy on cuda, on sampling
+    steps only). Computes with ``reads_host_state = False`` reduce on the backend (or copy
+    what they need themselves), so sampling only them copies nothing; those that also read
+    the host box (``reads_host_box``: pe's tail term, pressure's volume) copy it when the
+    device moves the box (a barostat, shrink-wrapping), as the host box is updated by the copy."""
+    be = sim.backend
+    box_moves = getattr(be, "box_change", False) or getattr(be, "shrink", False)
+    for v in values:
+        comp = sim.computes.get(v.id) if v.kind == "c" else None
+        if v.kind == "v" or (comp is not None and (getattr(comp, "reads_host_state", True)
+                                                   or (box_moves and getattr(comp, "reads_host_box", False)))):
+            be.sync_to_host(sim.state)
+            return
 
 
 def next_valid(step, nevery, nrepeat, nfreq, start=0):
