@@ -533,6 +533,10 @@ class DevCompDeviceOps:
             from ...errors import NotSupportedError
             raise NotSupportedError("sums of unwrapped positions in a triclinic box are not supported on the "
                                     "cuda backend yet")
+        if getattr(self, "_shifted", False):
+            from ...errors import NotSupportedError
+            raise NotSupportedError("sums of unwrapped positions in single precision are not supported on the cuda backend yet "
+                                    "(its positions are relative to the box origin): use --precision mixed")
         rows = self._rows_devcomp()
         self._launch(self._devcomp_kernel("unwrapped_rows", unwrapped_rows), blocks(self.n), self.x, self.image,
                      self.L, self.mask, int(bit), self.n, rows)
@@ -542,8 +546,9 @@ class DevCompDeviceOps:
         from .precision import blocks
         rows = self._rows_devcomp()
         kern = self._devcomp_kernel("wall_virial_rows", make_wall_virial(self.prec))
+        # the wall plane in the device frame (relative to the origin in single precision)
         self._launch(kern, blocks(self.n), self.x, self.mask, int(bit), self.n, int(style), int(dim), float(side),
-                     float(coord), coeff.data, float(cutoff), rows)
+                     float(coord - self.origin[dim]), coeff.data, float(cutoff), rows)
         self._sum_rows14(rows, 1, sc, slot)
 
     def group_vacf(self, state, bit, vorig, sc, slot):
@@ -558,6 +563,10 @@ class DevCompDeviceOps:
         if self.triclinic:
             from ...errors import NotSupportedError
             raise NotSupportedError("compute msd in a triclinic box is not supported on the cuda backend yet")
+        if getattr(self, "_shifted", False):
+            from ...errors import NotSupportedError
+            raise NotSupportedError("compute msd in single precision are not supported on the cuda backend yet "
+                                    "(its positions are relative to the box origin): use --precision mixed")
         rows = self._rows_devcomp()
         self._launch(self._devcomp_kernel("msd_rows", msd_rows), blocks(self.n), self.x, self.image, self.L,
                      self.ids, self.mask, int(bit), self.n, xorig.data, sc.data, int(shift_slot), rows)
