@@ -51,6 +51,23 @@ class HostGroupOps:
     def box_dilate(self, state, bit, sc, slot, dims):
         box_change.dilate_host(state, state.in_group(bit), sc.data, slot, dims)
 
+    def box_remap(self, state, bit, sc, slot):
+        """The triclinic box becomes lo, hi, (yz, xz, xy) = sc[slot:slot+9]; atoms of group
+        ``bit`` keep their lamda coordinates (FixNH::remap on a triclinic box)."""
+        box_change.remap_host(state, state.in_group(bit), sc.data, slot)
+
+    def group_shear_v(self, state, bit, sc, slot, dthalf):
+        """nh_v_press's off-diagonal step with omega_dot = sc[slot:slot+6] (Voigt order):
+        vx -= dthalf (vy od_xy + vz od_xz), then vy -= dthalf vz od_yz, as LAMMPS orders it."""
+        od = sc.data[slot:slot + 6]
+        sel = self._sel(state, bit)
+        v = state.v
+        vx, vy, vz = v[sel, 0], v[sel, 1], v[sel, 2]
+        vx = vx + -dthalf * (vy * od[5] + vz * od[4])
+        vy = vy + -dthalf * vz * od[3]
+        v[sel, 0] = vx
+        v[sel, 1] = vy
+
     def group_add(self, state, bit, which, sc, slot):
         getattr(state, which)[self._sel(state, bit)] += sc.data[slot:slot + 3]
 

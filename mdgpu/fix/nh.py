@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from .. import parse
 from ..backends.base import Values
@@ -26,32 +27,46 @@ from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
 from .base import Fix, group_dof, half_dtf
 
-ISO, ANISO = 0, 1
+ISO, ANISO, TRICLINIC = 0, 1, 2
 COUPLE_NONE, COUPLE_XYZ, COUPLE_XY, COUPLE_YZ, COUPLE_XZ = range(5)
 COUPLES = {"none": COUPLE_NONE, "xyz": COUPLE_XYZ, "xy": COUPLE_XY, "yz": COUPLE_YZ, "xz": COUPLE_XZ}
+DELTAFLIP, TILTMAX = 0.1, 1.5  # LAMMPS's flip hysteresis and per-step tilt limit (fractions of a length)
 
 # --- scalar layout (float64) ---------------------------------------------------------------
+# Six-component blocks are in LAMMPS's Voigt order: xx yy zz yz xz xy (p_flag, omega, sigma,
+# h0_inv, ...); on an orthogonal box the last three stay 0, which leaves every sum of the
+# orthogonal formulas bit for bit as it was.
 # constants written at set-up
 (DIM, PSTYLE, PCOUPLE) = (0, 1, 2)
-PFLAG, PSTART, PSTOP, PFREQ = 3, 6, 9, 12          # 3 each
+PFLAG, PSTART, PSTOP, PFREQ = 3, 9, 15, 21          # 6 each
 (PFREQMAX, TSTAT, TSTART, TSTOP, TFREQ, M, MP, NCT, NCP, DTHALF, DT4, DT8, TDRAG, PDRAG, MTK,
- DEVIATORIC, PSTAT, BOLTZ, NKTV2P, MVV2E, TDOF, TFACTOR, NATOMS, PTAIL, VOL0) = range(15, 40)
-H0INV = 40                                           # 3
-(T0, PDIM, DTO) = (43, 44, 45)
+ DEVIATORIC, PSTAT, BOLTZ, NKTV2P, MVV2E, TDOF, TFACTOR, NATOMS, PTAIL, VOL0) = range(27, 52)
+H0INV = 52                                           # 6
+(T0, PDIM, DTO) = (58, 59, 60)
 # per-step state
-(TCUR, TTARGET, KETARGET, FACTOR, PHYDRO) = range(46, 51)
-PTARGET, PCUR, OMEGA, OMEGADOT, OMEGAMASS = 51, 54, 57, 60, 63   # 3 each
-(MTK1, MTK2) = (66, 67)
-SIGMA, FDEV, VFAC = 68, 71, 74                                  # 3 each
-# Backend.box_dilate's block: factors, fixed point, then the new lo and hi it writes back.
-BOXF, FIXED, BOXLO, BOXHI = 77, 80, 83, 86
-MVV = 89
-MVV6 = 90       # sum m v_a v_b: xx yy zz xy xz yz
-VIR = 96        # pair virial of the last force evaluation, same order
-TSCALAR = 102   # the temperature compute's scalar (fresh reduction), T units
-PVEC = 104      # pressure tensor (pressure units), same order; PSCALAR the scalar pressure
-PSCALAR = 103
-CHAIN = 112     # eta[M] eta_dot[M+1] eta_dotdot[M] eta_mass[M] etap[MP] etap_dot[MP+1] etap_dotdot[MP] etap_mass[MP]
+(TCUR, TTARGET, KETARGET, FACTOR, PHYDRO) = range(61, 66)
+PTARGET, PCUR, OMEGA, OMEGADOT, OMEGAMASS = 66, 72, 78, 84, 90   # 6 each
+(MTK1, MTK2) = (96, 97)
+SIGMA, FDEV = 98, 104                                           # 6 each
+VFAC = 110                                                      # 3
+# Backend.box_dilate's block: factors, fixed point, then the new lo and hi it writes back;
+# TILT (yz xz xy) follows, so BOXLO..TILT+3 is the whole box for Backend.box_remap.
+BOXF, FIXED, BOXLO, BOXHI, TILT = 113, 116, 119, 122, 125
+SCALE = 128     # scaleyz scalexz scalexy (1 = the tilt follows the length it is relative to)
+TILTERR = 131   # set when a remap tilted the box by more than TILTMAX lengths
+MVV = 132
+MVV6 = 133      # sum m v_a v_b: xx yy zz xy xz yz
+VIR = 139       # pair virial of the last force evaluation, same order
+TSCALAR = 145   # the temperature compute's scalar (fresh reduction), T units
+PSCALAR = 146
+PVEC = 147      # pressure tensor (pressure units), same order; PSCALAR the scalar pressure
+CHAIN = 153     # eta[M] eta_dot[M+1] eta_dotdot[M] eta_mass[M] etap[MP] etap_dot[MP+1] etap_dotdot[MP] etap_mass[MP]
+
+
+def _h(s):
+    """LAMMPS's h of the box held in s: (lx, ly, lz, yz, xz, xy)."""
+    return (s[BOXHI] - s[BOXLO], s[BOXHI + 1] - s[BOXLO + 1], s[BOXHI + 2] - s[BOXLO + 2],
+            s[TILT], s[TILT + 1], s[TILT + 2])
 
 
 def _volume(s):
@@ -116,6 +131,10 @@ def nh_pressure(s, unused_a, unused_b):
         s[PCUR + 1] = t1
     else:
         s[PCUR], s[PCUR + 1], s[PCUR + 2] = t0, t1, t2
+    if int(s[PSTYLE]) == TRICLINIC:  # tensor xy xz yz -> Voigt yz xz xy
+        s[PCUR + 3] = s[PVEC + 5]
+        s[PCUR + 4] = s[PVEC + 4]
+        s[PCUR + 5] = s[PVEC + 3]
 
 
 def nh_temp_target(s, delta, unused):
@@ -134,16 +153,48 @@ def nh_press_target(s, delta, reset_h0):
     if s[PDIM] > 0.5:
         ph /= s[PDIM]
     s[PHYDRO] = ph
+    if int(s[PSTYLE]) == TRICLINIC:
+        for i in range(3, 6):
+            s[PTARGET + i] = s[PSTART + i] + delta * (s[PSTOP + i] - s[PSTART + i])
     if s[DEVIATORIC] > 0.5:
         if reset_h0 > 0.5:
-            x = s[BOXHI] - s[BOXLO]
-            y = s[BOXHI + 1] - s[BOXLO + 1]
-            s[VOL0] = x * y * (s[BOXHI + 2] - s[BOXLO + 2]) if s[DIM] > 2.5 else x * y
-            for i in range(3):
-                s[H0INV + i] = 1.0 / (s[BOXHI + i] - s[BOXLO + i])
-        # sigma = vol0 h0inv (p_target - p_hydro) h0inv^T, diagonal on an orthogonal box
-        for i in range(3):
-            s[SIGMA + i] = s[VOL0] * (s[H0INV + i] * ((s[PTARGET + i] - ph) * s[H0INV + i]))
+            h0, h1, h2, h3, h4, h5 = _h(s)
+            s[VOL0] = h0 * h1 * h2 if s[DIM] > 2.5 else h0 * h1
+            # Domain::set_global_box's h_inv
+            s[H0INV], s[H0INV + 1], s[H0INV + 2] = 1.0 / h0, 1.0 / h1, 1.0 / h2
+            s[H0INV + 3] = -h3 / (h1 * h2)
+            s[H0INV + 4] = (h3 * h5 - h1 * h4) / (h0 * h1 * h2)
+            s[H0INV + 5] = -h5 / (h0 * h1)
+        _sigma(s, ph)
+
+
+def _sigma(s, ph):
+    """compute_sigma: the upper triangle of vol0 h0inv (p_target - p_hydro) h0inv^T, in
+    LAMMPS's order of operations (on an orthogonal box the off-diagonal terms add zeros)."""
+    v = s[VOL0]
+    i0, i1, i2, i3, i4, i5 = s[H0INV], s[H0INV + 1], s[H0INV + 2], s[H0INV + 3], s[H0INV + 4], s[H0INV + 5]
+    t0, t1, t2 = s[PTARGET] - ph, s[PTARGET + 1] - ph, s[PTARGET + 2] - ph
+    t3, t4, t5 = s[PTARGET + 3], s[PTARGET + 4], s[PTARGET + 5]
+    s[SIGMA] = v * (i0 * (t0 * i0 + t5 * i5 + t4 * i4) + i5 * (t5 * i0 + t1 * i5 + t3 * i4) +
+                    i4 * (t4 * i0 + t3 * i5 + t2 * i4))
+    s[SIGMA + 1] = v * (i1 * (t1 * i1 + t3 * i3) + i3 * (t3 * i1 + t2 * i3))
+    s[SIGMA + 2] = v * (i2 * (t2 * i2))
+    s[SIGMA + 3] = v * (i1 * (t3 * i2) + i3 * (t2 * i2))
+    s[SIGMA + 4] = v * (i0 * (t4 * i2) + i5 * (t3 * i2) + i4 * (t2 * i2))
+    s[SIGMA + 5] = v * (i0 * (t5 * i1 + t4 * i3) + i5 * (t1 * i1 + t3 * i3) + i4 * (t3 * i1 + t2 * i3))
+
+
+def _deviatoric(s):
+    """compute_deviatoric: the upper triangle of h sigma h^T into FDEV."""
+    h0, h1, h2, h3, h4, h5 = _h(s)
+    g0, g1, g2, g3, g4, g5 = s[SIGMA], s[SIGMA + 1], s[SIGMA + 2], s[SIGMA + 3], s[SIGMA + 4], s[SIGMA + 5]
+    s[FDEV] = h0 * (g0 * h0 + g5 * h5 + g4 * h4) + h5 * (g5 * h0 + g1 * h5 + g3 * h4) + \
+        h4 * (g4 * h0 + g3 * h5 + g2 * h4)
+    s[FDEV + 1] = h1 * (g1 * h1 + g3 * h3) + h3 * (g3 * h1 + g2 * h3)
+    s[FDEV + 2] = h2 * (g2 * h2)
+    s[FDEV + 3] = h1 * (g3 * h2) + h3 * (g2 * h2)
+    s[FDEV + 4] = h0 * (g4 * h2) + h5 * (g3 * h2) + h4 * (g2 * h2)
+    s[FDEV + 5] = h0 * (g5 * h1 + g4 * h3) + h5 * (g1 * h1 + g3 * h3) + h4 * (g3 * h1 + g2 * h3)
 
 
 def nh_omega_dot(s, unused_a, unused_b):
@@ -156,9 +207,7 @@ def nh_omega_dot(s, unused_a, unused_b):
         volume = x * y
     dev = s[DEVIATORIC] > 0.5
     if dev:
-        for i in range(3):
-            h = s[BOXHI + i] - s[BOXLO + i]
-            s[FDEV + i] = h * (s[SIGMA + i] * h)
+        _deviatoric(s)
     mtk1 = 0.0
     if s[MTK] > 0.5:
         if int(s[PSTYLE]) == ISO:
@@ -185,6 +234,15 @@ def nh_omega_dot(s, unused_a, unused_b):
         if s[PDIM] > 0.5:
             mtk2 /= s[PDIM] * s[NATOMS]
     s[MTK2] = mtk2
+    if int(s[PSTYLE]) == TRICLINIC:
+        for i in range(3, 6):
+            if s[PFLAG + i] > 0.5:
+                wm = s[OMEGAMASS + i]
+                f_omega = s[PCUR + i] * volume / (wm * s[NKTV2P])
+                if dev:
+                    f_omega -= s[FDEV + i] / (wm * s[NKTV2P])
+                s[OMEGADOT + i] += f_omega * s[DTHALF]
+                s[OMEGADOT + i] *= s[PDRAG]
     for i in range(3):
         s[VFAC + i] = math.exp(-s[DT4] * (s[OMEGADOT + i] + mtk2))
 
@@ -195,6 +253,66 @@ def nh_remap_factors(s, unused_a, unused_b):
         s[OMEGA + i] += s[DTO] * s[OMEGADOT + i]
     for i in range(3):
         s[BOXF + i] = math.exp(s[DTO] * s[OMEGADOT + i]) if s[PFLAG + i] > 0.5 else 1.0
+
+
+def _tilt_half(s, dto, od, h0, h1, h2):
+    """One half of remap's off-diagonal update (h_dot = omega_dot h, time-symmetric order);
+    h0..h2 are the lengths before the step, as domain->h holds them until set_global_box."""
+    dto2, dto4, dto8 = dto / 2.0, dto / 4.0, dto / 8.0
+    if s[PFLAG + 4] > 0.5:
+        expfac = math.exp(dto8 * od[0])
+        s[TILT + 1] *= expfac
+        s[TILT + 1] += dto4 * (od[5] * s[TILT] + od[4] * h2)
+        s[TILT + 1] *= expfac
+    if s[PFLAG + 3] > 0.5:
+        expfac = math.exp(dto4 * od[1])
+        s[TILT] *= expfac
+        s[TILT] += dto2 * (od[3] * h2)
+        s[TILT] *= expfac
+    if s[PFLAG + 5] > 0.5:
+        expfac = math.exp(dto4 * od[0])
+        s[TILT + 2] *= expfac
+        s[TILT + 2] += dto2 * (od[5] * h1)
+        s[TILT + 2] *= expfac
+    if s[PFLAG + 4] > 0.5:
+        expfac = math.exp(dto8 * od[0])
+        s[TILT + 1] *= expfac
+        s[TILT + 1] += dto4 * (od[5] * s[TILT] + od[4] * h2)
+        s[TILT + 1] *= expfac
+
+
+def nh_remap_tri(s, unused_a, unused_b):
+    """FixNH::remap's box update on a triclinic box: tilts (first half), lengths about the
+    fixed point with the scalexy/xz/yz tilt scaling, tilts (second half), into BOXLO..TILT;
+    TILTERR = 1 when a tilt exceeds TILTMAX lengths (LAMMPS's error)."""
+    dto = s[DTO]
+    for i in range(6):
+        s[OMEGA + i] += dto * s[OMEGADOT + i]
+    od = (s[OMEGADOT], s[OMEGADOT + 1], s[OMEGADOT + 2], s[OMEGADOT + 3], s[OMEGADOT + 4], s[OMEGADOT + 5])
+    h0, h1, h2 = s[BOXHI] - s[BOXLO], s[BOXHI + 1] - s[BOXLO + 1], s[BOXHI + 2] - s[BOXLO + 2]
+    tri = int(s[PSTYLE]) == TRICLINIC
+    if tri:
+        _tilt_half(s, dto, od, h0, h1, h2)
+    for i in range(3):
+        if s[PFLAG + i] > 0.5:
+            expfac = math.exp(dto * od[i])
+            fp = s[FIXED + i]
+            s[BOXLO + i] = (s[BOXLO + i] - fp) * expfac + fp
+            s[BOXHI + i] = (s[BOXHI + i] - fp) * expfac + fp
+            if i == 1 and s[SCALE + 2] > 0.5:
+                s[TILT + 2] *= expfac
+            if i == 2:
+                if s[SCALE + 1] > 0.5:
+                    s[TILT + 1] *= expfac
+                if s[SCALE] > 0.5:
+                    s[TILT] *= expfac
+    if tri:
+        _tilt_half(s, dto, od, h0, h1, h2)
+    xprd, yprd = s[BOXHI] - s[BOXLO], s[BOXHI + 1] - s[BOXLO + 1]
+    yz, xz, xy = s[TILT], s[TILT + 1], s[TILT + 2]
+    if yz < -TILTMAX * yprd or yz > TILTMAX * yprd or xz < -TILTMAX * xprd or xz > TILTMAX * xprd \
+            or xy < -TILTMAX * xprd or xy > TILTMAX * xprd:
+        s[TILTERR] = 1.0
 
 
 def nhc_temp(s, final, unused):
@@ -259,7 +377,7 @@ def nhc_press(s, unused_a, unused_b):
     dthalf, dt4, dt8, pdrag = s[DTHALF], s[DT4], s[DT8], s[PDRAG]
     kecurrent = 0.0
     pdof = 0
-    for i in range(3):
+    for i in range(6):  # flags 3..5 are set only for pstyle TRICLINIC
         if s[PFLAG + i] > 0.5:
             kecurrent += s[OMEGAMASS + i] * s[OMEGADOT + i] * s[OMEGADOT + i]
             pdof += 1
@@ -282,11 +400,11 @@ def nhc_press(s, unused_a, unused_b):
         for k in range(mp):
             s[e + k] += ncfac * dthalf * s[ed + k]
         factor_etap = math.exp(-ncfac * dthalf * s[ed])
-        for i in range(3):
+        for i in range(6):
             if s[PFLAG + i] > 0.5:
                 s[OMEGADOT + i] *= factor_etap
         kecurrent = 0.0
-        for i in range(3):
+        for i in range(6):
             if s[PFLAG + i] > 0.5:
                 kecurrent += s[OMEGAMASS + i] * s[OMEGADOT + i] * s[OMEGADOT + i]
         s[edd] = (kecurrent - lkt_press) / s[em]
@@ -317,7 +435,7 @@ def nh_setup_masses(s, unused_a, unused_b):
     if s[PSTAT] > 0.5:
         kt = boltz * t_target
         nkt = (s[NATOMS] + 1.0) * kt
-        for i in range(3):
+        for i in range(6):
             if s[PFLAG + i] > 0.5:
                 s[OMEGAMASS + i] = nkt / (s[PFREQ + i] * s[PFREQ + i])
         mp = int(s[MP])
@@ -332,8 +450,12 @@ def nh_setup_masses(s, unused_a, unused_b):
                 s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
 
 
+# helpers called from the programs: jit-callable where the programs are compiled
+for _helper in (_h, _sigma, _deviatoric, _tilt_half):
+    register_jitable(_helper)
+
 PROGRAMS = (nh_temperature, nh_pressure, nh_temp_target, nh_press_target, nh_omega_dot,
-            nh_remap_factors, nhc_temp, nhc_press, nh_setup_masses)
+            nh_remap_factors, nh_remap_tri, nhc_temp, nhc_press, nh_setup_masses)
 
 
 def _size(mtchain, mpchain):
@@ -363,11 +485,13 @@ class FixNH(Fix):
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
         style = cls.style
-        o = {"tstat": False, "pcouple": COUPLE_NONE, "p_start": [0.0] * 3, "p_stop": [0.0] * 3,
-             "p_period": [0.0] * 3, "p_flag": [0, 0, 0], "deviatoric": False, "drag": 0.0,
+        # six-component lists in Voigt order (xx yy zz yz xz xy); scale_ops: the keywords that
+        # set or clear scaleyz/scalexz/scalexy, in order, applied over the box's defaults
+        o = {"tstat": False, "pcouple": COUPLE_NONE, "p_start": [0.0] * 6, "p_stop": [0.0] * 6,
+             "p_period": [0.0] * 6, "p_flag": [0] * 6, "deviatoric": False, "drag": 0.0,
              "dilate": "all", "tchain": 3, "pchain": 3, "mtk": True, "tloop": 1, "ploop": 1,
              "nreset": 0, "fixedpoint": None, "ptemp": None, "t": (0.0, 0.0, 0.0), "iso_seen": None,
-             "z_keyword": False}
+             "z_keyword": False, "scale_ops": [], "flip": True}
         k = 0
         n = len(args)
 
@@ -391,9 +515,31 @@ class FixNH(Fix):
                 need(4, key)
                 vals = [parse.finite(a, f"fix {style} {key} argument") for a in args[k + 1:k + 4]]
                 o["pcouple"] = COUPLE_XYZ if key == "iso" else COUPLE_NONE
-                o["p_start"], o["p_stop"], o["p_period"] = [vals[0]] * 3, [vals[1]] * 3, [vals[2]] * 3
-                o["p_flag"] = [1, 1, 1]
+                for d in range(3):
+                    o["p_start"][d], o["p_stop"][d], o["p_period"][d] = vals
+                    o["p_flag"][d] = 1
                 o["iso_seen"] = key
+                k += 4
+            elif key == "tri":
+                need(4, key)
+                vals = [parse.finite(a, f"fix {style} {key} argument") for a in args[k + 1:k + 4]]
+                o["pcouple"] = COUPLE_NONE
+                o["scale_ops"].append(("all", 0))
+                for d in range(6):
+                    o["p_start"][d], o["p_stop"][d] = (vals[0], vals[1]) if d < 3 else (0.0, 0.0)
+                    o["p_period"][d] = vals[2]
+                    o["p_flag"][d] = 1
+                o["iso_seen"] = key
+                k += 4
+            elif key in ("yz", "xz", "xy"):
+                need(4, key)
+                d = {"yz": 3, "xz": 4, "xy": 5}[key]
+                vals = [parse.finite(a, f"fix {style} {key} argument") for a in args[k + 1:k + 4]]
+                o["p_start"][d], o["p_stop"][d], o["p_period"][d] = vals
+                o["p_flag"][d] = 1
+                o["deviatoric"] = True
+                o["scale_ops"].append((d, 0))
+                o["z_keyword"] = o["z_keyword"] or key != "xy"
                 k += 4
             elif key in ("x", "y", "z"):
                 need(4, key)
@@ -404,11 +550,14 @@ class FixNH(Fix):
                 o["deviatoric"] = True
                 o["z_keyword"] = o["z_keyword"] or key == "z"
                 k += 4
-            elif key in ("tri", "xy", "xz", "yz"):
-                raise NotSupportedError(f"fix {style} {key} is not supported by mdgpu (no triclinic boxes)")
-            elif key in ("scalexy", "scalexz", "scaleyz", "flip"):
+            elif key in ("scaleyz", "scalexz", "scalexy"):
                 need(2, key)
-                parse.yesno(args[k + 1], key)
+                o["scale_ops"].append(({"scaleyz": 3, "scalexz": 4, "scalexy": 5}[key],
+                                       int(parse.yesno(args[k + 1], key))))
+                k += 2
+            elif key == "flip":
+                need(2, key)
+                o["flip"] = parse.yesno(args[k + 1], key)
                 k += 2
             elif key == "couple":
                 need(2, key)
@@ -475,13 +624,28 @@ class FixNH(Fix):
         if dim == 2 and o["z_keyword"]:
             raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
         if dim == 2:
-            # iso and aniso control x and y only in 2-D
-            ps[2] = pe[2] = pp[2] = 0.0
-            pf[2] = 0
-        if dim == 2 and pf[2]:
+            # iso, aniso and tri control x, y (and xy) only in 2-D
+            for d in (2, 3, 4):
+                ps[d] = pe[d] = pp[d] = 0.0
+                pf[d] = 0
+        # FixNH's constructor: tilt factors scale with their box length when the box is
+        # tilted there, unless a keyword said otherwise (applied in the script's order)
+        per = box.periodic
+        scale = [0, 0, 0, 0, 0, 0]
+        scale[5] = int(per[1] and box.xy != 0.0)
+        if per[2] and dim == 3:
+            scale[3] = int(box.yz != 0.0)
+            scale[4] = int(box.xz != 0.0)
+        for which, val in o["scale_ops"]:
+            for d in ((3, 4, 5) if which == "all" else (which,)):
+                scale[d] = val
+        self.scale = scale
+        if dim == 2 and (pf[2] or pf[3] or pf[4]):
             raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
         pc = o["pcouple"]
         if dim == 2 and pc in (COUPLE_YZ, COUPLE_XZ):
+            raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
+        if dim == 2 and (scale[4] or scale[3]):
             raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
         if (pc == COUPLE_XYZ and (not pf[0] or not pf[1])) or (pc == COUPLE_XYZ and dim == 3 and not pf[2]) \
                 or (pc == COUPLE_XY and (not pf[0] or not pf[1])) or (pc == COUPLE_YZ and (not pf[1] or not pf[2])) \
@@ -490,6 +654,19 @@ class FixNH(Fix):
         for d in range(3):
             if pf[d] and not box.periodic[d]:
                 raise MdgpuError(f"Cannot use fix {style} on a non-periodic {'xyz'[d]} dimension")
+        # a tilt is barostatted only if its second dimension is periodic
+        for d, second in ((3, 2), (4, 2), (5, 1)):
+            if pf[d] and not per[second]:
+                raise MdgpuError(f"Cannot use fix {style} on a 2nd non-periodic dimension")
+        for d, name, second in ((3, "yz", 2), (4, "xz", 2), (5, "xy", 1)):
+            if scale[d] and not per[second]:
+                raise MdgpuError(f"Cannot use fix {style} with {name} scaling when {'xyz'[second]} is "
+                                 "non-periodic dimension")
+        for d, name in ((3, "yz"), (4, "xz"), (5, "xy")):
+            if pf[d] and scale[d]:
+                raise MdgpuError(f"Cannot use fix {style} with both {name} dynamics and {name} scaling")
+        if not box.triclinic and (pf[3] or pf[4] or pf[5]):
+            raise MdgpuError(f"Can not specify Pxy/Pxz/Pyz in fix {style} with non-triclinic box")
 
         def differ(a, b):
             return ps[a] != ps[b] or pe[a] != pe[b] or pp[a] != pp[b]
@@ -497,12 +674,15 @@ class FixNH(Fix):
                 or (pc == COUPLE_XYZ and dim == 2 and differ(0, 1)) or (pc == COUPLE_XY and differ(0, 1)) \
                 or (pc == COUPLE_YZ and differ(1, 2)) or (pc == COUPLE_XZ and differ(0, 2)):
             raise MdgpuError(f"Invalid fix {style} pressure settings")
-        if any(pf[d] and pp[d] <= 0.0 for d in range(3)):
+        if any(pf[d] and pp[d] <= 0.0 for d in range(6)):
             raise MdgpuError(f"Fix {style} damping parameters must be > 0.0")
         if o["dilate"] != "all":
             if not sim.groups.exists(o["dilate"]):
                 raise MdgpuError(f"Fix {style} dilate group ID {o['dilate']} does not exist")
-        self.pstyle = ISO if (pc == COUPLE_XYZ or (dim == 2 and pc == COUPLE_XY)) else ANISO
+        if pf[3] or pf[4] or pf[5]:
+            self.pstyle = TRICLINIC
+        else:
+            self.pstyle = ISO if (pc == COUPLE_XYZ or (dim == 2 and pc == COUPLE_XY)) else ANISO
         if o["fixedpoint"] is None:
             self.fixedpoint = [0.5 * (float(box.lo[d]) + float(box.hi[d])) for d in range(3)]
         else:
@@ -520,8 +700,9 @@ class FixNH(Fix):
         return delta
 
     def setup(self, sim):
-        if sim.state.box.triclinic:
-            raise NotSupportedError(f"fix {self.style} in a triclinic box is not supported by mdgpu")
+        if sim.state.box.triclinic and not hasattr(sim.backend, "box_remap"):
+            raise NotSupportedError(f"fix {self.style} in a triclinic box is not supported on the "
+                                    f"{sim.backend.name} backend yet")
         if not self._defined:
             self.at_definition(sim)
         o, st, be = self.o, sim.state, sim.backend
@@ -532,8 +713,9 @@ class FixNH(Fix):
         if tdof <= 0:
             raise MdgpuError(f"fix {self.id} {self.style}: no degrees of freedom")
         pf = o["p_flag"]
-        freq = [1.0 / o["p_period"][d] if pf[d] else 0.0 for d in range(3)]
-        pfreq_max = max(freq)
+        freq = [1.0 / o["p_period"][d] if pf[d] else 0.0 for d in range(6)]
+        pfreq_max = max(freq[:6] if self.pstyle == TRICLINIC else freq[:3])
+        self.tri = bool(box.triclinic)
         self.dilate_bit = 1 if o["dilate"] == "all" else sim.groups.bit(o["dilate"])
         lo = [float(v) for v in box.lo]
         hi = [float(v) for v in box.hi]
@@ -543,7 +725,7 @@ class FixNH(Fix):
         if self.vol0 == 0.0:
             xprd, yprd, zprd = hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]
             self.vol0 = xprd * yprd * zprd if dim == 3 else xprd * yprd
-            s[H0INV:H0INV + 3] = [1.0 / (hi[d] - lo[d]) for d in range(3)]
+            s[H0INV:H0INV + 6] = box.h_inv
         t_start, t_stop, t_period = o["t"]
         consts = {
             DIM: dim, PSTYLE: self.pstyle, PCOUPLE: o["pcouple"], PFREQMAX: pfreq_max,
@@ -556,17 +738,20 @@ class FixNH(Fix):
             MTK: 1.0 if o["mtk"] else 0.0, DEVIATORIC: 1.0 if o["deviatoric"] else 0.0, PSTAT: 1.0,
             BOLTZ: u.boltz, NKTV2P: u.nktv2p, MVV2E: u.mvv2e, TDOF: tdof, TFACTOR: tfactor,
             NATOMS: st.natoms, PTAIL: float(getattr(sim.tables, "ptail", 0.0)), VOL0: self.vol0,
-            PDIM: float(sum(pf)),
+            PDIM: float(sum(pf[:3])),
         }
         for key, val in consts.items():
             s[key] = val
-        s[PFLAG:PFLAG + 3] = pf
-        s[PSTART:PSTART + 3] = o["p_start"]
-        s[PSTOP:PSTOP + 3] = o["p_stop"]
-        s[PFREQ:PFREQ + 3] = freq
+        s[PFLAG:PFLAG + 6] = pf
+        s[PSTART:PSTART + 6] = o["p_start"]
+        s[PSTOP:PSTOP + 6] = o["p_stop"]
+        s[PFREQ:PFREQ + 6] = freq
         s[FIXED:FIXED + 3] = self.fixedpoint
         s[BOXLO:BOXLO + 3] = lo
         s[BOXHI:BOXHI + 3] = hi
+        s[TILT:TILT + 3] = (box.yz, box.xz, box.xy)
+        s[SCALE:SCALE + 3] = self.scale[3:6]
+        s[TILTERR] = 0.0
         self.sc = be.scalars(s)
         self._reduce_temperature(sim)
         be.scalar_program(nh_temperature, self.sc)
@@ -619,24 +804,53 @@ class FixNH(Fix):
         be.scalar_program(nh_pressure, sc)
         be.scalar_program(nh_press_target, sc, delta, self._reset_h0(sim))
         be.scalar_program(nh_omega_dot, sc)
-        be.group_scale_v3(st, self.bit, sc, VFAC)
-        be.group_scale_v3(st, self.bit, sc, VFAC)
+        self._v_press(sim)
         dtf = half_dtf(sim)
         be.final_integrate(st, dtf, self.bit)  # nve_v: v += dtf f / m
         self._remap(sim)
         be.initial_integrate(st, sim.dt, 0.0, self.bit)  # nve_x: x += dt v
         self._remap(sim)
 
+    def _v_press(self, sim):
+        """nh_v_press: v *= factor, the shear terms of a triclinic barostat, v *= factor."""
+        be, st, sc = sim.backend, sim.state, self.sc
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+        if self.pstyle == TRICLINIC:
+            be.group_shear_v(st, self.bit, sc, OMEGADOT, 0.5 * sim.dt)
+        be.group_scale_v3(st, self.bit, sc, VFAC)
+
     def _remap(self, sim):
         be = sim.backend
+        if self.tri:
+            be.scalar_program(nh_remap_tri, self.sc)
+            be.box_remap(sim.state, self.dilate_bit, self.sc, BOXLO)
+            self._check_tilt(sim)
+            return
         be.scalar_program(nh_remap_factors, self.sc)
-        be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"]))
+        be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"][:3]))
+
+    def _check_tilt(self, sim):
+        """LAMMPS's per-step tilt limit, and its box flip, which mdgpu does not model: refused
+        when a tilt passes the flip threshold (LAMMPS would flip at the next reneighbouring)."""
+        s = self.sc.values()
+        if s[TILTERR] > 0.5:
+            raise MdgpuError("Fix npt/nph has tilted box too far in one step - periodic cell is too far "
+                             "from equilibrium state")
+        if not self.o["flip"]:
+            return
+        box = sim.state.box
+        L = box.lengths
+        xmax, ymax = (0.5 + DELTAFLIP) * L[0], (0.5 + DELTAFLIP) * L[1]
+        per = box.periodic
+        if (per[1] and (box.yz < -ymax or box.yz >= ymax)) or \
+                (per[0] and (box.xz < -xmax or box.xz >= xmax or box.xy < -xmax or box.xy >= xmax)):
+            raise NotSupportedError(f"fix {self.style} flipping a tilted box is not supported by mdgpu "
+                                    "(the tilt passed 0.6 box lengths; use flip no)")
 
     def final_integrate(self, sim):
         be, st, sc = sim.backend, sim.state, self.sc
         be.final_integrate(st, half_dtf(sim), self.bit)
-        be.group_scale_v3(st, self.bit, sc, VFAC)
-        be.group_scale_v3(st, self.bit, sc, VFAC)
+        self._v_press(sim)
         self._reduce_temperature(sim)
         be.scalar_program(nh_temperature, sc)
         # t_current = the fresh temperature (tdof fixed at set-up)
@@ -669,15 +883,23 @@ class FixNH(Fix):
                 energy += 0.5 * s[OMEGADOT + i] * s[OMEGADOT + i] * s[OMEGAMASS + i] + \
                     s[PHYDRO] * (volume - s[VOL0]) / (s[PDIM] * s[NKTV2P])
                 lkt_press += kt
+        for i in range(3, 6):  # flagged only for pstyle TRICLINIC
+            if s[PFLAG + i] > 0.5:
+                energy += 0.5 * s[OMEGADOT + i] * s[OMEGADOT + i] * s[OMEGAMASS + i]
+                lkt_press += kt
         if mp:
             base = CHAIN + 4 * m + 1 if self.tstat else CHAIN
             e, ed, em = base, base + mp, base + 3 * mp + 1
             energy += lkt_press * s[e] + 0.5 * s[em] * s[ed] * s[ed]
             for k in range(1, mp):
                 energy += kt * s[e + k] + 0.5 * s[em + k] * s[ed + k] * s[ed + k]
-        if s[DEVIATORIC] > 0.5:
-            d = [s[SIGMA + i] * ((s[BOXHI + i] - s[BOXLO + i]) * (s[BOXHI + i] - s[BOXLO + i])) for i in range(3)]
-            energy += 0.5 * (d[0] + d[1] + d[2]) / s[NKTV2P]
+        if s[DEVIATORIC] > 0.5:  # compute_strain_energy: 0.5 Tr(sigma h h^T)
+            h0, h1, h2, h3, h4, h5 = _h(s)
+            g = [s[SIGMA + i] for i in range(6)]
+            d0 = g[0] * (h0 * h0 + h5 * h5 + h4 * h4) + g[5] * (h1 * h5 + h3 * h4) + g[4] * (h2 * h4)
+            d1 = g[5] * (h5 * h1 + h4 * h3) + g[1] * (h1 * h1 + h3 * h3) + g[3] * (h2 * h3)
+            d2 = g[4] * (h4 * h2) + g[3] * (h3 * h2) + g[2] * (h2 * h2)
+            energy += 0.5 * (d0 + d1 + d2) / s[NKTV2P]
         return float(energy)
 
 

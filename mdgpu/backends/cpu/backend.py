@@ -148,6 +148,7 @@ class CPUBackend(HostGroupOps, Backend):
         self.xhold = b.get("xhold", (n, 3), np.float64)
         self.xhold[:] = state.x
         self.lo_hold, self.hi_hold = np.array(box.lo, dtype=np.float64), np.array(box.hi, dtype=np.float64)
+        self.corners_hold = box_change.corners(box) if box.triclinic else None
 
     def compute_forces(self, state, energy, virial, peratom=False):
         if self.precision == "single":
@@ -214,7 +215,8 @@ class CPUBackend(HostGroupOps, Backend):
     def moved_too_far(self, state, half_skin):
         trigger = half_skin * half_skin
         if box_change.checks_box(state.box):
-            trigger = box_change.trigger_sq(state.box, self.lo_hold, self.hi_hold, 2.0 * half_skin)
+            trigger = box_change.trigger_sq(state.box, self.lo_hold, self.hi_hold, 2.0 * half_skin,
+                                            self.corners_hold)
         return integrate.count_moved(state.x, self.xhold, trigger) > 0
 
     def virial_into(self, state, sc, slot):
