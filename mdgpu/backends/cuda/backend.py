@@ -32,6 +32,11 @@ from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
+# A barostat's box: cells are made this much longer than the list cutoff, so the box may
+# shrink by up to 1 - 1/GROW between two host syncs (checked on the device, box_change.REGRID);
+# at a sync where half of that headroom is used up, or the box grew enough for another cell,
+# the host re-grids (``_regrid``).
+GROW = 1.15
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
@@ -92,7 +97,8 @@ class CUDABackend(Fix14DeviceOps, Backend):
         # A barostat changes the box without a host round trip: cells get headroom so they stay
         # longer than the cutoff while the box shrinks by up to 1/GROW (checked on the device).
         self.box_change = box_change_host.checks_box(box)
-        grow = 1.15 if self.box_change else 1.0
+        grow = GROW if self.box_change else 1.0
+        self.regrids = 0
         if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
             self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max),
                                        box.image_periodic, h=box.h)
@@ -426,11 +432,13 @@ class CUDABackend(Fix14DeviceOps, Backend):
             self._enqueue_build(C.ALWAYS, NEVER)
         if self.box_change:
             if int(self._read_control()[REGRID]):
-                raise MdgpuError("the box shrank by more than the cell grid made at the run's set-up allows "
-                                 "(13% in a length): split the run into shorter runs")
+                raise MdgpuError("the box shrank by more than the cell grid allows between two host syncs "
+                                 "(13% in a length): print thermo more often or split the run")
         if self.shrink or self.box_change:
             state.box.lo = self.lo.copy_to_host().astype(np.float64)
             state.box.hi = self.hi.copy_to_host().astype(np.float64)
+        if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
+            self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
         state.x = np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64)
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
@@ -453,6 +461,36 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self.types.copy_to_device(np.ascontiguousarray(state.types, dtype=np.int32))
         self.ids.copy_to_device(np.ascontiguousarray(state.ids, dtype=np.int64))
         self.mask.copy_to_device(self._host_mask(state))
+
+    def _regrid(self, box) -> bool:
+        """At a host sync of a barostatted orthogonal box: a new cell grid (cells GROW times
+        the list cutoff again, with its cell arrays, image-shift table and sizes) when the
+        cells came within half the headroom of the cutoff or the box grew by a cell; the
+        caller rebuilds. Nothing is read back for this beyond the box the sync copies anyway."""
+        g, L = self.grid, np.asarray(box.lengths, dtype=np.float64)
+        size = L / g.nc
+        new = DeviceGrid(box.lo, L, self.cutneigh_max * GROW, box.image_periodic)
+        near = bool((size[list(g.periodic)] < self.cutneigh_max * (1.0 + 0.5 * (GROW - 1.0))).any()) \
+            if any(g.periodic) else False
+        if not near and not (new.nc > g.nc).any():
+            return False
+        if self.n >= new.max_atoms():
+            raise MdgpuError(f"{self.n} atoms exceed the {new.max_atoms()} a packed neighbour entry can address "
+                             "with this box's image shifts")
+        S = self.prec.store
+        self.grid = new
+        # in place where the shape allows (the device L is current: box_new keeps it)
+        self.size.copy_to_device(new.size.astype(S))
+        tab = new.shift_table(S)
+        if tab.shape == self.shifts.shape:
+            self.shifts.copy_to_device(tab)
+        else:
+            self.shifts = cuda.to_device(tab)
+        if new.ncells != self.cells.ncells:
+            self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
+        self.box_old.copy_to_device(np.concatenate([np.zeros(6), new.nc.astype(np.float64)]))
+        self.regrids += 1
+        return True
 
     def closest_pair(self, state):
         self.sync_to_host(state)  # storage order may have changed (reorder): host ids follow
