@@ -1,5 +1,8 @@
 """LAMMPS's FixNH barostat (Martyna-Tobias-Klein equations, Shinoda et al.'s splitting, the
-order of fix_nh.cpp) on orthogonal boxes, shared by ``fix npt`` and ``fix nph``.
+order of fix_nh.cpp), shared by ``fix npt`` and ``fix nph``, on orthogonal and triclinic boxes:
+``tri`` and ``xy xz yz`` barostat the tilts (pstyle TRICLINIC, six box degrees of freedom, the
+shear terms of nh_v_press, remap's time-symmetric tilt update), and on a tilted box the tilts
+follow their lengths unless ``scalexy/xz/yz no`` (LAMMPS's defaults).
 
 Everything that evolves lives in one float64 scalar array on the backend (layout below) and is
 advanced by scalar programs, one per LAMMPS routine (nhc_temp_integrate, nhc_press_integrate,
@@ -11,8 +14,10 @@ read by the scale kernels from the array.
 
 The temperature and pressure are those of the computes LAMMPS's fix creates (``ID_temp all
 temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
-includes the pair tail correction. Refusals are LAMMPS's; triclinic keywords say "not
-supported by mdgpu" (no triclinic boxes yet).
+includes the pair tail correction. Refusals are LAMMPS's. Not modelled: the box flip
+(``flip yes``, LAMMPS's default, is refused once a tilt passes the flip threshold) and npt on
+a triclinic box on the cuda backend (refused); the triclinic remap runs on the host backends
+(Backend.box_remap, group_shear_v).
 """
 from __future__ import annotations
 

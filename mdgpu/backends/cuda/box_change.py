@@ -12,7 +12,7 @@ from numba import cuda
 
 from . import control as C
 
-REGRID = 11  # control slot: the box shrank below the cell grid made at attach (sticky)
+REGRID = 11  # control slot: the box shrank below the current cell grid since the last host sync (sticky)
 
 
 def box_new(ctl, lo, hi, L, size, old, sc, slot, dx, dy, dz, cut):
