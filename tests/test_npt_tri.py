@@ -117,7 +117,8 @@ PRISM = "units lj\n{dim}lattice {lat}\n{bnd}region box prism 0 3 0 3 {z} {tilt}\
     ("", "0 0 0", "fix 1 all npt temp 1 1 0.5 tri 1 1 1 xz 0 0 -1", "Fix npt damping parameters must be > 0.0"),
     ("boundary p p f\n", "0 0 0.5", "fix 1 all npt temp 1 1 0.5 x 1 1 1 yz 0 0 1",
      "Cannot use fix npt on a 2nd non-periodic dimension"),
-    ("boundary p f p\n", "0.5 0 0", "fix 1 all nph x 1 1 1 xy 0 0 1", "Cannot use fix nph on a 2nd non-periodic dimension"),
+    ("boundary p f p\n", "0.5 0 0", "fix 1 all nph x 1 1 1 xy 0 0 1",
+     "Cannot use fix nph on a 2nd non-periodic dimension"),
     ("2d", "0.5 0 0", "fix 1 all npt temp 1 1 0.5 x 1 1 1 xz 0 0 1", "Invalid fix npt command for a 2d simulation"),
 ])
 def test_triclinic_refusals_match_lammps(tmp_path, setup, tilt, fix, message):

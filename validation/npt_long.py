@@ -156,7 +156,8 @@ def markdown(vers, cmp_res, eos_res, command):
               f"{v['equil']} + {v['steps']} steps (production sampled every 10 steps, {NBLOCKS} blocks)", "",
               "| quantity | LAMMPS | mdgpu | diff / sigma | verdict (k = 3) |", "|---|---|---|---|---|"]
         for col, a, ea, b, eb, z in cmp_res["rows"]:
-            L.append(f"| {col} | {a:.5f} ± {ea:.1e} | {b:.5f} ± {eb:.1e} | {z:.2f} | {'pass' if z <= K else 'FAIL'} |")
+            verdict = "pass" if z <= K else "FAIL"
+            L.append(f"| {col} | {a:.5f} ± {ea:.1e} | {b:.5f} ± {eb:.1e} | {z:.2f} | {verdict} |")
         for col in ("Temp", "Press"):
             (a, ea), (b, eb) = s["lammps"][col], s["mdgpu"][col]
             L.append(f"| {col} (not judged) | {a:.5f} ± {ea:.1e} | {b:.5f} ± {eb:.1e} | "
