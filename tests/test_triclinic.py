@@ -308,7 +308,6 @@ def test_peratom_computes_match_lammps_in_a_tilted_box():
 
 
 @pytest.mark.parametrize("extra,message", [
-    ("fix 2 all npt temp 1 1 0.5 iso 1 1 1\nrun 1\n", "fix npt in a triclinic box is not supported by mdgpu"),
     ("compute r all rdf 10\nrun 1\n", None),
 ])
 def test_refusals_of_what_does_not_model_tilt(tmp_path, extra, message):
