@@ -332,9 +332,8 @@ for text, reason in [
     ("thermo_style custom step c_nope\nrun 0", ""), ("unfix nope", ""), ("undump nope", ""),
 ]:
     add("syntax", "script", text, err(reason))
-# main's variables.py (averages merge) recurses without bound on a self-reference: RecursionError
-add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err(""),
-    xfail="variables.py (averages, after merge): v_a referring to itself is a RecursionError traceback")
+# a self-reference: LAMMPS's one-line circular-dependency error, not a RecursionError
+add("syntax", "script", "variable a equal v_a\nprint \"${a}\"", err("Variable a: has a circular dependency"))
 # a formula deep or long enough to exhaust a recursive evaluator
 add("syntax", "script", "variable a equal " + "(" * 3000 + "1" + ")" * 3000 + "\nprint \"${a}\"", err(""),
     xfail="iosafety branch (formula evaluator limits)")
@@ -495,8 +494,7 @@ API = {}
 for bad in (1.5, "10", None, -1, True, [10], float("nan")):
     api_case(f"sim.run({bad!r})", lambda b=bad: _sim().run(b), err(""))
 api_case("sim.run(2**40)", lambda: _sim().run(2**40), err(""), xfail="iosafety branch (API step bound)")
-api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err(""),
-         xfail="lead (simulation.py): the API's run takes start=-1 (LAMMPS: Invalid run command start value)")
+api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err("Invalid run command start value: -1"))
 api_case("sim.run(5, callback=1)", lambda: _sim().run(5, callback=1), err(""))
 api_case("sim.run(5, every=2)", lambda: _sim().run(5, every=2), err(""))
 api_case("sim.command(5)", lambda: _sim().command(5), err(""))

@@ -7,12 +7,8 @@ through lamda coordinates, lamda = (x - lo_old) / L_old as LAMMPS forms it (h_in
 h_inv = 1 / L), x = L_new lamda + lo_new, in every dimension (LAMMPS maps all three, so
 unchanged ones round-trip too). float64 throughout.
 
-``remap_host``: the same for a triclinic box whose lo, hi and tilts the fix computed (FixNH's
-remap): x2lamda in the old box, lamda2x in the new one, both in LAMMPS's operation order.
-
 ``trigger_sq``: Neighbor::check_distance with a changing box: the skin is reduced by how far
-the lo and hi corners moved since the last build, trigger = (skin - |dlo| - |dhi|) / 2; for a
-triclinic box by the two largest moves of its eight corners (LAMMPS's running pair).
+the lo and hi corners moved since the last build, trigger = (skin - |dlo| - |dhi|) / 2.
 """
 from __future__ import annotations
 
@@ -49,48 +45,56 @@ def dilate_host(state, sel, s, slot, dims):
     s[slot + 9:slot + 12] = hi_new
 
 
-def remap_host(state, sel, s, slot):
-    """Set the box to lo = s[slot:slot+3], hi = s[slot+3:slot+6], (yz, xz, xy) =
-    s[slot+6:slot+9]; atoms in ``sel`` keep their fractional coordinates."""
-    box = state.box
-    x = state.x
-    take = slice(None) if sel.all() else sel
-    lam = box.x2lamda(x[take]) if sel.any() else None
-    box.lo = np.array(s[slot:slot + 3], dtype=np.float64)
-    box.hi = np.array(s[slot + 3:slot + 6], dtype=np.float64)
-    box.yz, box.xz, box.xy = float(s[slot + 6]), float(s[slot + 7]), float(s[slot + 8])
-    if lam is not None:
-        x[take] = box.lamda2x(lam)
-
-
-def corners(box) -> np.ndarray:
-    """Domain::box_corners: the eight corners (8 x 3), lamda (0|1) with x fastest."""
-    lam = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)], dtype=np.float64)
-    return box.lamda2x(lam)
-
-
 def checks_box(box) -> bool:
     """LAMMPS's boxcheck: a fix changes the box and some dimension is periodic."""
     return bool(getattr(box, "changing", False)) and any(box.image_periodic)
 
 
-def trigger_sq(box, lo_hold, hi_hold, skin, corners_hold=None):
+def trigger_sq(box, lo_hold, hi_hold, skin):
     """Squared displacement that triggers a rebuild once the box moved since the last build."""
-    if box.triclinic and corners_hold is not None:
-        delta1 = delta2 = 0.0
-        for c, h in zip(corners(box), corners_hold):
-            d = c - h
-            delta = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-            if delta > delta1:
-                delta1 = delta
-            elif delta > delta2:
-                delta2 = delta
-        delta = max(0.5 * (skin - (delta1 + delta2)), 0.0)
-        return delta * delta
     d = np.asarray(box.lo, dtype=np.float64) - lo_hold
     delta1 = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     d = np.asarray(box.hi, dtype=np.float64) - hi_hold
     delta2 = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    delta = 0.5 * (skin - (delta1 + delta2))
+    if delta < 0.0:
+        delta = 0.0
+    return delta * delta
+
+
+def set_box_host(state, sel, lo, hi, tilt):
+    """Backend.box_set on host arrays: the atoms of ``sel`` (None: none) through lamda."""
+    box = state.box
+    lam = None
+    if sel is not None and sel.any():
+        lam = box.x2lamda(state.x[sel])
+    box.lo = np.array(lo, dtype=np.float64)
+    box.hi = np.array(hi, dtype=np.float64)
+    box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+    if lam is not None:
+        state.x[sel] = box.lamda2x(lam)
+
+
+def corners(box):
+    """LAMMPS's box_corners: the 8 corners (8 x 3) of the box, lamda (0|1)^3 through lamda2x
+    in its order (x fastest)."""
+    lam = np.array([[a, b, c] for c in (0.0, 1.0) for b in (0.0, 1.0) for a in (0.0, 1.0)])
+    return box.lamda2x(lam)
+
+
+def trigger_sq_tri(box, corners_hold, skin):
+    """Neighbor::check_distance for a changing triclinic box: the skin is reduced by the two
+    largest corner displacements as LAMMPS picks them (a corner that is not a new maximum
+    only competes for the second place)."""
+    c = corners(box)
+    delta1 = delta2 = 0.0
+    for i in range(8):
+        d = c[i] - corners_hold[i]
+        delta = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        if delta > delta1:
+            delta1 = delta
+        elif delta > delta2:
+            delta2 = delta
     delta = 0.5 * (skin - (delta1 + delta2))
     if delta < 0.0:
         delta = 0.0

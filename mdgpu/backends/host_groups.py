@@ -51,10 +51,15 @@ class HostGroupOps:
     def box_dilate(self, state, bit, sc, slot, dims):
         box_change.dilate_host(state, state.in_group(bit), sc.data, slot, dims)
 
+    def box_set(self, state, bit, lo, hi, tilt):
+        box_change.set_box_host(state, state.in_group(bit) if bit else None, lo, hi, tilt)
+
     def box_remap(self, state, bit, sc, slot):
-        """The triclinic box becomes lo, hi, (yz, xz, xy) = sc[slot:slot+9]; atoms of group
-        ``bit`` keep their lamda coordinates (FixNH::remap on a triclinic box)."""
-        box_change.remap_host(state, state.in_group(bit), sc.data, slot)
+        """FixNH::remap on a triclinic box: the box becomes lo, hi, (yz, xz, xy) =
+        sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates."""
+        d = sc.data
+        box_change.set_box_host(state, state.in_group(bit), d[slot:slot + 3], d[slot + 3:slot + 6],
+                                d[slot + 6:slot + 9])
 
     def group_shear_v(self, state, bit, sc, slot, dthalf):
         """nh_v_press's off-diagonal step with omega_dot = sc[slot:slot+6] (Voigt order):
