@@ -54,6 +54,13 @@ class ThermoSettings:
     norm: bool | None = None
     # Atoms lost through a fixed face: "error" | "warn" | "ignore" (LAMMPS's thermo_modify lost).
     lost: str = "error"
+    # thermo_style name and line layout ("one" | "multi" | "yaml"; thermo_modify line), and
+    # thermo_modify format ("line"/"int"/"float"/column index -> C format) and colname
+    # (column index -> header): str keys, so restart files keep them as JSON.
+    style: str = "one"
+    line: str = "one"
+    formats: dict = field(default_factory=dict)
+    colnames: dict = field(default_factory=dict)
 
 
 # Front ends that build a Simulation from an input file register here by name (the LAMMPS

@@ -24,9 +24,14 @@ THERMO_KEYWORDS = {
     "pxy": ("Pxy", False), "pxz": ("Pxz", False), "pyz": ("Pyz", False),
     "tpcpu": ("T/CPU", False), "spcpu": ("S/CPU", False), "enthalpy": ("Enthalpy", False),
     "ecouple": ("Ecouple", False), "econserve": ("Econserve", False),
+    # no bonds, charges or kspace in mdgpu: these print LAMMPS's zeros (multi and yaml list them)
+    "ebond": ("E_bond", False), "eangle": ("E_angle", False), "edihed": ("E_dihed", False),
+    "eimp": ("E_impro", False), "ecoul": ("E_coul", False), "elong": ("E_long", False),
+    "etail": ("E_tail", False),
 }
 ONE = ("step", "temp", "epair", "emol", "etotal", "press")
-EXTENSIVE = {"pe", "ke", "etotal", "evdwl", "epair", "emol", "enthalpy", "ecouple", "econserve"}
+EXTENSIVE = {"pe", "ke", "etotal", "evdwl", "epair", "emol", "enthalpy", "ecouple", "econserve",
+             "ebond", "eangle", "edihed", "eimp", "ecoul", "elong", "etail"}
 
 
 def header_name(keyword: str) -> str:

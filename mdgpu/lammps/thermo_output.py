@@ -17,10 +17,12 @@ from ..errors import MdgpuError, NotSupportedError
 from ..reporting import Reporter
 from ..state import cell_parameters
 from . import log as lmplog
+from .thermo_format import ThermoLayout
 
 VIRIAL_KEYWORDS = ("press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "enthalpy")
 CELL_KEYWORDS = ("cella", "cellb", "cellc", "cellalpha", "cellbeta", "cellgamma")
 ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
+ZERO_KEYWORDS = ("emol", "ebond", "eangle", "edihed", "eimp", "ecoul", "elong")
 TEMP_KEYWORDS = ("temp", "ke", "etotal", "econserve", "enthalpy")
 PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
 # c_ID, c_ID[I], c_ID[I][J] (f_ likewise): LAMMPS's thermo references to computes and fixes
@@ -103,12 +105,39 @@ class LammpsThermo(Reporter):
     """Thermo rows and run messages in LAMMPS's log format (settings: ``sim.thermo_settings``)."""
 
     temp_id, press_id, pe_id = "thermo_temp", "thermo_press", "thermo_pe"
+    # LAMMPS's Error counters (thermo_modify warn): warnings issued, the limit (100; < 0 none
+    # printed, 0 all), the count seen at the last thermo row, "Too many warnings" printed.
+    numwarn, maxwarn, allwarn, warnbefore = 0, 100, 0, False
+    layout = None
+
+    def warning(self, sim, text):
+        self.numwarn += 1
+        if self.maxwarn != 0 and (self.numwarn > self.maxwarn or self.allwarn > self.maxwarn or self.maxwarn < 0):
+            return
+        sim.output.print(f"WARNING: {text}")
+
+    def warn_check(self, sim):
+        """At each thermo row, as LAMMPS's: say once that warnings beyond the limit are dropped."""
+        if self.maxwarn > 0 and not self.warnbefore and self.numwarn > self.maxwarn:
+            self.warnbefore = True
+            sim.output.print(f"WARNING: Too many warnings: {self.numwarn} vs {self.maxwarn}. "
+                             "All future warnings will be suppressed")
+        self.allwarn = self.numwarn
+
+    def keywords(self, sim):
+        """The printed keywords: the layout's (with LAMMPS's added Volume) once a run set it up."""
+        return self.layout.keywords if self.layout is not None else sim.thermo_settings.keywords
+
+    def new_layout(self, sim):
+        box = sim.state.box
+        self.layout = ThermoLayout(sim.thermo_settings, bool(box.changing or box.shrink_wrapped))
+        return self.layout
 
     def needs(self, sim):
         """The Demand of the printed keywords: energy and virial for the built-in keywords
         that read them, every v_ (a variable may read anything), and the demand of each
         compute a keyword invokes (thermo_pe: energy; thermo_press: virial; c_ID: its own)."""
-        kw = sim.thermo_settings.keywords
+        kw = self.keywords(sim)
         energy = any(k in ENERGY_KEYWORDS or k.startswith("v_") for k in kw)
         virial = any(k in VIRIAL_KEYWORDS or k.startswith("v_") for k in kw)
         d = Demand(energy, virial)
@@ -139,7 +168,7 @@ class LammpsThermo(Reporter):
         ctx = ThermoContext(sim, result)
         sim._thermo_ctx = ctx  # v_ variables evaluated now see this step's keywords
         try:
-            out = {k: ctx.value(k) for k in sim.thermo_settings.keywords}
+            out = {k: ctx.value(k) for k in self.keywords(sim)}
         finally:
             sim._thermo_ctx = None
         for k in ("pe", "etotal", "epair", "press", "econserve"):
@@ -151,6 +180,7 @@ class LammpsThermo(Reporter):
     def lost_check(self, sim):
         """LAMMPS's check at every thermo row for atoms lost through non-periodic faces:
         ``thermo_modify lost error`` stops, ``warn`` warns once, ``ignore`` carries on."""
+        self.warn_check(sim)
         seen = getattr(self, "_lost_seen", 0)
         lost = sim.lost_atoms[seen:]
         if not lost:
@@ -168,20 +198,31 @@ class LammpsThermo(Reporter):
             self.warning(sim, counts)
 
     def row(self, sim, result, header=False):
-        kw = sim.thermo_settings.keywords
+        layout = self.layout if self.layout is not None and not header else self.new_layout(sim)
+        kw = layout.keywords
         if header:
             # LAMMPS's line before each thermo header (log parsers key on it), with our memory
             mb = sim.backend.memory_bytes(sim.state) / 1048576.0
             sim.output.print(f"Per MPI rank memory allocation (min/avg/max) = {mb:.4g} | {mb:.4g} | {mb:.4g} Mbytes")
-            sim.output.print(lmplog.thermo_header(kw))
+            text = layout.header()
+            if text is not None:
+                sim.output.print(text)
         self.lost_check(sim)
         sim._last_result = result
         values = self.values(sim, result)
         sim.last = values
         sim._last_output = (sim.step, time.perf_counter())
-        sim.output.print(lmplog.thermo_row(kw, [values[k] for k in kw]))
-        for k in kw:
-            sim._run_rows.setdefault(lmplog.header_name(k), []).append(values[k])
+        # multi's CPU: 0 on a run's first row, as LAMMPS's (its timer starts after set-up)
+        cpu = 0.0 if sim.step == sim._run_start or not sim._loop_t0 else time.perf_counter() - sim._loop_t0
+        sim.output.print(layout.row([values[k] for k in kw], sim.step, cpu))
+        # sim.thermo's columns carry the printed names (thermo_modify colname), as log parsers read them
+        for name, k in zip(layout.names, kw):
+            sim._run_rows.setdefault(name, []).append(values[k])
+
+    def footer(self, sim):
+        text = self.layout.footer() if self.layout is not None else None
+        if text is not None:
+            sim.output.print(text)
 
     def min_start(self, sim, mz):
         from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
@@ -189,10 +230,12 @@ class LammpsThermo(Reporter):
 
     def min_end(self, sim, mz):
         from .min_output import min_end
+        self.footer(sim)
         min_end(sim, mz)
 
     def run_end(self, sim, info):
         sim._computes_live = False  # between runs computes read the (synced) host state
+        self.footer(sim)
         summary = lmplog.run_summary(**info["summary"], units=sim.units)
         sim.output.print(summary if info["post"] else summary.splitlines()[0])
         stats = sim.stats
@@ -266,8 +309,10 @@ class ThermoContext:
         if k in ("epair", "evdwl"):  # LAMMPS adds the tail energy to both
             e = self._energy()
             return self._norm(e + sim.tables.etail / vol)
-        if k == "emol":
+        if k in ZERO_KEYWORDS:
             return 0.0
+        if k == "etail":
+            return self._norm(sim.tables.etail / vol)
         if k == "ecouple":
             return self._norm(sum(f.ecouple() for f in sim.fixes))
         if k == "etotal":

@@ -1,6 +1,8 @@
 """Thermo output and dumps."""
 from __future__ import annotations
 
+import re
+
 from ...errors import MdgpuError, NotSupportedError
 from .. import dump as dumps
 from .. import log as lmplog
@@ -18,27 +20,37 @@ class OutputCommands:
         self.sim.thermo_settings.every = n
 
     def cmd_thermo_style(self, args):
-        _check_args(args, 1, "thermo_style one|custom KEYWORDS")
-        # LAMMPS makes a new Thermo: thermo_modify temp/press go back to thermo's own computes
-        self.sim.reporter.__dict__.pop("temp_id", None)
-        self.sim.reporter.__dict__.pop("press_id", None)
-        if args[0] == "one":
-            self.sim.thermo_settings.keywords = lmplog.ONE
-            return
-        if args[0] != "custom":
-            raise NotSupportedError(f"thermo_style {args[0]} is not supported by mdgpu (one or custom)")
-        _check_args(args, 2, "thermo_style custom KEYWORDS")
-        args = [args[0]] + [k for kw in args[1:] for k in self._expand_thermo_wildcard(kw)]
-        for kw in args[1:]:
-            if kw.startswith("v_"):
-                continue  # checked when evaluated, as LAMMPS (the variable may be defined later)
-            if kw.startswith(("c_", "f_")) and "[*" not in kw and parse_reference(kw) is not None:
-                continue  # checked at the run's set-up, as LAMMPS (the compute may come later)
-            if kw not in lmplog.THERMO_KEYWORDS:
-                if kw.startswith(THERMO_UNSUPPORTED_PREFIX):
-                    raise NotSupportedError(f"thermo keyword {kw} is not supported by mdgpu")
-                raise MdgpuError(f"unknown thermo keyword {kw}")
-        self.sim.thermo_settings.keywords = tuple(args[1:])
+        """thermo_style one|multi|yaml|custom KEYWORDS: LAMMPS makes a new Thermo, so every
+        thermo_modify setting goes back to its default (with LAMMPS's warning if any was set)."""
+        from ..thermo_format import STYLE_KEYWORDS
+        _check_args(args, 1, "thermo_style one|multi|yaml|custom KEYWORDS")
+        style = args[0]
+        if style not in ("one", "multi", "yaml", "custom"):
+            raise MdgpuError(f"Illegal thermo style {style}")
+        if style == "custom":
+            if len(args) == 1:
+                raise MdgpuError("Illegal thermo style custom command")
+            args = [args[0]] + [k for kw in args[1:] for k in self._expand_thermo_wildcard(kw)]
+            for kw in args[1:]:
+                if kw.startswith("v_"):
+                    continue  # checked when evaluated (the variable may be defined later)
+                if kw.startswith(("c_", "f_")) and "[*" not in kw and parse_reference(kw) is not None:
+                    continue  # checked at the run's set-up, as LAMMPS (the compute may come later)
+                if kw not in lmplog.THERMO_KEYWORDS:
+                    if kw.startswith(THERMO_UNSUPPORTED_PREFIX):
+                        raise NotSupportedError(f"thermo keyword {kw} is not supported by mdgpu")
+                    raise MdgpuError(f"unknown thermo keyword {kw}")
+        sim = self.sim
+        ts = sim.thermo_settings
+        if getattr(sim.reporter, "thermo_modified", False):
+            sim.reporter.warning(sim, "New thermo_style command, previous thermo_modify settings will be lost")
+        for name in ("temp_id", "press_id", "thermo_modified", "warnbefore", "_lost_warned"):
+            sim.reporter.__dict__.pop(name, None)
+        ts.keywords = tuple(args[1:]) if style == "custom" else STYLE_KEYWORDS[style]
+        ts.style, ts.line = style, "one" if style == "custom" else style
+        ts.formats, ts.colnames = {}, {}
+        ts.norm, ts.lost = None, "error"
+        self.sim.output.flush_lines = False
 
     def _expand_thermo_wildcard(self, kw):
         """c_ID[*] / f_ID[n*m] as LAMMPS's expand_args: one keyword per entry of the global
@@ -62,36 +74,94 @@ class OutputCommands:
         return [f"{kind}_{rid}[{k}]" for k in range(max(lo, 1), min(hi, n) + 1)]
 
     def cmd_thermo_modify(self, args):
-        _check_args(args, 2, "thermo_modify norm yes|no")
+        """thermo_modify with LAMMPS's keywords (Thermo::modify_params), in order."""
+        from ..thermo_format import check_format, column_index
+        sim = self.sim
+        ts = sim.thermo_settings
+        if not args:
+            raise MdgpuError("Illegal thermo_modify command: missing argument(s)")
+        sim.reporter.thermo_modified = True
+
+        def need(k, n, key):
+            if k + n > len(args):
+                raise MdgpuError(f"Illegal thermo_modify {key} command: missing argument(s)")
         k = 0
         while k < len(args):
             key = args[k]
-            if k + 1 >= len(args):
-                raise MdgpuError(f"missing value for thermo_modify keyword {key}")
+            if key in ("temp", "press", "lost", "lost/bond", "warn", "norm", "flush", "line", "colname", "format"):
+                need(k, 2, key)
             if key == "norm":
-                self.sim.thermo_settings.norm = _yesno(args[k + 1], key)
+                ts.norm = _yesno(args[k + 1], key)
             elif key == "flush":
                 # Every line (so every thermo row) reaches screen and log at once: a kill -9
                 # then loses nothing printed (LAMMPS flushes after each row).
-                self.sim.output.flush_lines = _yesno(args[k + 1], key)
+                sim.output.flush_lines = _yesno(args[k + 1], key)
             elif key == "lost":
                 if args[k + 1] not in ("error", "warn", "ignore"):
                     raise MdgpuError(f"Unknown thermo_modify lost argument: {args[k + 1]}")
-                self.sim.thermo_settings.lost = args[k + 1]
+                ts.lost = args[k + 1]
             elif key in ("temp", "press"):
                 self._thermo_modify_compute(key, args[k + 1])
-            elif key in ("lost/bond", "warn", "line", "format", "every", "colname", "triclinic/general"):
+            elif key == "warn":
+                self._thermo_modify_warn(args[k + 1])
+            elif key == "line":
+                if args[k + 1] not in ("one", "multi", "yaml"):
+                    raise MdgpuError(f"Unknown thermo_modify line argument: {args[k + 1]}")
+                ts.line = args[k + 1]
+            elif key == "colname":
+                if args[k + 1] == "default":
+                    ts.colnames = {}
+                else:
+                    need(k, 3, key)
+                    ts.colnames[str(column_index(args[k + 1], ts.keywords, "colname"))] = args[k + 2]
+                    k += 1
+            elif key == "format":
+                what = args[k + 1]
+                if what == "none":
+                    ts.formats = {}
+                else:
+                    need(k, 3, key)
+                    fmt = args[k + 2]
+                    if what == "int" and re.search(r"%[^%]*d", fmt) is None:
+                        raise MdgpuError("Thermo_modify int format does not contain a d conversion character")
+                    slot = what if what in ("line", "int", "float") else str(column_index(what, ts.keywords, "format"))
+                    for word in (fmt.split() if what == "line" else [fmt]):
+                        check_format(word, what)
+                    ts.formats[slot] = fmt
+                    k += 1
+            elif key == "lost/bond":
+                raise NotSupportedError("thermo_modify keyword lost/bond is not supported by mdgpu (no bonds)")
+            elif key == "triclinic/general":
                 raise NotSupportedError(f"thermo_modify keyword {key} is not supported by mdgpu")
             else:
-                raise MdgpuError(f"unknown thermo_modify keyword {key}")
+                raise MdgpuError(f"Unknown thermo_modify keyword: {key}")
             k += 2
+
+    def _thermo_modify_warn(self, word):
+        """thermo_modify warn N|ignore|always|reset|default: LAMMPS's limit on printed warnings."""
+        rep = self.sim.reporter
+        if word == "ignore":
+            rep.maxwarn = -1
+        elif word == "always":
+            rep.maxwarn = 0
+        elif word == "reset":
+            rep.numwarn, rep.warnbefore = 0, False
+        elif word == "default":
+            rep.numwarn, rep.warnbefore, rep.maxwarn = 0, False, 100
+        else:
+            if re.fullmatch(r"[-+]?\d+", word) is None:
+                raise MdgpuError(f"Expected integer parameter instead of '{word}' in input script or data file")
+            rep.maxwarn = int(word)
 
     def _thermo_modify_compute(self, key, cid):
         """thermo_modify temp|press ID (LAMMPS's Thermo::modify_params): a new temperature
         also becomes the temperature of thermo's pressure compute."""
         from .computes import thermo_computes
         from ..thermo_output import thermo_compute
+        from ..thermo_output import TEMP_KEYWORDS, VIRIAL_KEYWORDS
         sim = self.sim
+        if not any(k in (TEMP_KEYWORDS if key == "temp" else VIRIAL_KEYWORDS) for k in sim.thermo_settings.keywords):
+            raise MdgpuError(f"Thermo style does not use {key}")
         computes = thermo_computes(sim)
         comp = computes.get(cid)
         what = "temperature" if key == "temp" else "pressure"
