@@ -15,6 +15,7 @@ from .. import groupmath
 from . import box_change
 from ..random_mars import _fill_host
 from ..wallmath import wall_terms
+from ..indentmath import indent_host
 
 
 @functools.lru_cache(maxsize=None)
@@ -116,6 +117,11 @@ class HostGroupOps:
         sc[slot + 1] = force on the wall, sc[slot + 2] = atoms on or behind it."""
         _wall_host(state.x, state.f, state.mask, int(bit), int(style), int(dim), float(side), float(coord),
                    coeff.data, float(cutoff), sc.data, int(slot))
+
+    def group_indent(self, state, bit, p, sc, slot):
+        """fix indent (mdgpu.indentmath, parameters ``p``): f += the indenter force;
+        sc[slot] = energy, sc[slot+1:slot+4] = force on the indenter."""
+        indent_host(state.x, state.f, state.mask, int(bit), p.data, sc.data, int(slot))
 
 
 @njit(cache=True)

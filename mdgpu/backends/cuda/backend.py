@@ -27,6 +27,7 @@ from .box_change import REGRID
 from .box_extent import face_codes
 from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, Fix14DeviceOps, program_kernel
+from .indent import IndentDeviceOps
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
@@ -35,7 +36,7 @@ FORCE_PATHS = ("list", "cells")
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
-class CUDABackend(Fix14DeviceOps, Backend):
+class CUDABackend(Fix14DeviceOps, IndentDeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
 

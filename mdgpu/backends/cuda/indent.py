@@ -1,0 +1,68 @@
+"""Device kernel of fix indent (host version: mdgpu.indentmath.indent_host).
+
+Layout: positions and forces (3, N) in the storage dtype; the indenter parameters a float64
+array (mdgpu.indentmath layout); per-atom energy and force on the indenter go to four float64
+rows (N columns) summed on the device by rows_partial + group_final, so a step reads nothing
+back. Arithmetic in float64; the force added is rounded to the storage dtype once.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import cuda, float64
+
+from ...indentmath import indent_atom
+
+_CACHE = {}
+
+
+def make_indent_kernels(prec):
+    key = ("indent", prec.mode)
+    if key in _CACHE:
+        return _CACHE[key]
+    S = prec.store
+    atom = cuda.jit(device=True, inline=True)(indent_atom)
+
+    def indent_force(x, f, mask, bit, n, p, rows):
+        """f += the indenter force; rows 0..3 = energy and minus the force added."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        for r in range(4):
+            rows[r, i] = 0.0
+        if (mask[i] & bit) == 0:
+            return
+        fx, fy, fz, e = atom(p, float64(x[0, i]), float64(x[1, i]), float64(x[2, i]))
+        if e == 0.0 and fx == 0.0 and fy == 0.0 and fz == 0.0:
+            return
+        f[0, i] += S(fx)
+        f[1, i] += S(fy)
+        f[2, i] += S(fz)
+        rows[0, i] = e
+        rows[1, i] = -fx
+        rows[2, i] = -fy
+        rows[3, i] = -fz
+
+    out = {"indent_force": indent_force}
+    _CACHE[key] = out
+    return out
+
+
+def indent_signatures(S, S1, S2, I1, I2, L1, i64):
+    from .groups import cuda_types_f64
+    F1, F2 = cuda_types_f64()
+    return {"indent_force": [(S2, S2, I1, i64, i64, F1, F2)]}
+
+
+class IndentDeviceOps:
+    """The CUDABackend's primitive of fix indent (Backend's host version: host_groups.py)."""
+
+    def group_indent(self, state, bit, p, sc, slot):
+        from .precision import blocks
+        from .reduce import REDUCE_BLOCKS
+        rows = getattr(self, "_indent_rows", None)
+        if rows is None or rows.shape[1] < max(self.n, 1):
+            rows = self._indent_rows = cuda.device_array((4, max(self.n, 1)), dtype=np.float64)
+        self._launch(self.k.indent_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, rows)
+        nb = min(REDUCE_BLOCKS, blocks(self.n))
+        self._launch(self.k.rows_partial, nb, rows, 4, self.n, self.group_partials)
+        self._launch(self.k.group_final, 1, self.group_partials, 4, nb, 1.0, sc.data, int(slot))

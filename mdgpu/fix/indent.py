@@ -1,0 +1,186 @@
+"""``fix ID GROUP indent K sphere|cylinder|plane ... [side in|out] [units lattice|box]``:
+LAMMPS's indenter. An atom overlapping the indenter by dr (< 0) gets the force K dr^2
+pushing it out (sphere: ``x y z R``; cylinder: ``dim c1 c2 R``; plane: ``dim pos lo|hi``),
+after the pair forces (post_force, at set-up and in minimize as LAMMPS's). Any geometric
+value may be an equal-style variable ``v_name``, evaluated every step (units lattice scales
+only the numbers, as LAMMPS). f_ID is the energy sum K/3 |dr|^3 (fix_modify energy yes adds
+it to pe), f_ID[1..3] the force on the indenter.
+
+The parameters (mdgpu.indentmath layout) live on the backend; a moving indenter re-uploads
+its 17 numbers on each step (its variables are evaluated on the host, as the script's are).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import indentmath as im
+from .. import parse
+from ..backends.base import Values
+from ..errors import MdgpuError, NotSupportedError
+from ..styles import fix_style
+from .base import Fix
+
+ILLEGAL = "Illegal fix indent command"
+
+
+def _value(word):
+    """A number, or ("v", name) for an equal-style variable."""
+    if word.startswith("v_"):
+        return ("v", word[2:])
+    return parse.finite(word, "fix indent argument")
+
+
+@fix_style("indent")
+class FixIndent(Fix):
+    in_minimize = True
+    energy_global_flag = True
+    thermo_energy = False
+    scalar_flag = vector_flag = True
+    size_vector = 3
+    extscalar = extvector = True
+    global_freq = 1
+
+    def __init__(self, fix_id, group, bit, k, geom, values, cdim=0, planeside=-1, outside=True, lattice=True):
+        super().__init__(fix_id, group, bit)
+        self.k, self.geom, self.values = float(k), geom, dict(values)
+        self.cdim, self.planeside, self.outside, self.lattice = cdim, planeside, outside, lattice
+        self.sc = Values(np.zeros(4))
+        self.p = None
+
+    @classmethod
+    def from_args(cls, fix_id, group, bit, args):
+        if len(args) < 1:
+            raise MdgpuError(ILLEGAL)
+        if args[0].startswith("v_"):
+            raise NotSupportedError("fix indent with a variable K is not supported by mdgpu")
+        k = parse.finite(args[0], "fix indent K")
+        geom, values, cdim, planeside, outside, lattice = None, {}, 0, -1, True, True
+        i, n = 1, len(args)
+        while i < n:
+            key = args[i]
+            if key == "sphere":
+                if i + 5 > n:
+                    raise MdgpuError(ILLEGAL)
+                values = dict(zip(("x", "y", "z", "r"), (_value(a) for a in args[i + 1:i + 5])))
+                geom = im.SPHERE
+                i += 5
+            elif key == "cylinder":
+                if i + 5 > n:
+                    raise MdgpuError(ILLEGAL)
+                if args[i + 1] not in ("x", "y", "z"):
+                    raise MdgpuError(ILLEGAL)
+                cdim = "xyz".index(args[i + 1])
+                names = [c for c in "xyz" if c != args[i + 1]]
+                values = {names[0]: _value(args[i + 2]), names[1]: _value(args[i + 3]), "r": _value(args[i + 4])}
+                geom = im.CYLINDER
+                i += 5
+            elif key == "plane":
+                if i + 4 > n:
+                    raise MdgpuError(ILLEGAL)
+                if args[i + 1] not in ("x", "y", "z") or args[i + 3] not in ("lo", "hi"):
+                    raise MdgpuError(ILLEGAL)
+                cdim = "xyz".index(args[i + 1])
+                values = {"p": _value(args[i + 2])}
+                planeside = -1 if args[i + 3] == "lo" else 1
+                geom = im.PLANE
+                i += 4
+            elif key == "cone":
+                raise NotSupportedError("fix indent cone is not supported by mdgpu")
+            elif key in ("units", "side"):
+                if i + 2 > n:
+                    raise MdgpuError(ILLEGAL)
+                word = args[i + 1]
+                if key == "units":
+                    if word not in ("box", "lattice"):
+                        raise MdgpuError(ILLEGAL)
+                    lattice = word == "lattice"
+                else:
+                    if word not in ("in", "out"):
+                        raise MdgpuError(ILLEGAL)
+                    outside = word == "out"
+                i += 2
+            else:
+                raise MdgpuError(ILLEGAL)
+        if geom is None:
+            raise MdgpuError(ILLEGAL)
+        return cls(fix_id, group, bit, k, geom, values, cdim, planeside, outside, lattice)
+
+    def at_definition(self, sim, spacing):
+        """LAMMPS scales the numeric geometry by the lattice spacings when the fix is defined
+        (R by the x spacing); variables are taken as they evaluate, in box units."""
+        if sim.state.box.triclinic:
+            raise NotSupportedError("fix indent in a triclinic box is not supported by mdgpu")
+        scale = {"x": 1.0, "y": 1.0, "z": 1.0, "r": 1.0, "p": 1.0}
+        if self.lattice:
+            sx, sy, sz = (float(s) for s in spacing)
+            scale = {"x": sx, "y": sy, "z": sz, "r": sx, "p": (sx, sy, sz)[self.cdim]}
+        self.values = {key: (v if isinstance(v, tuple) else v * scale[key]) for key, v in self.values.items()}
+        self.varflag = any(isinstance(v, tuple) for v in self.values.values())
+
+    def _check_variables(self, sim):
+        for v in self.values.values():
+            if isinstance(v, tuple):
+                vs = sim.variables
+                if vs is None or not vs.exists(v[1]):
+                    raise MdgpuError("Variable name for fix indent does not exist")
+                if not vs.is_equal_style(v[1]):
+                    raise MdgpuError("Variable for fix indent is not equal style")
+
+    def _get(self, sim, key):
+        v = self.values[key]
+        return float(sim.variables.equal(v[1])) if isinstance(v, tuple) else float(v)
+
+    def _params(self, sim):
+        """The indenter now (mdgpu.indentmath layout), its centre remapped into the box."""
+        box = sim.state.box
+        lo = [float(c) for c in box.lo]
+        hi = [float(c) for c in box.hi]
+        per = [bool(c) for c in box.periodic]
+        p = np.zeros(im.NPARAM)
+        p[im.GEOM], p[im.K], p[im.K3] = self.geom, self.k, self.k / 3.0
+        p[im.OUTSIDE] = 1.0 if self.outside else 0.0
+        p[im.CDIM] = self.cdim
+        if self.geom == im.PLANE:
+            p[im.PLANE_POS], p[im.PLANE_SIDE] = self._get(sim, "p"), self.planeside
+        else:
+            ctr = [lo[d] if (self.geom == im.CYLINDER and d == self.cdim) else self._get(sim, "xyz"[d])
+                   for d in range(3)]
+            for d in range(3):  # Domain::remap of the centre
+                if per[d]:
+                    prd = hi[d] - lo[d]
+                    while ctr[d] < lo[d]:
+                        ctr[d] += prd
+                    while ctr[d] >= hi[d]:
+                        ctr[d] -= prd
+                    ctr[d] = max(ctr[d], lo[d])
+            p[im.CTR:im.CTR + 3] = ctr
+            p[im.RADIUS] = self._get(sim, "r")
+        p[im.PRD:im.PRD + 3] = [hi[d] - lo[d] for d in range(3)]
+        p[im.PERIODIC:im.PERIODIC + 3] = [1.0 if c else 0.0 for c in per]
+        return p
+
+    def setup(self, sim):
+        if not hasattr(self, "varflag"):
+            self.at_definition(sim, (1.0, 1.0, 1.0))  # built from Python: no lattice
+        self._check_variables(sim)
+        be = sim.backend
+        self.sc = be.scalars(np.zeros(4))
+        self.pv = be.scalars(self._params(sim))
+        self._moves = self.varflag or getattr(sim.state.box, "changing", False)
+        self._apply(sim)
+
+    def post_force(self, sim):
+        if self._moves:
+            self.pv = sim.backend.scalars(self._params(sim))
+        self._apply(sim)
+
+    def _apply(self, sim):
+        sim.backend.group_indent(sim.state, self.bit, self.pv, self.sc, 0)
+
+    def compute_scalar(self, sim=None):
+        """Energy of the indenter's interaction with the group (energy units)."""
+        return float(self.sc.values()[0])
+
+    def compute_vector(self, i, sim=None):
+        """Component i of the force on the indenter (force units)."""
+        return float(self.sc.values()[1 + i])
