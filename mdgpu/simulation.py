@@ -29,6 +29,7 @@ from .groups import Groups
 from .reporting import OrderTracker, Reporter
 from .state import State
 from .textout import Output
+from .timeout import Timeout
 from .units import LJ
 
 
@@ -150,6 +151,8 @@ class Simulation:
         # A mdgpu.restart.Resume, set when a restart file was read: the next run's set-up
         # continues the saved run instead of starting afresh.
         self.resume = None
+        # LAMMPS's Timer timeout (``timer timeout``, fix halt): checked before each step.
+        self.timeout = Timeout()
 
     @property
     def dt(self) -> float:
@@ -519,6 +522,8 @@ class Simulation:
             raise MdgpuError(f"run start {self.begin_step} is after the first step of the run ({self.step})")
         if self.end_step < last_step:
             raise MdgpuError(f"run stop {self.end_step} is before the last step of the run ({last_step})")
+        if self.timeout.expired():
+            return self  # LAMMPS skips every run once the timeout expired (nothing printed)
         if not any(f.time_integrate for f in self.fixes):
             self.reporter.warning(self, "No fixes with time integration, atoms won't move")
         st = self.state
@@ -530,6 +535,7 @@ class Simulation:
         self.running = True  # LAMMPS's whichflag: fixes' values are read only at their times
         resume, self.resume = self.resume, None
         result = self.setup(resume)
+        self.timeout.init_run()
         self.stats.force_evals += 1
         self.stats.energy_evals += 1
         self._loop_t0 = time.perf_counter()
@@ -560,14 +566,24 @@ class Simulation:
         segments = getattr(self.backend, "segment_runner", None)
         segments = segments(self, last_step, every, callback) if segments is not None else None
         k = shown = 0
+        timeout = self.timeout
+
+        def warn(text):
+            self.reporter.warning(self, text)
         while k < nsteps:
+            if timeout.check(k, warn):
+                nsteps = k  # the run ends here, as LAMMPS's update->nsteps = i
+                break
             resumed = False
             if segments is not None:
                 a, ca = pc(), clock.seconds
-                ran, resumed = segments.advance(nsteps - k)
+                ran, resumed = segments.advance(min(nsteps - k, timeout.steps_to_check(k)))
                 timers["Pair"] += pc() - a - (clock.seconds - ca)
                 k += ran
                 if k == nsteps:
+                    break
+                if ran and not resumed and timeout.check(k, warn):
+                    nsteps = k
                     break
             if bar is not None and k - shown >= tick:
                 bar.update(k - shown)
@@ -630,6 +646,9 @@ class Simulation:
             self.stats.builds, self.stats.dangerous = builds1 - builds0, danger1 - danger0
         cpu_frac = (time.process_time() - cpu0) / loop_time / max(1, self.backend.nthreads) if loop_time > 0 else 1.0
         self.backend.sync_to_host(st)
+        for fix in self.fixes:
+            if hasattr(fix, "post_run"):
+                fix.post_run(self)
         run_table = {k: np.asarray(v) for k, v in self._run_rows.items()}
         self.thermo_runs.append(run_table)
         self._append_thermo(run_table)

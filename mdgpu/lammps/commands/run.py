@@ -6,7 +6,65 @@ from ...parse import BIGINT_MAX, INT_MAX, bigint
 from .common import _check_args, _int, _yesno
 
 
+def _timespec_seconds(spec):
+    """LAMMPS's timespec2seconds: off | SS | MM:SS | HH:MM:SS (fields may be fractional);
+    -1 for off, None when a field is not a number."""
+    if spec in ("off", "unlimited"):
+        return -1.0
+    vals = []
+    for part in spec.split(":")[:3]:
+        try:
+            vals.append(float(part))
+        except ValueError:
+            return None
+    if len(vals) == 3:
+        return (vals[0] * 60.0 + vals[1]) * 60.0 + vals[2]
+    if len(vals) == 2:
+        return vals[0] * 60.0 + vals[1]
+    return vals[0]
+
+
 class RunCommands:
+    _timer_style, _timer_mode = "normal", "nosync"
+
+    def cmd_timer(self, args):
+        """``timer [off|loop|normal|full] [sync|nosync] [timeout T] [every N]``: the timeout
+        is LAMMPS's wall-clock limit (mdgpu.timeout); the styles and modes only change what
+        this message reports (mdgpu's timing breakdown is always the normal one)."""
+        limit = every = None
+        k = 0
+        while k < len(args):
+            key = args[k]
+            if key in ("off", "loop", "normal", "full"):
+                self._timer_style = key
+            elif key in ("sync", "nosync"):
+                self._timer_mode = key
+            elif key in ("timeout", "every"):
+                if k + 1 >= len(args):
+                    raise MdgpuError(f"Illegal timer {key} command: missing argument(s)")
+                k += 1
+                if key == "timeout":
+                    limit = _timespec_seconds(args[k])
+                    if limit is None or (limit < 0 and args[k] not in ("off", "unlimited")):
+                        raise MdgpuError("Illegal timeout time: timeout")
+                else:
+                    try:
+                        every = int(args[k])
+                    except ValueError:
+                        every = 0
+                    if every <= 0:
+                        raise MdgpuError("Illegal timer every frequency: every")
+            else:
+                raise MdgpuError(f"Unknown timer keyword {key}")
+            k += 1
+        t = self.sim.timeout
+        t.set(limit, every)
+        shown = "off"
+        if t.limit >= 0.0:
+            s = int(t.limit)
+            shown = f"{s // 3600:02d}:{s // 60 % 60:02d}:{s % 60:02d}"
+        self.out.print(f"New timer settings: style={self._timer_style}  mode={self._timer_mode}  timeout={shown}")
+
     def cmd_reset_timestep(self, args):
         _check_args(args, 1, "reset_timestep N")
         n = bigint(args[0], "timestep")
