@@ -50,7 +50,7 @@ class FixIndent(Fix):
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
         if len(args) < 1:
-            raise MdgpuError(ILLEGAL)
+            raise MdgpuError(f"{ILLEGAL}: missing argument(s)")
         if args[0].startswith("v_"):
             raise NotSupportedError("fix indent with a variable K is not supported by mdgpu")
         k = parse.finite(args[0], "fix indent K")
@@ -58,27 +58,25 @@ class FixIndent(Fix):
         i, n = 1, len(args)
         while i < n:
             key = args[i]
+            if key in ("sphere", "cylinder", "plane", "units", "side"):
+                if i + {"sphere": 5, "cylinder": 5, "plane": 4}.get(key, 2) > n:
+                    raise MdgpuError(f"Illegal fix indent {key} command: missing argument(s)")
             if key == "sphere":
-                if i + 5 > n:
-                    raise MdgpuError(ILLEGAL)
                 values = dict(zip(("x", "y", "z", "r"), (_value(a) for a in args[i + 1:i + 5])))
                 geom = im.SPHERE
                 i += 5
             elif key == "cylinder":
-                if i + 5 > n:
-                    raise MdgpuError(ILLEGAL)
                 if args[i + 1] not in ("x", "y", "z"):
-                    raise MdgpuError(ILLEGAL)
+                    raise MdgpuError(f"Unknown fix indent cylinder argument: {args[i + 1]}")
                 cdim = "xyz".index(args[i + 1])
                 names = [c for c in "xyz" if c != args[i + 1]]
                 values = {names[0]: _value(args[i + 2]), names[1]: _value(args[i + 3]), "r": _value(args[i + 4])}
                 geom = im.CYLINDER
                 i += 5
             elif key == "plane":
-                if i + 4 > n:
-                    raise MdgpuError(ILLEGAL)
-                if args[i + 1] not in ("x", "y", "z") or args[i + 3] not in ("lo", "hi"):
-                    raise MdgpuError(ILLEGAL)
+                for word, ok in ((args[i + 1], ("x", "y", "z")), (args[i + 3], ("lo", "hi"))):
+                    if word not in ok:
+                        raise MdgpuError(f"Unknown fix indent plane argument: {word}")
                 cdim = "xyz".index(args[i + 1])
                 values = {"p": _value(args[i + 2])}
                 planeside = -1 if args[i + 3] == "lo" else 1
@@ -87,20 +85,16 @@ class FixIndent(Fix):
             elif key == "cone":
                 raise NotSupportedError("fix indent cone is not supported by mdgpu")
             elif key in ("units", "side"):
-                if i + 2 > n:
-                    raise MdgpuError(ILLEGAL)
                 word = args[i + 1]
+                if word not in (("box", "lattice") if key == "units" else ("in", "out")):
+                    raise MdgpuError(f"Unknown fix indent {key} argument: {word}")
                 if key == "units":
-                    if word not in ("box", "lattice"):
-                        raise MdgpuError(ILLEGAL)
                     lattice = word == "lattice"
                 else:
-                    if word not in ("in", "out"):
-                        raise MdgpuError(ILLEGAL)
                     outside = word == "out"
                 i += 2
             else:
-                raise MdgpuError(ILLEGAL)
+                raise MdgpuError(f"Unknown fix indent argument: {key}")
         if geom is None:
             raise MdgpuError(ILLEGAL)
         return cls(fix_id, group, bit, k, geom, values, cdim, planeside, outside, lattice)
@@ -122,9 +116,9 @@ class FixIndent(Fix):
             if isinstance(v, tuple):
                 vs = sim.variables
                 if vs is None or not vs.exists(v[1]):
-                    raise MdgpuError("Variable name for fix indent does not exist")
+                    raise MdgpuError(f"Variable {v[1]} for fix indent does not exist")
                 if not vs.is_equal_style(v[1]):
-                    raise MdgpuError("Variable for fix indent is not equal style")
+                    raise MdgpuError(f"Variable {v[1]} for fix indent is invalid style")
 
     def _get(self, sim, key):
         v = self.values[key]
