@@ -8,6 +8,8 @@ import re
 
 import pytest
 
+import mdgpu
+
 from conftest import INPUTS, lammps_run, mdgpu_run, script_error, write
 from test_lammps_agreement import _thermo_rows
 
@@ -20,7 +22,8 @@ def _rows_both(tmp_path, text):
     return _thermo_rows(open(lmp_log).read()), _thermo_rows(ours.read_text()), ours.read_text()
 
 
-@pytest.mark.parametrize("name", ["in.indent", "in.indent_3d", "in.press_berendsen", "in.press_berendsen_aniso"])
+@pytest.mark.parametrize("name", ["in.indent", "in.indent_3d", "in.press_berendsen", "in.press_berendsen_aniso",
+                                  "in.wall_region", "in.wall_region_block"])
 def test_first_100_rows_equal_lammps(tmp_path, name):
     text = open(os.path.join(INPUTS, name)).read()
     ref, ours, _ = _rows_both(tmp_path, text)
@@ -121,12 +124,30 @@ create_atoms 1 box
 mass 1 1.0
 variable s string hello
 variable t equal temp
+region r sphere 2 2 2 2.0
 pair_style lj/cut 2.5
 pair_coeff 1 1 1.0 1.0 2.5
 fix 1 all nve
 {fix}
 run 0
 """
+
+
+def test_wall_region_leak_is_lammps_error_at_the_same_step(tmp_path):
+    """Soft harmonic walls let a hot atom through: LAMMPS's error, on the same step."""
+    text = open(os.path.join(INPUTS, "in.wall_region_block")).read()
+    text = text.replace("create 1.5", "create 3.0").replace("harmonic 50.0", "harmonic 5.0")
+    lmp_log = str(tmp_path / "log.lammps")
+    with pytest.raises(Exception):
+        lammps_run(text, log=lmp_log)
+    ours = tmp_path / "log.mdgpu"
+    with pytest.raises(mdgpu.MdgpuError) as err:
+        mdgpu_run(tmp_path, text, log=str(ours))
+    assert str(err.value).endswith("Particle outside surface of region used in fix wall/region")
+    def rows(log):  # the rows printed before the error
+        return [r for r in _thermo_rows(log) if re.match(r"\s+\d", r)]
+    theirs = rows(open(lmp_log).read())
+    assert len(theirs) > 2 and rows(ours.read_text()) == theirs
 
 
 @pytest.mark.parametrize("boundary,fix", [
@@ -146,6 +167,12 @@ run 0
     ("", "fix 2 all halt 3 v_s < 1"),
     ("", "fix 2 all halt 3 v_t < 1 error bad"),
     ("", "fix 2 all halt 3 v_t < 1 bogus 1"),
+    ("", "fix 2 all wall/region nope lj93 1 1 2.5"),
+    ("", "fix 2 all wall/region r bogus 1 1 2.5"),
+    ("", "fix 2 all wall/region r lj93 1 1 0"),
+    ("", "fix 2 all wall/region r lj93 1 1"),
+    ("", "fix 2 all wall/region r lj93 1 1 2.5 7"),
+    ("", "fix 2 all wall/region r lj93 1 1 0.5"),
     ("", "timer bogus"),
     ("", "timer every -1"),
     ("", "timer timeout abc"),

@@ -16,6 +16,7 @@ from . import box_change
 from ..random_mars import _fill_host
 from ..wallmath import wall_terms
 from ..indentmath import indent_host
+from ..regionwall import region_wall_host
 
 
 @functools.lru_cache(maxsize=None)
@@ -122,6 +123,11 @@ class HostGroupOps:
         """fix indent (mdgpu.indentmath, parameters ``p``): f += the indenter force;
         sc[slot] = energy, sc[slot+1:slot+4] = force on the indenter."""
         indent_host(state.x, state.f, state.mask, int(bit), p.data, sc.data, int(slot))
+
+    def group_region_wall(self, state, bit, q, sc, slot):
+        """fix wall/region (mdgpu.regionwall, parameters ``q``): f += the wall force; sc[slot]
+        = energy, sc[slot+1:slot+4] = force on the wall, sc[slot+4] = atoms outside."""
+        region_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
 
 
 @njit(cache=True)

@@ -28,6 +28,7 @@ from .box_extent import face_codes
 from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, Fix14DeviceOps, program_kernel
 from .indent import IndentDeviceOps
+from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
@@ -36,7 +37,7 @@ FORCE_PATHS = ("list", "cells")
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
-class CUDABackend(Fix14DeviceOps, IndentDeviceOps, Backend):
+class CUDABackend(Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
 

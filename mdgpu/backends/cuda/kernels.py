@@ -13,7 +13,7 @@ from numba import cuda, from_dtype, types
 
 from . import box_change, box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
-from . import indent
+from . import indent, region_wall
 
 i32, i64 = types.int32, types.int64
 
@@ -37,7 +37,8 @@ def _signatures(prec):
     pair_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     pair_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64),
-             **indent.indent_signatures(S, S1, S2, I1, I2, L1, i64)}
+             **indent.indent_signatures(S, S1, S2, I1, I2, L1, i64),
+             **region_wall.region_wall_signatures(S, S1, S2, I1, I2, L1, i64)}
     return {
         **group,
         "fill_int": [(*ctl, I1, i64, i64)],
@@ -121,6 +122,7 @@ def pyfuncs(prec, pair=None) -> dict:
     f.update(groups.make_group_kernels(prec))
     f.update(groups.make_fix14_kernels(prec))
     f.update(indent.make_indent_kernels(prec))
+    f.update(region_wall.make_region_wall_kernels(prec))
     return f
 
 

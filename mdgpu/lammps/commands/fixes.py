@@ -21,6 +21,7 @@ class FixCommands:
                 raise NotSupportedError(f"fix style {style} is not supported by mdgpu")
             raise MdgpuError(f"unknown fix style {style}")
         bit = self._group(group)
+        self.sim.regions = self.regions  # fix wall/region finds its region here
         fix = cls.from_args(fid, group, bit, args[3:])
         # fix print / ave/* file F: never a file the script read (checked before it opens)
         out = getattr(fix, "file", None) or getattr(fix, "path", None)
