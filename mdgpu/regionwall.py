@@ -82,6 +82,8 @@ def region_wall_atom(q, x0, x1, x2):
 
 
 register_jitable(region_wall_atom)
+# the plain helpers the device version binds to device functions (dependency order)
+region_wall_atom.device_calls = (wall_terms, _contact)
 
 
 @njit(cache=True)

@@ -51,9 +51,7 @@ class FixIndent(Fix):
     def from_args(cls, fix_id, group, bit, args):
         if len(args) < 1:
             raise MdgpuError(f"{ILLEGAL}: missing argument(s)")
-        if args[0].startswith("v_"):
-            raise NotSupportedError("fix indent with a variable K is not supported by mdgpu")
-        k = parse.finite(args[0], "fix indent K")
+        k = parse.number(args[0])  # a number, as LAMMPS (no variable K)
         geom, values, cdim, planeside, outside, lattice = None, {}, 0, -1, True, True
         i, n = 1, len(args)
         while i < n:

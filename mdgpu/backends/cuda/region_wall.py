@@ -21,7 +21,9 @@ def make_region_wall_kernels(prec):
     if key in _CACHE:
         return _CACHE[key]
     S = prec.store
-    atom = cuda.jit(device=True, inline=True)(region_wall_atom)
+    from .groups import with_device_calls
+    # the helpers it calls are inlined device functions (compile_ptx has no GPU context)
+    atom = cuda.jit(device=True, inline=True)(with_device_calls(region_wall_atom))
 
     def region_wall_force(x, f, mask, bit, n, q, rows):
         """f += the region wall force; rows 0..4 = energy, minus the force added, outside flag."""
