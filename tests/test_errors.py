@@ -52,15 +52,14 @@ def test_acceptance_errors_on_the_command_line(tmp_path, case):
 
 
 ERRORS = [
-    ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
+    ("fix 2 all nvt/asphere temp 1 1 0.1\n", "fix", "fix style nvt/asphere is not supported by mdgpu"),
     ("fix 2 all bogus\n", "fix", "unknown fix style bogus"),
     ("fix 2 mobile nve\n", "fix", "could not find group ID mobile"),
     ("compute 1 all temp/drude\n", "compute", "compute style temp/drude is not supported by mdgpu"),
     ("pair_style lj/cut/coul/long 2.5\n", "pair_style", "pair_style lj/cut/coul/long is not supported by mdgpu (supported: lj/cut, lj/smooth/linear, soft)"),
     ("pair_style eam/alloy/omp\n", "pair_style", "pair_style eam/alloy/omp is not supported by mdgpu (supported: lj/cut, lj/smooth/linear, soft)"),
     ("pair_style lj/bogus 2.5\n", "pair_style", "unknown pair style lj/bogus"),
-    ("fix 2 all nvt/sllod temp 1 1 0.1\n", "fix", "fix style nvt/sllod is not supported by mdgpu"),
-    ("fix 3 all deform 1 x scale 1.1\n", "fix", "fix style deform is not supported by mdgpu"),
+    ("fix 3 all rigid/nve single\n", "fix", "fix style rigid/nve is not supported by mdgpu"),
     ("pair_coeff 2 2 1.0 1.0\n", "pair_coeff", "atom type 2 is out of range 1-1"),
     ("pair_coeff 1 1 1.0 abc\n", "pair_coeff", "Expected floating point parameter instead of 'abc' in input script or data file"),
     ("pair_coeff 1 1 1.0 nan\n", "pair_coeff", "Expected floating point parameter instead of 'nan' in input script or data file"),
@@ -103,8 +102,9 @@ def test_a_box_too_large_for_neighbour_bins_is_refused(tmp_path):
         fix 1 all nve
         run 1
         """)
-    assert script_error(path) == (f"{path}:10: run: step 0: domain too large for neighbor bins: the box "
-                                  "(10 x 1e+30 x 10) is too large for the neighbour cutoff 2.8")
+    # refused at set-up, before any allocation (mdgpu/memory.py), with LAMMPS's bin limit
+    assert script_error(path) == (f"{path}:10: run: Too many neighbor bins: 7.14e+31 for the box "
+                                  "(10 x 1e+30 x 10) and neighbour cutoff 2.8 (LAMMPS's limit 2147483647)")
 
 
 def test_region_too_large_for_lattice_creation_is_refused(tmp_path):

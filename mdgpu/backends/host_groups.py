@@ -15,6 +15,8 @@ from .. import groupmath
 from . import box_change
 from ..random_mars import _fill_host
 from ..wallmath import wall_terms
+from ..indentmath import indent_host
+from ..regionwall import region_wall_host
 
 
 @functools.lru_cache(maxsize=None)
@@ -164,6 +166,16 @@ class HostGroupOps:
         d = state.unwrapped()[sel] - sc.data[shift_slot:shift_slot + 3] - xorig.data.reshape(-1, 3)[state.ids[sel]]
         d2 = d * d
         sc.data[slot:slot + 4] = (d2[:, 0].sum(), d2[:, 1].sum(), d2[:, 2].sum(), d2.sum(axis=1).sum())
+
+    def group_indent(self, state, bit, p, sc, slot):
+        """fix indent (mdgpu.indentmath, parameters ``p``): f += the indenter force;
+        sc[slot] = energy, sc[slot+1:slot+4] = force on the indenter."""
+        indent_host(state.x, state.f, state.mask, int(bit), p.data, sc.data, int(slot))
+
+    def group_region_wall(self, state, bit, q, sc, slot):
+        """fix wall/region (mdgpu.regionwall, parameters ``q``): f += the wall force; sc[slot]
+        = energy, sc[slot+1:slot+4] = force on the wall, sc[slot+4] = atoms outside."""
+        region_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
 
 
 @njit(cache=True)

@@ -27,6 +27,8 @@ from .box_change import REGRID
 from .box_extent import face_codes
 from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, DevCompDeviceOps, Fix14DeviceOps, program_kernel
+from .indent import IndentDeviceOps
+from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
 from .precision import BLOCK, PRECISION, blocks
@@ -41,7 +43,7 @@ GROW = 1.15
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
-class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, Backend):
+class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
     remaps_velocity = False  # the device wrap does not apply fix deform remap v yet
