@@ -59,6 +59,10 @@ class IndentDeviceOps:
     def group_indent(self, state, bit, p, sc, slot):
         from .precision import blocks
         from .reduce import REDUCE_BLOCKS
+        if getattr(self, "_shifted", False):  # its geometry is in absolute coordinates
+            from ...errors import NotSupportedError
+            raise NotSupportedError("fix indent in single precision is not supported on the cuda backend yet "
+                                    "(its positions are relative to the box origin): use --precision mixed")
         rows = getattr(self, "_indent_rows", None)
         if rows is None or rows.shape[1] < max(self.n, 1):
             rows = self._indent_rows = cuda.device_array((4, max(self.n, 1)), dtype=np.float64)

@@ -61,6 +61,10 @@ class RegionWallDeviceOps:
     def group_region_wall(self, state, bit, q, sc, slot):
         from .precision import blocks
         from .reduce import REDUCE_BLOCKS
+        if getattr(self, "_shifted", False):  # its geometry is in absolute coordinates
+            from ...errors import NotSupportedError
+            raise NotSupportedError("fix wall/region in single precision is not supported on the cuda backend yet "
+                                    "(its positions are relative to the box origin): use --precision mixed")
         rows = getattr(self, "_region_wall_rows", None)
         if rows is None or rows.shape[1] < max(self.n, 1):
             rows = self._region_wall_rows = cuda.device_array((NROWS, max(self.n, 1)), dtype=np.float64)
