@@ -437,7 +437,8 @@ def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, n
 
 
 def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
-    """in.lj-like settings (every 20 check no): a step without a build launches 4 kernels."""
+    """in.lj-like settings (every 20 check no): a step without a build launches 3 kernels
+    (integrate, forces, integrate: the host knows no rebuild can happen, so no decision kernel)."""
     import mdgpu
     from mdgpu import simulation
     path = tmp_path / "in.fix"
@@ -450,7 +451,7 @@ def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
         return orig(self, step, last_step)
     monkeypatch.setattr(simulation.Simulation, "_thermo_due", due)
     mdgpu.Simulation.from_lammps(str(path), backend="cuda").close()
-    assert set(np.diff(seen)) == {4}
+    assert set(np.diff(seen)) == {3}
 
 
 def test_group_set_and_rotation_primitives_equal_host():

@@ -7,6 +7,11 @@ decision, the rebuild and list-overflow handling stay on the device, and the hos
 build counts and any list growth at the next sync (thermo / dump steps). The host-driven
 path (``moved_too_far`` + ``build_neighbors``) also works, at one small read-back per check.
 
+Launches (``launch``): "numba" calls numba's dispatcher per launch; "prepared" packs each
+(kernel, arguments) once and launches through the driver API (``prepared.py``); "auto" (the
+default) takes prepared where it can run (a GPU) and falls back to numba for good on its
+first failure (``launch_path`` / ``launch_fallback`` say which ran and why).
+
 Options: ``sort`` (``cell_list.VARIANTS``), ``force_path`` "list" (stored full list) or
 "cells" (no list: each force evaluation walks the cell stencil), ``reorder_every`` (reorder
 atoms into cell order every that many builds; 0 = never).
@@ -21,6 +26,7 @@ from numba import cuda
 from ...errors import MdgpuError, NotSupportedError
 from ..base import Backend, ForceResult, Values
 from . import control as C
+from . import prepared
 from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
 from .box_change import REGRID
@@ -32,6 +38,8 @@ from .precision import BLOCK, PRECISION, blocks
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
+# auto: prepared launches where the driver API is usable (a GPU; never the simulator), else numba
+LAUNCH_PATHS = ("auto", "numba", "prepared")
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
@@ -40,27 +48,52 @@ class CUDABackend(Fix14DeviceOps, Backend):
     decides_rebuild_on_device = True
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
-                 reorder_every=10):
+                 reorder_every=10, launch="auto"):
         super().__init__(precision, threads)
+        if launch not in LAUNCH_PATHS:
+            raise MdgpuError(f"unknown launch path {launch!r}; choose from {', '.join(LAUNCH_PATHS)}")
+        self.launch_mode = launch
+        self._prepared = None
+        self.launch_path, self.launch_fallback = "numba", None
         self.triclinic = False
         if sort not in VARIANTS:
             raise MdgpuError(f"unknown cell sort {sort!r}; choose from {', '.join(VARIANTS)}")
         if force_path not in FORCE_PATHS:
             raise MdgpuError(f"unknown force path {force_path!r}; choose from {', '.join(FORCE_PATHS)}")
         self.prec = PRECISION[precision]
+        if launch == "prepared" or (launch == "auto" and prepared.enabled()):
+            self._prepared = prepared.PreparedLaunches()
+            self.launch_path = "prepared"
         self.k = Kernels(self.prec)
         self.sort = sort
         self.force_path = force_path
         self.reorder_every = int(reorder_every)
         self.launches = 0
+        self.launch_log = None  # a list to record every launch in
         self._programs = {}
         self.list_growths = 0
         self.n = 0
 
     # --- helpers ---------------------------------------------------------------------------
     def _launch(self, kernel, nblocks, *args):
-        kernel[nblocks, BLOCK](*args)
+        if self._prepared is None:
+            kernel[nblocks, BLOCK](*args)
+        else:
+            self._launch_prepared(kernel, nblocks, args)
         self.launches += 1
+        if self.launch_log is not None:  # (kernel name, arguments) per launch, for the launch tests
+            self.launch_log.append((kernel.py_func.__name__, len(args)))
+
+    def _launch_prepared(self, kernel, nblocks, args):
+        try:
+            self._prepared.launch(kernel, nblocks, args)
+        except Exception as e:
+            if self.launch_mode == "prepared":
+                raise
+            # auto: numba's dispatcher from now on (it launches the same bytes, slower)
+            self._prepared = None
+            self.launch_path, self.launch_fallback = "numba", f"{type(e).__name__}: {e}"
+            kernel[nblocks, BLOCK](*args)
 
     def _grid_args(self):
         return self.grid.int_params()
@@ -152,7 +185,9 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self._host_builds = 0
         self._sort_requested = False
         self._built = False
-        self._host_ago = 0
+        self._ago = self._gated_ago = 0  # LAMMPS's ago, as the device's ctl[AGO]
+        self._builds = 0  # ctl[BUILDS]: the reorder schedule counts every build
+        self.gated = False
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
@@ -236,32 +271,69 @@ class CUDABackend(Fix14DeviceOps, Backend):
         if self._sort_requested:
             reorder, self._sort_requested = 1, False
         self._launch(self.k.request_build, 1, self.ctl, reorder)
-        self._host_ago = 0
+        self._builds += 1
+        self._ago = self._gated_ago = 0
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         if self._grow_if_overflowed(self._read_control()):
             self._enqueue_list(C.ALWAYS)
 
     def neighbor_step(self, state, every, delay, check, half_skin):
-        """LAMMPS's every/delay/check decision and the rebuild, both on the device."""
+        """LAMMPS's every/delay/check decision, scheduled on the host: the host keeps LAMMPS's
+        ``ago`` (the same counter the device kept), so a step that cannot rebuild launches
+        nothing; with check yes, a step that may rebuild reads the MOVED flag (one small
+        read-back) and enqueues the rebuild only when it is raised. ``self.gated`` (set by
+        graph capture, where nothing may be read back) keeps the whole decision on the device
+        (``decide`` + gated rebuild launches every check step)."""
         if not self._built:
             self.build_neighbors(state)
             return True
+        if self.gated:
+            return self._neighbor_step_gated(state, every, delay, check, half_skin)
+        self._ago += 1
+        ago = self._ago
+        if ago < delay or ago % every != 0:
+            return None
+        dangerous = 0
+        if check:
+            if self.box_change:
+                # LAMMPS's trigger shrinks with the box motion since the last build: recheck
+                # here, after the fix's second remap (the fused check came before it)
+                self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
+                self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                             self.hi, self.box_hold, 2.0 * float(half_skin))
+            h = self._read_control()
+            if not h[C.FORCE_BUILD]:  # (a build request written into the block, as decide honours)
+                if not h[C.MOVED]:
+                    return None
+                dangerous = int(ago == max(every, delay))
+        self._builds += 1
+        reorder = int(self.reorder_every > 0 and self._builds % self.reorder_every == 0)
+        self._launch(self.k.open_build, 1, self.ctl, reorder, dangerous)
+        self._ago = 0
+        self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
+        return None
+
+    def _neighbor_step_gated(self, state, every, delay, check, half_skin):
+        """The decision on the device, for a captured graph: ``decide`` opens the gate and
+        every rebuild launch checks it. The host mirror of ago/builds cannot follow (check
+        yes), so it is reloaded from the device when the graph segment ends."""
         if self.box_change and check:
-            # LAMMPS's trigger shrinks with the box motion since the last build: recheck here,
-            # after the fix's second remap (the fused check in initial_integrate came before it)
             self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
             self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
                          self.box_hold, 2.0 * float(half_skin))
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
-        # With check no the schedule is known on the host (every/delay from the last build;
-        # the host never sets FORCE_BUILD): the gated build launches are enqueued only on the
-        # steps where ``decide`` opens the gate.
-        self._host_ago += 1
-        if check or (self._host_ago >= delay and self._host_ago % every == 0):
+        self._gated_ago += 1
+        if check or (self._gated_ago >= delay and self._gated_ago % every == 0):
             self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
             if not check:
-                self._host_ago = 0
+                self._gated_ago = 0
         return None
+
+    def resync_schedule(self):
+        """Reload the host's ago / build count from the control block (after device-gated steps)."""
+        h = self._read_control()
+        self._ago, self._builds = int(h[C.AGO]), int(h[C.BUILDS])
+        self._gated_ago = self._ago
 
     def count_lost(self, state) -> int:
         """Atoms now beyond a fixed face (one small read-back; called before host-driven builds)."""
@@ -362,6 +434,8 @@ class CUDABackend(Fix14DeviceOps, Backend):
             kern = self._programs[program] = cuda.jit(program_kernel(program))
         kern[1, 1](sc.data, float(a), float(b))
         self.launches += 1
+        if self.launch_log is not None:
+            self.launch_log.append(("scalar_program", 3))
 
     def group_scale_v(self, state, bit, sc, slot):
         self._launch(self.k.group_scale, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))

@@ -62,3 +62,18 @@ def request_build(ctl, reorder):
     ctl[AGO] = 0
     ctl[BUILDS] += 1
     ctl[MOVED] = 0
+
+
+def open_build(ctl, reorder, dangerous):
+    """One thread: open the build gate for a build the host scheduled (``neighbor_step``):
+    the host knows every/delay (and, with check yes, has read MOVED), so non-build steps
+    launch nothing; ``dangerous`` 1 counts LAMMPS's dangerous build."""
+    if cuda.grid(1) != 0:
+        return
+    ctl[GATE_BUILD] = 1
+    ctl[GATE_REORDER] = reorder
+    ctl[AGO] = 0
+    ctl[BUILDS] += 1
+    ctl[DANGEROUS] += dangerous
+    ctl[MOVED] = 0
+    ctl[FORCE_BUILD] = 0

@@ -1,0 +1,99 @@
+"""Launches per step of the cuda backend under the CUDA simulator (run by
+test_cuda_simulator.py): a step that cannot rebuild launches only what it needs (the host
+schedules rebuilds from every/delay and, with check yes, one MOVED read per check step), and
+that host schedule builds on exactly the steps the device-side decision did. 32 atoms."""
+import os
+
+import numpy as np
+import pytest
+
+if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
+    pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
+
+import mdgpu  # noqa: E402
+from cuda_helpers import copy_state, fcc, lj_params, make_state  # noqa: E402
+from mdgpu.backends.cuda import CUDABackend  # noqa: E402
+
+BASE = """units lj
+lattice fcc 0.8442
+region box block 0 2 0 2 0 2
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.44 87287 loop geom
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neighbor 0.3 bin
+neigh_modify delay 0 every {every} check {check}
+{fix}
+thermo 100
+"""
+FIXES = {"nve": "fix 1 all nve", "langevin": "fix 1 all nve\nfix 2 all langevin 1.44 1.44 0.5 48279",
+         "nvt": "fix 1 all nvt temp 1.44 1.44 0.5"}
+# target launches on a step that does not rebuild and prints nothing (issue 17)
+TARGET = {"nve": 4, "langevin": 6, "nvt": 6}
+
+
+def step_launches(fix, every, check, steps=6):
+    """[(kernel, arguments) launched] per step of a short run but its last, and whether the
+    step rebuilt."""
+    sim = mdgpu.Simulation.from_string(BASE.format(every=every, check=check, fix=FIXES[fix]), backend="cuda")
+    be = sim.backend
+    be.launch_log = []
+    rows = []
+
+    def cb(s):
+        rows.append((list(be.launch_log), be._builds))
+        be.launch_log.clear()
+    sim.run(steps, every=1, callback=cb)
+    out = [(log, b1 != b0) for (_, b0), (log, b1) in zip(rows, rows[1:])]
+    sim.close()
+    return out[:-1]  # the run's last step prints thermo (energy, virial, temperature)
+
+
+@pytest.mark.parametrize("fix", ["nve", pytest.param("langevin"), pytest.param(
+    "nvt", marks=pytest.mark.xfail(strict=True, reason="fix nvt issues 9 launches a step (nh.py's scalar "
+                                                       "programs and two-pass group sums): not yet fused"))])
+@pytest.mark.parametrize("every,check", [(1, "yes"), (20, "no")])
+def test_launches_per_non_rebuild_step(fix, every, check):
+    steps = step_launches(fix, every, check)
+    quiet = [log for log, rebuilt in steps if not rebuilt]
+    assert quiet, "every step rebuilt"
+    for log in quiet:
+        print(fix, every, check, len(log), "launches:", ", ".join(f"{k}({n} args)" for k, n in log))
+        assert len(log) <= TARGET[fix], log
+
+
+def test_host_schedule_builds_where_the_device_decided():
+    """every 2 delay 4 check yes, then every 3 check no: the host-scheduled rebuilds (no
+    launch on steps that cannot rebuild) give the same positions and build / dangerous counts
+    as the device-gated decision (the previous path, kept for graph capture)."""
+    rng = np.random.default_rng(5)
+    L = 2 * 1.6796
+    x = np.mod(fcc((2, 2, 2), 1.6796, 0.0, rng), L)
+    st0 = make_state([L] * 3, x, np.ones(len(x), dtype=int), 1, masses=[1.0])
+    st0.v = rng.normal(0, 2.0, x.shape)  # hot: several builds in 16 steps
+    params = lj_params(1)
+    for every, delay, check in ((2, 4, True), (3, 0, False)):
+        res = []
+        for gated in (False, True):
+            st = copy_state(st0)
+            be = CUDABackend("double", reorder_every=2)
+            be.attach(st, params.tables(), 0.3)
+            be.build_neighbors(st)
+            be.compute_forces(st, False, False)
+            be.gated = gated
+            launches = 0
+            for _ in range(16):
+                be.initial_integrate(st, 0.005, 0.0025)
+                l0 = be.launches
+                be.neighbor_step(st, every, delay, check, 0.15)
+                launches += be.launches - l0
+                be.compute_forces(st, False, False)
+                be.final_integrate(st, 0.0025)
+            be.sync_to_host(st)
+            res.append((st.unwrapped()[np.argsort(st.ids)], be.neighbor_stats(), launches))
+        (x_host, stats_host, n_host), (x_dev, stats_dev, n_dev) = res
+        assert stats_host == stats_dev and stats_host[0] > 2, (stats_host, stats_dev)
+        np.testing.assert_array_equal(x_host, x_dev)
+        assert n_host < n_dev  # the host schedule skipped the decide / gated launches
