@@ -35,6 +35,7 @@ from .grid import DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, Fix14DeviceOps, program_kernel
 from .kernels import Kernels
 from .precision import BLOCK, PRECISION, blocks
+from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
@@ -97,6 +98,11 @@ class CUDABackend(Fix14DeviceOps, Backend):
 
     def _grid_args(self):
         return self.grid.int_params()
+
+    def _geom_record(self):
+        """The pair / list kernels' geometry record (records.py), current with the grid and stride."""
+        g = self.grid
+        return self.geom.get(self.n, self.stride, g.bits, g.int_params(), g.smax)
 
     def _vec(self, a, dtype):
         """Host (N, 3) -> device (3, N)."""
@@ -166,6 +172,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
                      cuda.to_device(np.ascontiguousarray(tables.cutsq, dtype=P)))
         self.k.set_pair(tables.evaluate, tables.params)
         self.ctl = cuda.to_device(C.new_control())
+        self.geom = GeomRecord()
         self.cell_of = cuda.device_array(nn, dtype=np.int32)
         self.xhold = cuda.to_device(np.zeros((3, nn), dtype=S))
         self.cells = CellList(self._launch, self.k, n, g.ncells, self.sort)
@@ -237,11 +244,10 @@ class CUDABackend(Fix14DeviceOps, Backend):
     def _enqueue_list(self, gate):
         if self.force_path != "list":
             return
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
         c = self.cells
         self._launch(self.k.build_full_list, blocks(self.n), self.ctl, gate, self.x, self.types, self.cell_of,
-                     self.n, c.cell_start, c.cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                     self.grid.smax, self.grid.bits, self.shifts, self.cutneighsq, self.stride, self.nbr, self.count)
+                     self._geom_record(), c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr,
+                     self.count)
 
     def _read_control(self):
         return self.ctl.copy_to_host()
@@ -361,16 +367,16 @@ class CUDABackend(Fix14DeviceOps, Backend):
         # to the host, on the steps that demand them.
         ev = bool(energy or virial or peratom)
         n, k, c = self.n, self.k, self.cells
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
-        cells = (self.cell_of, c.cell_start, c.cell_atoms,
-                 ncx, ncy, ncz, rx, ry, rz, px, py, pz, self.grid.smax)
+        geom = self._geom_record()
+        cells = (self.cell_of, c.cell_start, c.cell_atoms)
         if self.force_path == "list":
             kern = k.pair_list_ev if ev else k.pair_list
-            self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.nbr, self.count, self.stride, self.grid.bits,
-                         self.shifts, *self.coef, *cells, self.f, self.evatom)
+            self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.nbr, self.count, self.shifts,
+                         *self.coef, *cells, self.f, self.evatom)
         else:
             kern = k.pair_cells_ev if ev else k.pair_cells
-            self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.shifts, *self.coef, *cells, self.f, self.evatom)
+            self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.shifts, *self.coef, *cells,
+                         self.f, self.evatom)
         if not ev:
             # No read-back on force-only steps: finiteness is reported on the next energy step
             # (the device flag is sticky), not every step as the host backends do.

@@ -33,8 +33,9 @@ def _signatures(prec):
     grid9 = (i64,) * 9  # ncx ncy ncz rx ry rz px py pz
     tables = (arr(P, 3), P2)  # coeff (T+1, T+1, ncoeff), cutsq
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
-    pair_list = (I1, S2, I1, i64, I2, I1, i64, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
-    pair_cells = (I1, S2, I1, i64, S2, *tables, *cells, *grid9, i64, A2, A2)
+    geom = L1  # records.py: sizes and the cell grid
+    pair_list = (I1, S2, I1, geom, I2, I1, S2, *tables, *cells, A2, A2)
+    pair_cells = (I1, S2, I1, geom, S2, *tables, *cells, A2, A2)
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64)}
     return {
         **group,
@@ -58,7 +59,7 @@ def _signatures(prec):
         "cell_bounds": [(*ctl, I1, i64, i64, I1)],
         "gather_atoms": [(*ctl, I1, i64, S2, S2, I2, I1, L1, I1, I1, S2, S2, I2, I1, L1, I1, I1)],
         "scatter_back": [(*ctl, i64, S2, S2, I2, I1, L1, I1, I1, S2, S2, I2, I1, L1, I1, I1, I1)],
-        "build_full_list": [(*ctl, S2, I1, I1, i64, I1, I1, *grid9, i64, i64, S2, S2, i64, I2, I1)],
+        "build_full_list": [(*ctl, S2, I1, I1, geom, I1, I1, S2, S2, I2, I1)],
         "closest_pair": [(S2, I1, I1, i64, I1, I1, *grid9, i64, S2, S2, S1, I1)],
         "pair_list": [pair_list],
         "pair_list_ev": [pair_list],

@@ -9,22 +9,36 @@ warp's threads read consecutive words. A row that would exceed ``stride`` is sti
 goes to ``ctl[NEED]``: the host grows the list from that number, and until then the force
 kernel computes such rows straight from the cells, so no pair is ever lost.
 Layout: x (3, N) storage dtype; types, cell_of, cell_start, cell_atoms, count int32;
-shifts (3, ncodes) storage dtype; cutneighsq (T+1, T+1) storage dtype. Distances in the
+shifts (3, ncodes) storage dtype; cutneighsq (T+1, T+1) storage dtype; sizes and the grid in the
+int64 geometry record ``geom`` (records.py). Distances in the
 storage precision (float64 in double and mixed).
 """
 from numba import cuda
 
+from . import records as R
 from .control import NEED
 from .stencil import decompose, stencil_axis
 
 
-def build_full_list(ctl, gate, x, types, cell_of, n, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz,
-                    px, py, pz, smax, bits, shifts, cutneighsq, stride, nbr, count):
+def build_full_list(ctl, gate, x, types, cell_of, geom, cell_start, cell_atoms, shifts, cutneighsq, nbr, count):
     if ctl[gate] == 0:
         return
     i = cuda.grid(1)
+    n = geom[R.N]
     if i >= n:
         return
+    stride = geom[R.STRIDE]
+    bits = geom[R.BITS]
+    ncx = geom[R.NCX]
+    ncy = geom[R.NCY]
+    ncz = geom[R.NCZ]
+    rx = geom[R.RX]
+    ry = geom[R.RY]
+    rz = geom[R.RZ]
+    px = geom[R.PX]
+    py = geom[R.PY]
+    pz = geom[R.PZ]
+    smax = geom[R.SMAX]
     cx, cy, cz = decompose(cell_of[i], ncx, ncy)
     xi = x[0, i]
     yi = x[1, i]

@@ -17,13 +17,14 @@ pair terms computed there, and products converted to the accumulator precision b
 are added. ONE and HALF are bound per mode as numpy scalars, so no float64 literal leaks into
 a float32 path.
 Layout: x (3, N) storage, f (3, N) accumulator, coeff (T+1, T+1, ncoeff) and cutsq (T+1, T+1)
-pair dtype.
+pair dtype; sizes and the cell grid come in the int64 geometry record ``geom`` (records.py).
 """
 import math
 import types
 
 from numba import cuda
 
+from . import records as R
 from .control import NONFINITE
 
 from .stencil import decompose, stencil_axis
@@ -133,12 +134,24 @@ def make_pair_kernels(prec, evaluate, params):
     def make_list_kernel(ev):
         direct_atom = direct[ev]
 
-        def pair_list(ctl, x, types, n, nbr, count, stride, bits, shifts, coeff, cutsq,
-                    cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz, smax,
-                    f, evatom):
+        def pair_list(ctl, x, types, geom, nbr, count, shifts, coeff, cutsq, cell_of, cell_start, cell_atoms,
+                      f, evatom):
             i = cuda.grid(1)
+            n = geom[R.N]
             if i >= n:
                 return
+            stride = geom[R.STRIDE]
+            bits = geom[R.BITS]
+            ncx = geom[R.NCX]
+            ncy = geom[R.NCY]
+            ncz = geom[R.NCZ]
+            rx = geom[R.RX]
+            ry = geom[R.RY]
+            rz = geom[R.RZ]
+            px = geom[R.PX]
+            py = geom[R.PY]
+            pz = geom[R.PZ]
+            smax = geom[R.SMAX]
             m = count[i]
             if m > stride:
                 # Overflowed row (the host has not grown the list yet): take the cells.
@@ -204,11 +217,21 @@ def make_pair_kernels(prec, evaluate, params):
     def make_cell_kernel(ev):
         direct_atom = direct[ev]
 
-        def pair_cells(ctl, x, types, n, shifts, coeff, cutsq, cell_of, cell_start, cell_atoms,
-                     ncx, ncy, ncz, rx, ry, rz, px, py, pz, smax, f, evatom):
+        def pair_cells(ctl, x, types, geom, shifts, coeff, cutsq, cell_of, cell_start, cell_atoms, f, evatom):
             i = cuda.grid(1)
+            n = geom[R.N]
             if i >= n:
                 return
+            ncx = geom[R.NCX]
+            ncy = geom[R.NCY]
+            ncz = geom[R.NCZ]
+            rx = geom[R.RX]
+            ry = geom[R.RY]
+            rz = geom[R.RZ]
+            px = geom[R.PX]
+            py = geom[R.PY]
+            pz = geom[R.PZ]
+            smax = geom[R.SMAX]
             fx, fy, fz, e, w0, w1, w2, w3, w4, w5 = direct_atom(
                 i, x, types, cell_of, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
                 smax, shifts, coeff, cutsq)
