@@ -1,7 +1,9 @@
 """Launches per step of the cuda backend under the CUDA simulator (run by
 test_cuda_simulator.py): a step that cannot rebuild launches only what it needs (the host
 schedules rebuilds from every/delay and, with check yes, one MOVED read per check step), and
-that host schedule builds on exactly the steps the device-side decision did. 32 atoms."""
+that host schedule builds on exactly the steps the device-side decision did; recorded run
+segments (CUDA graphs on a GPU) give the per-step results, and a failed capture falls back.
+32 atoms."""
 import os
 
 import numpy as np
@@ -39,6 +41,7 @@ def step_launches(fix, every, check, steps=6):
     step rebuilt."""
     sim = mdgpu.Simulation.from_string(BASE.format(every=every, check=check, fix=FIXES[fix]), backend="cuda")
     be = sim.backend
+    be.check_read = True  # check yes: the host reads MOVED at check steps (see backend.neighbor_step)
     be.launch_log = []
     rows = []
 
@@ -51,12 +54,14 @@ def step_launches(fix, every, check, steps=6):
     return out[:-1]  # the run's last step prints thermo (energy, virial, temperature)
 
 
-@pytest.mark.parametrize("fix", ["nve", pytest.param("langevin"), pytest.param(
-    "nvt", marks=pytest.mark.xfail(strict=True, reason="fix nvt issues 9 launches a step (nh.py's scalar "
-                                                       "programs and two-pass group sums): not yet fused"))])
-@pytest.mark.parametrize("every,check", [(1, "yes"), (20, "no")])
+NVT_GAP = pytest.mark.xfail(strict=True, reason="fix nvt issues 9 launches a step (nh.py's scalar programs and "
+                                                 "two-pass group sums): not yet fused")
+
+
+@pytest.mark.parametrize("fix,every,check", [("nve", 1, "yes"), ("nve", 20, "no"), ("langevin", 1, "yes"),
+                                             ("langevin", 20, "no"), pytest.param("nvt", 1, "yes", marks=NVT_GAP)])
 def test_launches_per_non_rebuild_step(fix, every, check):
-    steps = step_launches(fix, every, check)
+    steps = step_launches(fix, every, check, steps=5)
     quiet = [log for log, rebuilt in steps if not rebuilt]
     assert quiet, "every step rebuilt"
     for log in quiet:
@@ -83,6 +88,7 @@ def test_host_schedule_builds_where_the_device_decided():
             be.build_neighbors(st)
             be.compute_forces(st, False, False)
             be.gated = gated
+            be.check_read = not gated
             launches = 0
             for _ in range(16):
                 be.initial_integrate(st, 0.005, 0.0025)
@@ -97,3 +103,64 @@ def test_host_schedule_builds_where_the_device_decided():
         assert stats_host == stats_dev and stats_host[0] > 2, (stats_host, stats_dev)
         np.testing.assert_array_equal(x_host, x_dev)
         assert n_host < n_dev  # the host schedule skipped the decide / gated launches
+
+
+class NumbaReplay:
+    """Stands in for the driver graph under the simulator: replays the recorded launches."""
+
+    def __init__(self, records):
+        from mdgpu.backends.cuda.precision import BLOCK
+        self.records, self.block = records, BLOCK
+
+    def launch(self):
+        for kernel, nb, args in self.records:
+            kernel[nb, self.block](*args)
+
+
+GRAPH_RUN = BASE.replace("thermo 100", "fix 2 all setforce NULL NULL 0.0\nthermo 4\n"
+                                       "thermo_style custom step temp pe press")
+
+
+def graph_run(tmp_path, monkeypatch, every, check, builder, name):
+    from mdgpu.backends.cuda import graphs
+    monkeypatch.setattr(graphs, "REQUIRE_DRIVER", False)
+    monkeypatch.setattr(graphs, "ENABLED", builder is not None)
+    if builder is not None:
+        monkeypatch.setattr(graphs, "build_graph", builder)
+    log = tmp_path / f"{name}.log"
+    sim = mdgpu.Simulation.from_string(GRAPH_RUN.format(every=every, check=check, fix=FIXES["nve"]) + "run 8\n",
+                                       backend="cuda", log=str(log))
+    out = (sim.thermo, sim.positions, sim.backend.neighbor_stats(), sim.backend.last_segments)
+    sim.close()
+    return out + (log.read_text(),)
+
+
+@pytest.mark.parametrize("every,check", [(1, "yes"), (3, "no")])
+def test_graph_segments_replay_the_per_step_results(tmp_path, monkeypatch, every, check):
+    """fix nve + setforce, thermo every 4: steps 1-3 and 5-7 run as recorded segments (a
+    replay of the recorded launches here, a CUDA graph on a GPU); thermo, positions and build
+    counts equal the per-step run's, and a configuration seen before is replayed, not recorded."""
+    th0, x0, nb0, none, _ = graph_run(tmp_path, monkeypatch, every, check, None, "steps")
+    assert none is None
+    th1, x1, nb1, seg, text = graph_run(tmp_path, monkeypatch, every, check, NumbaReplay, "graph")
+    assert seg is not None and seg.failed is None and seg.replays == 2
+    assert seg.captures < seg.replays or every == 3  # every 3: the rebuild phase differs per segment
+    assert "cuda launches: graph segments" in text
+    for key in th0:
+        np.testing.assert_array_equal(th1[key], th0[key])
+    np.testing.assert_array_equal(x1, x0)
+    assert nb1 == nb0
+
+
+def test_graph_capture_failure_falls_back(tmp_path, monkeypatch):
+    """A capture that fails (forced here) leaves the steps to the per-step path, same results,
+    and the log says so."""
+    def broken(records):
+        raise RuntimeError("forced capture failure")
+    th0, x0, _, _, _ = graph_run(tmp_path, monkeypatch, 1, "yes", None, "steps")
+    th1, x1, _, seg, text = graph_run(tmp_path, monkeypatch, 1, "yes", broken, "broken")
+    assert seg.failed == "RuntimeError: forced capture failure" and seg.replays == 0
+    assert "graph capture failed (RuntimeError: forced capture failure); numba launches" in text
+    for key in th0:
+        np.testing.assert_array_equal(th1[key], th0[key])
+    np.testing.assert_array_equal(x1, x0)

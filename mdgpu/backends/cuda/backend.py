@@ -49,13 +49,18 @@ class CUDABackend(Fix14DeviceOps, Backend):
     decides_rebuild_on_device = True
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
-                 reorder_every=10, launch="auto"):
+                 reorder_every=10, launch="auto", check_read=False):
         super().__init__(precision, threads)
         if launch not in LAUNCH_PATHS:
             raise MdgpuError(f"unknown launch path {launch!r}; choose from {', '.join(LAUNCH_PATHS)}")
         self.launch_mode = launch
+        # check yes: read MOVED on the host at each check step (3 launches a quiet step, one
+        # small copy per check) instead of the device-gated rebuild (14 launches, no copy)
+        self.check_read = bool(check_read)
         self._prepared = None
         self.launch_path, self.launch_fallback = "numba", None
+        self._recording = None
+        self.last_segments = None
         self.triclinic = False
         if sort not in VARIANTS:
             raise MdgpuError(f"unknown cell sort {sort!r}; choose from {', '.join(VARIANTS)}")
@@ -77,6 +82,10 @@ class CUDABackend(Fix14DeviceOps, Backend):
 
     # --- helpers ---------------------------------------------------------------------------
     def _launch(self, kernel, nblocks, *args):
+        if self._recording is not None:  # graph capture: prepared, not launched
+            rec = (kernel, nblocks, args) if self._prepared is None else self._prepared.get(kernel, nblocks, args)
+            self._recording.append(rec)
+            return
         if self._prepared is None:
             kernel[nblocks, BLOCK](*args)
         else:
@@ -173,6 +182,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self.k.set_pair(tables.evaluate, tables.params)
         self.ctl = cuda.to_device(C.new_control())
         self.geom = GeomRecord()
+        self._ago_slot = self.ctl[C.AGO:C.AGO + 1]
         self.cell_of = cuda.device_array(nn, dtype=np.int32)
         self.xhold = cuda.to_device(np.zeros((3, nn), dtype=S))
         self.cells = CellList(self._launch, self.k, n, g.ncells, self.sort)
@@ -195,6 +205,7 @@ class CUDABackend(Fix14DeviceOps, Backend):
         self._ago = self._gated_ago = 0  # LAMMPS's ago, as the device's ctl[AGO]
         self._builds = 0  # ctl[BUILDS]: the reorder schedule counts every build
         self.gated = False
+        self._schedule = "host"  # both agree after attach: ctl[AGO] = 0
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
@@ -286,15 +297,18 @@ class CUDABackend(Fix14DeviceOps, Backend):
     def neighbor_step(self, state, every, delay, check, half_skin):
         """LAMMPS's every/delay/check decision, scheduled on the host: the host keeps LAMMPS's
         ``ago`` (the same counter the device kept), so a step that cannot rebuild launches
-        nothing; with check yes, a step that may rebuild reads the MOVED flag (one small
-        read-back) and enqueues the rebuild only when it is raised. ``self.gated`` (set by
-        graph capture, where nothing may be read back) keeps the whole decision on the device
-        (``decide`` + gated rebuild launches every check step)."""
+        nothing. With check yes and ``check_read``, a step that may rebuild reads the MOVED
+        flag (one small read-back) and enqueues the rebuild only when it is raised; without
+        ``check_read`` (the default: no host<->device copy on a step that prints nothing) and
+        under graph capture (``self.gated``), the decision stays on the device (``decide`` +
+        the gated rebuild launches every step)."""
         if not self._built:
             self.build_neighbors(state)
             return True
-        if self.gated:
+        if self.gated or (check and not self.check_read):
+            self._set_schedule("device")
             return self._neighbor_step_gated(state, every, delay, check, half_skin)
+        self._set_schedule("host")
         self._ago += 1
         ago = self._ago
         if ago < delay or ago % every != 0:
@@ -320,9 +334,9 @@ class CUDABackend(Fix14DeviceOps, Backend):
         return None
 
     def _neighbor_step_gated(self, state, every, delay, check, half_skin):
-        """The decision on the device, for a captured graph: ``decide`` opens the gate and
-        every rebuild launch checks it. The host mirror of ago/builds cannot follow (check
-        yes), so it is reloaded from the device when the graph segment ends."""
+        """The decision on the device: ``decide`` opens the gate and every rebuild launch
+        checks it. With check yes the host mirror of ago/builds cannot follow; it is reloaded
+        from the device (``resync_schedule``) before the host schedules again."""
         if self.box_change and check:
             self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
             self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
@@ -334,6 +348,36 @@ class CUDABackend(Fix14DeviceOps, Backend):
             if not check:
                 self._gated_ago = 0
         return None
+
+    def _set_schedule(self, mode):
+        """Who keeps LAMMPS's ago: "host" (host-scheduled builds) or "device" (``decide``).
+        Handing over costs one launch to the device (ctl[AGO] takes the host's ago) or one
+        small read to the host (ago and the build count back from the control block)."""
+        if mode == self._schedule:
+            return
+        if mode == "device":
+            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self._ago_slot, self._ago, 1)
+            self._gated_ago = self._ago
+        else:
+            self.resync_schedule()
+        self._schedule = mode
+
+    def record_launches(self, enqueue):
+        """The launches ``enqueue()`` makes, recorded instead of run (prepared launches where
+        the driver path is on, else (kernel, blocks, args))."""
+        self._recording = []
+        try:
+            enqueue()
+            return self._recording
+        finally:
+            self._recording = None
+
+    def segment_runner(self, sim, last_step, every, callback):
+        """CUDA-graph run segments for this run (graphs.py), or None: every step in Python."""
+        from . import graphs
+        self.last_segments = graphs.GraphSegments.for_run(sim, last_step, every, callback,
+                                                          require_driver=graphs.REQUIRE_DRIVER)
+        return self.last_segments
 
     def resync_schedule(self):
         """Reload the host's ago / build count from the control block (after device-gated steps)."""

@@ -136,7 +136,8 @@ class PreparedLaunches:
         self.stream = stream
         self.packs = 0
 
-    def launch(self, dispatcher, nblocks, args):
+    def get(self, dispatcher, nblocks, args):
+        """The prepared launch of these arguments (packed on first use)."""
         key = (id(dispatcher), nblocks, *map(_key, args))
         pl = self.cache.get(key)
         if pl is None:
@@ -144,7 +145,10 @@ class PreparedLaunches:
                 self.cache.clear()
             pl = self.cache[key] = PreparedLaunch(dispatcher, nblocks, args, self.stream)
             self.packs += 1
-        pl.launch()
+        return pl
+
+    def launch(self, dispatcher, nblocks, args):
+        self.get(dispatcher, nblocks, args).launch()
 
 
 def enabled() -> bool:
