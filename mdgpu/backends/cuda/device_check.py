@@ -1,6 +1,6 @@
 """One-shot check of the cuda backend on a GPU machine (not run in CI; needs no LAMMPS).
 
-    python -m mdgpu.backends.cuda.device_check --out DIR [--sizes 32000,256000,1000000] [--quick]
+    python -m mdgpu.backends.cuda.device_check --out DIR [--sizes 32000,256000] [--quick]
 
 Prints and writes DIR/device_check.json:
   versions     python, numpy, numba, numba-cuda, GPU name, compute capability, memory
@@ -14,7 +14,15 @@ Prints and writes DIR/device_check.json:
                 as in.lj; and every 1 check yes) per precision; launches per step; host
                 enqueue time per step (time to issue a step without waiting) vs wall time
     memory      device bytes per atom after attach
-A table is printed last. Budget: about 5 minutes on an H100 for the default sizes.
+  launch paths (paths.py): numba dispatch, prepared launches and CUDA-graph segments, each
+               timed per launch (a 1-block kernel, host issue and wall) and per step (in.lj
+               NVE at 4000 and 32000 atoms, thermo 100: graph segments of 99 steps), and the
+               device fixes (nve, nvt, langevin, setforce/addforce/aveforce, momentum, npt)
+               run through each path against the cpu backend (thermo rows)
+A table is printed last. Budget: about 5 minutes on an H100 for the default sizes. Every
+section runs under an alarm (--section-timeout, default 150 s): a path that fails or hangs
+stops the script with an error and a non-zero exit, never a silent hang; the JSON written
+so far stays.
 """
 from __future__ import annotations
 
@@ -229,9 +237,13 @@ def table(results):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True)
-    ap.add_argument("--sizes", default="32000,256000,1000000")
+    ap.add_argument("--sizes", default="32000,256000")
     ap.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run)")
+    ap.add_argument("--section-timeout", type=int, default=150)
+    ap.add_argument("--skip", default="", help="comma list of sections to skip: correctness,paths,sizes")
     a = ap.parse_args(argv)
+    from . import paths
+    skip = set(a.skip.split(","))
     os.makedirs(a.out, exist_ok=True)
     t0 = time.perf_counter()
     results = {"versions": versions(), "sizes": []}
@@ -243,14 +255,27 @@ def main(argv=None):
         with open(path, "w") as fh:
             json.dump(results, fh, indent=1)
 
-    correctness(results)
-    save()
+    def section(name, fn, *args):
+        if name in skip:
+            return
+        try:
+            with paths.alarm(a.section_timeout, name):
+                fn(*args)
+        except BaseException as e:
+            results.setdefault("failed", []).append(f"{name}: {type(e).__name__}: {e}")
+            save()
+            print(f"FAILED section {name}: {type(e).__name__}: {e}", flush=True)
+            raise
+        save()  # partial results survive a later failure
+
+    section("correctness", correctness, results)
+    section("paths", paths.check_paths, results, a.quick)
     for size in (int(s) for s in a.sizes.split(",") if s):
-        bench_size(size, results, a.quick)
-        save()  # partial results survive a timeout
-    print(table(results))
+        section(f"size {size}", bench_size, size, results, a.quick)
+    if results["sizes"]:
+        print(table(results))
     save()
-    ok = all(r["ok"] for r in results["correctness"])
+    ok = all(r["ok"] for r in results.get("correctness", [])) and results.get("paths", {}).get("ok", True)
     print(f"done in {time.perf_counter() - t0:.0f} s; correctness {'ok' if ok else 'FAILED'}; {path}")
     return 0 if ok else 1
 
