@@ -77,7 +77,7 @@ def test_host_schedule_builds_where_the_device_decided():
     L = 2 * 1.6796
     x = np.mod(fcc((2, 2, 2), 1.6796, 0.0, rng), L)
     st0 = make_state([L] * 3, x, np.ones(len(x), dtype=int), 1, masses=[1.0])
-    st0.v = rng.normal(0, 2.0, x.shape)  # hot: several builds in 16 steps
+    st0.v = rng.normal(0, 2.5, x.shape)  # hot: several builds in 12 steps
     params = lj_params(1)
     for every, delay, check in ((2, 4, True), (3, 0, False)):
         res = []
@@ -90,7 +90,7 @@ def test_host_schedule_builds_where_the_device_decided():
             be.gated = gated
             be.check_read = not gated
             launches = 0
-            for _ in range(16):
+            for _ in range(12):
                 be.initial_integrate(st, 0.005, 0.0025)
                 l0 = be.launches
                 be.neighbor_step(st, every, delay, check, 0.15)

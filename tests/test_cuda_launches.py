@@ -89,3 +89,27 @@ def test_a_changed_argument_changes_the_buffer():
 def test_cache_keys_floats_by_bits():
     assert prepared._key(0.0) != prepared._key(-0.0)
     assert prepared._key(1) != prepared._key(True)
+
+
+def test_graph_steps_come_from_the_fixes_segment_ops():
+    """Which runs may become graph segments: fixes whose every per-step hook is described by
+    segment_ops (nve, setforce); a fix without them (nvt) keeps the run per step."""
+    import mdgpu
+    from mdgpu.backends.cuda import graphs
+    base = ("units lj\nlattice fcc 0.8442\nregion box block 0 2 0 2 0 2\ncreate_box 1 box\n"
+            "create_atoms 1 box\nmass 1 1.0\npair_style lj/cut 2.5\npair_coeff 1 1 1.0 1.0 2.5\n")
+    sim = mdgpu.Simulation.from_string(base + "fix 1 all nve\nfix 2 all setforce NULL 0.5 NULL\n", backend="cpu")
+    assert graphs.step_ops(sim) == (("initial_integrate", "nve_initial", 1, 0, 0.0),
+                                    ("post_force", "set_f", 1, 1, 0.5),
+                                    ("final_integrate", "nve_final", 1, 0, 0.0))
+    sim.close()
+    sim = mdgpu.Simulation.from_string(base + "fix 1 all nvt temp 1.0 1.0 0.5\n", backend="cpu")
+    assert graphs.step_ops(sim) is None
+    sim.close()
+
+
+def test_unknown_launch_path_is_refused():
+    from mdgpu.backends.cuda import CUDABackend
+    from mdgpu.errors import MdgpuError
+    with pytest.raises(MdgpuError, match="^unknown launch path 'fast'; choose from auto, numba, prepared$"):
+        CUDABackend(launch="fast")

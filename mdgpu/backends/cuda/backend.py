@@ -8,9 +8,11 @@ build counts and any list growth at the next sync (thermo / dump steps). The hos
 path (``moved_too_far`` + ``build_neighbors``) also works, at one small read-back per check.
 
 Launches (``launch``): "numba" calls numba's dispatcher per launch; "prepared" packs each
-(kernel, arguments) once and launches through the driver API (``prepared.py``); "auto" (the
-default) takes prepared where it can run (a GPU) and falls back to numba for good on its
-first failure (``launch_path`` / ``launch_fallback`` say which ran and why).
+(kernel, arguments) once and launches through the driver API (``prepared.py``); "auto"
+takes prepared where it can run (a GPU) and falls back to numba for good on its first failure
+(``launch_path`` / ``launch_fallback`` say which ran and why). Default: ``DEFAULT_LAUNCH``
+or the environment's MDGPU_CUDA_LAUNCH. With prepared launches, runs whose fixes describe
+their steps (``segment_ops``) replay CUDA graphs of the steps between outputs (graphs.py).
 
 Options: ``sort`` (``cell_list.VARIANTS``), ``force_path`` "list" (stored full list) or
 "cells" (no list: each force evaluation walks the cell stencil), ``reorder_every`` (reorder
@@ -19,6 +21,7 @@ atoms into cell order every that many builds; 0 = never).
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from numba import cuda
@@ -39,8 +42,11 @@ from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
-# auto: prepared launches where the driver API is usable (a GPU; never the simulator), else numba
+# auto: prepared launches (and graph segments) where the driver API is usable (a GPU; never
+# the simulator), else numba. The default stays numba until device_check has passed on a GPU
+# (the prepared and graph paths have not run on hardware yet); MDGPU_CUDA_LAUNCH overrides.
 LAUNCH_PATHS = ("auto", "numba", "prepared")
+DEFAULT_LAUNCH = "numba"
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
@@ -49,8 +55,10 @@ class CUDABackend(Fix14DeviceOps, Backend):
     decides_rebuild_on_device = True
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
-                 reorder_every=10, launch="auto", check_read=False):
+                 reorder_every=10, launch=None, check_read=False):
         super().__init__(precision, threads)
+        if launch is None:
+            launch = os.environ.get("MDGPU_CUDA_LAUNCH", DEFAULT_LAUNCH)
         if launch not in LAUNCH_PATHS:
             raise MdgpuError(f"unknown launch path {launch!r}; choose from {', '.join(LAUNCH_PATHS)}")
         self.launch_mode = launch

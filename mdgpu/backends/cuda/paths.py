@@ -193,6 +193,8 @@ def fixes_against_cpu(out):
 
 
 def check_paths(results, quick):
+    import os
+    os.environ["MDGPU_CUDA_LAUNCH"] = "auto"  # backends made from here on: prepared where possible
     out = results["paths"] = {}
     print("launch paths", flush=True)
     per_launch(out)

@@ -105,7 +105,7 @@ class PreparedLaunch:
         self.args = args
         self.nblocks = int(nblocks)
         self.buf = ArgBuffer(pack_params(kernel.argument_types, args))
-        self.handle = kernel._codelibrary.get_cufunc().handle
+        self.handle = function_handle(kernel._codelibrary.get_cufunc().handle)
         self.stream = stream
         self.name = dispatcher.py_func.__name__
 
@@ -115,6 +115,20 @@ class PreparedLaunch:
                                      self.buf.address, 0)
         if err != driver.CUresult.CUDA_SUCCESS:
             raise RuntimeError(f"cuLaunchKernel({self.name}) failed: {err}")
+
+
+def function_handle(handle):
+    """A CUfunction for the driver calls from numba's handle (cuda.core gives a CUkernel of a
+    library in newer releases: its function in the current context)."""
+    from cuda.bindings import driver
+    if isinstance(handle, driver.CUkernel):
+        err, fn = driver.cuKernelGetFunction(handle)
+        if err != driver.CUresult.CUDA_SUCCESS:
+            raise RuntimeError(f"cuKernelGetFunction failed: {err}")
+        return fn
+    if isinstance(handle, driver.CUfunction):
+        return handle
+    return driver.CUfunction(int(handle))
 
 
 def _key(a):
