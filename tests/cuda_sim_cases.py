@@ -405,8 +405,8 @@ def test_fix_thermo_equals_cpu(tmp_path, name):
 @pytest.mark.parametrize("name", sorted(FIXES))
 def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, name):
     """No host<->device copy on a non-output step (thermo every 10: steps 1-9, 11-14), and the
-    kernel launches of such a step: nve alone stays at 4 (integrate, decide, forces, final:
-    with check no the build launches are enqueued only on build steps)."""
+    kernel launches of such a step: nve alone stays at 3 (integrate, forces, final: with check
+    no the host knows the build steps, and nothing else is launched on the others)."""
     import mdgpu
     from mdgpu import simulation
     path = tmp_path / "in.fix"
@@ -433,7 +433,7 @@ def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, n
     launches = sorted({n for _, n in quiet.values()})
     print(name, "launches per non-output step:", launches)
     if name == "nvt":
-        assert launches == [10]  # chain program + scale + nve + decide + forces + nve + 2 sums + program + scale
+        assert launches == [9]  # chain program + scale + nve + forces + nve + 2 sums + program + scale
 
 
 def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
