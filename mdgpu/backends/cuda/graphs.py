@@ -126,6 +126,10 @@ class GraphSegments:
             return None
         return cls(sim, last_step, every, callback, ops)
 
+    def warm_up(self):
+        """Nothing to compile ahead: a segment's graph is recorded at its first use (the
+        kernels are those of the per-step path, compiled by the run's set-up)."""
+
     def plan(self, limit):
         """Steps among the next ``limit`` that need no Python (as the cpu segments plan them)."""
         sim = self.sim
