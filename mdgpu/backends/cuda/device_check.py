@@ -1,6 +1,6 @@
 """One-shot check of the cuda backend on a GPU machine (not run in CI; needs no LAMMPS).
 
-    python -m mdgpu.backends.cuda.device_check --out DIR [--sizes 32000,256000] [--quick]
+    python -m mdgpu.backends.cuda.device_check --out DIR [--sizes 32000,256000] [--quick] [--budget 290]
 
 Prints and writes DIR/device_check.json:
   versions     python, numpy, numba, numba-cuda, GPU name, compute capability, memory
@@ -19,8 +19,8 @@ Prints and writes DIR/device_check.json:
                NVE at 4000 and 32000 atoms, thermo 100: graph segments of 99 steps), and the
                device fixes (nve, nvt, langevin, setforce/addforce/aveforce, momentum, npt)
                run through each path against the cpu backend (thermo rows)
-A table is printed last. Budget: about 5 minutes on an H100 for the default sizes. Every
-section runs under an alarm (--section-timeout, default 150 s): a path that fails or hangs
+A table is printed last. Budget: --budget (290 s) for the whole script, --section-timeout
+(150 s) per section, each enforced by an alarm: a path that fails or hangs
 stops the script with an error and a non-zero exit, never a silent hang; the JSON written
 so far stays.
 """
@@ -237,9 +237,10 @@ def table(results):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True)
-    ap.add_argument("--sizes", default="32000,256000")
+    ap.add_argument("--sizes", default="32000")
     ap.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run)")
     ap.add_argument("--section-timeout", type=int, default=150)
+    ap.add_argument("--budget", type=int, default=290, help="seconds for the whole script (alarms included)")
     ap.add_argument("--skip", default="", help="comma list of sections to skip: correctness,paths,sizes")
     a = ap.parse_args(argv)
     from . import paths
@@ -256,10 +257,13 @@ def main(argv=None):
             json.dump(results, fh, indent=1)
 
     def section(name, fn, *args):
-        if name in skip:
+        if name in skip or (name.startswith("size ") and "sizes" in skip):
             return
+        left = a.budget - (time.perf_counter() - t0)
+        if left < 10:
+            raise TimeoutError(f"no time left for section {name} within the {a.budget} s budget")
         try:
-            with paths.alarm(a.section_timeout, name):
+            with paths.alarm(min(a.section_timeout, left), name):
                 fn(*args)
         except BaseException as e:
             results.setdefault("failed", []).append(f"{name}: {type(e).__name__}: {e}")
