@@ -405,8 +405,8 @@ def test_fix_thermo_equals_cpu(tmp_path, name):
 @pytest.mark.parametrize("name", sorted(FIXES))
 def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, name):
     """No host<->device copy on a non-output step (thermo every 10: steps 1-9, 11-14), and the
-    kernel launches of such a step: nve alone stays at 4 (integrate, decide, forces, final:
-    with check no the build launches are enqueued only on build steps)."""
+    kernel launches of such a step: nve alone stays at 3 (integrate, forces, final: with check
+    no the host knows the build steps, and nothing else is launched on the others)."""
     import mdgpu
     from mdgpu import simulation
     path = tmp_path / "in.fix"
@@ -433,11 +433,12 @@ def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, n
     launches = sorted({n for _, n in quiet.values()})
     print(name, "launches per non-output step:", launches)
     if name == "nvt":
-        assert launches == [10]  # chain program + scale + nve + decide + forces + nve + 2 sums + program + scale
+        assert launches == [9]  # chain program + scale + nve + forces + nve + 2 sums + program + scale
 
 
 def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
-    """in.lj-like settings (every 20 check no): a step without a build launches 4 kernels."""
+    """in.lj-like settings (every 20 check no): a step without a build launches 3 kernels
+    (integrate, forces, integrate: the host knows no rebuild can happen, so no decision kernel)."""
     import mdgpu
     from mdgpu import simulation
     path = tmp_path / "in.fix"
@@ -450,7 +451,7 @@ def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):
         return orig(self, step, last_step)
     monkeypatch.setattr(simulation.Simulation, "_thermo_due", due)
     mdgpu.Simulation.from_lammps(str(path), backend="cuda").close()
-    assert set(np.diff(seen)) == {4}
+    assert set(np.diff(seen)) == {3}
 
 
 def test_group_set_and_rotation_primitives_equal_host():

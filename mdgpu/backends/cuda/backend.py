@@ -7,6 +7,13 @@ decision, the rebuild and list-overflow handling stay on the device, and the hos
 build counts and any list growth at the next sync (thermo / dump steps). The host-driven
 path (``moved_too_far`` + ``build_neighbors``) also works, at one small read-back per check.
 
+Launches (``launch``): "numba" calls numba's dispatcher per launch; "prepared" packs each
+(kernel, arguments) once and launches through the driver API (``prepared.py``); "auto"
+takes prepared where it can run (a GPU) and falls back to numba for good on its first failure
+(``launch_path`` / ``launch_fallback`` say which ran and why). Default: ``DEFAULT_LAUNCH``
+or the environment's MDGPU_CUDA_LAUNCH. With prepared launches, runs whose fixes describe
+their steps (``segment_ops``) replay CUDA graphs of the steps between outputs (graphs.py).
+
 Options: ``sort`` (``cell_list.VARIANTS``), ``force_path`` "list" (stored full list) or
 "cells" (no list: each force evaluation walks the cell stencil), ``reorder_every`` (reorder
 atoms into cell order every that many builds; 0 = never).
@@ -14,6 +21,7 @@ atoms into cell order every that many builds; 0 = never).
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from numba import cuda
@@ -21,6 +29,7 @@ from numba import cuda
 from ...errors import MdgpuError, NotSupportedError
 from ..base import Backend, ForceResult, Values, check_resolution, position_origin
 from . import control as C
+from . import prepared
 from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
 from .box_change import REGRID
@@ -32,6 +41,7 @@ from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
 from .precision import BLOCK, PRECISION, blocks
+from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
@@ -40,6 +50,11 @@ FORCE_PATHS = ("list", "cells")
 # at a sync where half of that headroom is used up, or the box grew enough for another cell,
 # the host re-grids (``_regrid``).
 GROW = 1.15
+# auto: prepared launches (and graph segments) where the driver API is usable (a GPU; never
+# the simulator), else numba. The default stays numba until device_check has passed on a GPU
+# (the prepared and graph paths have not run on hardware yet); MDGPU_CUDA_LAUNCH overrides.
+LAUNCH_PATHS = ("auto", "numba", "prepared")
+DEFAULT_LAUNCH = "numba"
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
@@ -49,19 +64,35 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     remaps_velocity = False  # the device wrap does not apply fix deform remap v yet
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
-                 reorder_every=10):
+                 reorder_every=10, launch=None, check_read=False):
         super().__init__(precision, threads)
+        if launch is None:
+            launch = os.environ.get("MDGPU_CUDA_LAUNCH", DEFAULT_LAUNCH)
+        if launch not in LAUNCH_PATHS:
+            raise MdgpuError(f"unknown launch path {launch!r}; choose from {', '.join(LAUNCH_PATHS)}")
+        self.launch_mode = launch
+        # check yes: read MOVED on the host at each check step (3 launches a quiet step, one
+        # small copy per check) instead of the device-gated rebuild (14 launches, no copy)
+        self.check_read = bool(check_read)
+        self._prepared = None
+        self.launch_path, self.launch_fallback = "numba", None
+        self._recording = None
+        self.last_segments = None
         self.triclinic = False
         if sort not in VARIANTS:
             raise MdgpuError(f"unknown cell sort {sort!r}; choose from {', '.join(VARIANTS)}")
         if force_path not in FORCE_PATHS:
             raise MdgpuError(f"unknown force path {force_path!r}; choose from {', '.join(FORCE_PATHS)}")
         self.prec = PRECISION[precision]
+        if launch == "prepared" or (launch == "auto" and prepared.enabled()):
+            self._prepared = prepared.PreparedLaunches()
+            self.launch_path = "prepared"
         self.k = Kernels(self.prec)
         self.sort = sort
         self.force_path = force_path
         self.reorder_every = int(reorder_every)
         self.launches = 0
+        self.launch_log = None  # a list to record every launch in
         self._programs = {}
         self.list_growths = 0
         self.n = 0
@@ -69,11 +100,36 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
 
     # --- helpers ---------------------------------------------------------------------------
     def _launch(self, kernel, nblocks, *args):
-        kernel[nblocks, BLOCK](*args)
+        if self._recording is not None:  # graph capture: prepared, not launched
+            rec = (kernel, nblocks, args) if self._prepared is None else self._prepared.get(kernel, nblocks, args)
+            self._recording.append(rec)
+            return
+        if self._prepared is None:
+            kernel[nblocks, BLOCK](*args)
+        else:
+            self._launch_prepared(kernel, nblocks, args)
         self.launches += 1
+        if self.launch_log is not None:  # (kernel name, arguments) per launch, for the launch tests
+            self.launch_log.append((kernel.py_func.__name__, len(args)))
+
+    def _launch_prepared(self, kernel, nblocks, args):
+        try:
+            self._prepared.launch(kernel, nblocks, args)
+        except Exception as e:
+            if self.launch_mode == "prepared":
+                raise
+            # auto: numba's dispatcher from now on (it launches the same bytes, slower)
+            self._prepared = None
+            self.launch_path, self.launch_fallback = "numba", f"{type(e).__name__}: {e}"
+            kernel[nblocks, BLOCK](*args)
 
     def _grid_args(self):
         return self.grid.int_params()
+
+    def _geom_record(self):
+        """The pair / list kernels' geometry record (records.py), current with the grid and stride."""
+        g = self.grid
+        return self.geom.get(self.n, self.stride, g.bits, g.int_params(), g.smax)
 
     def _vec(self, a, dtype):
         """Host (N, 3) -> device (3, N)."""
@@ -170,6 +226,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      cuda.to_device(np.ascontiguousarray(tables.cutsq, dtype=P)))
         self.k.set_pair(tables.evaluate, tables.params)
         self.ctl = cuda.to_device(C.new_control())
+        self.geom = GeomRecord()
+        self._ago_slot = self.ctl[C.AGO:C.AGO + 1]
         self.cell_of = cuda.device_array(nn, dtype=np.int32)
         self.xhold = cuda.to_device(np.zeros((3, nn), dtype=S))
         self.cells = CellList(self._launch, self.k, n, g.ncells, self.sort)
@@ -189,7 +247,10 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._host_builds = 0
         self._sort_requested = False
         self._built = False
-        self._host_ago = 0
+        self._ago = self._gated_ago = 0  # LAMMPS's ago, as the device's ctl[AGO]
+        self._builds = 0  # ctl[BUILDS]: the reorder schedule counts every build
+        self.gated = False
+        self._schedule = "host"  # both agree after attach: ctl[AGO] = 0
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
@@ -239,11 +300,10 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     def _enqueue_list(self, gate):
         if self.force_path != "list":
             return
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
         c = self.cells
         self._launch(self.k.build_full_list, blocks(self.n), self.ctl, gate, self.x, self.types, self.cell_of,
-                     self.n, c.cell_start, c.cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                     self.grid.smax, self.grid.bits, self.shifts, self.cutneighsq, self.stride, self.nbr, self.count)
+                     self._geom_record(), c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr,
+                     self.count)
 
     def _read_control(self):
         return self.ctl.copy_to_host()
@@ -273,32 +333,102 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self._sort_requested:
             reorder, self._sort_requested = 1, False
         self._launch(self.k.request_build, 1, self.ctl, reorder)
-        self._host_ago = 0
+        self._builds += 1
+        self._ago = self._gated_ago = 0
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         if self._grow_if_overflowed(self._read_control()):
             self._enqueue_list(C.ALWAYS)
 
     def neighbor_step(self, state, every, delay, check, half_skin):
-        """LAMMPS's every/delay/check decision and the rebuild, both on the device."""
+        """LAMMPS's every/delay/check decision, scheduled on the host: the host keeps LAMMPS's
+        ``ago`` (the same counter the device kept), so a step that cannot rebuild launches
+        nothing. With check yes and ``check_read``, a step that may rebuild reads the MOVED
+        flag (one small read-back) and enqueues the rebuild only when it is raised; without
+        ``check_read`` (the default: no host<->device copy on a step that prints nothing) and
+        under graph capture (``self.gated``), the decision stays on the device (``decide`` +
+        the gated rebuild launches every step)."""
         if not self._built:
             self.build_neighbors(state)
             return True
+        if self.gated or (check and not self.check_read):
+            self._set_schedule("device")
+            return self._neighbor_step_gated(state, every, delay, check, half_skin)
+        self._set_schedule("host")
+        self._ago += 1
+        ago = self._ago
+        if ago < delay or ago % every != 0:
+            return None
+        dangerous = 0
+        if check:
+            if self.box_change:
+                # LAMMPS's trigger shrinks with the box motion since the last build: recheck
+                # here, after the fix's second remap (the fused check came before it)
+                self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
+                self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                             self.hi, self.box_hold, 2.0 * float(half_skin))
+            h = self._read_control()
+            if not h[C.FORCE_BUILD]:  # (a build request written into the block, as decide honours)
+                if not h[C.MOVED]:
+                    return None
+                dangerous = int(ago == max(every, delay))
+        self._builds += 1
+        reorder = int(self.reorder_every > 0 and self._builds % self.reorder_every == 0)
+        self._launch(self.k.open_build, 1, self.ctl, reorder, dangerous)
+        self._ago = 0
+        self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
+        return None
+
+    def _neighbor_step_gated(self, state, every, delay, check, half_skin):
+        """The decision on the device: ``decide`` opens the gate and every rebuild launch
+        checks it. With check yes the host mirror of ago/builds cannot follow; it is reloaded
+        from the device (``resync_schedule``) before the host schedules again."""
         if self.box_change and check:
-            # LAMMPS's trigger shrinks with the box motion since the last build: recheck here,
-            # after the fix's second remap (the fused check in initial_integrate came before it)
             self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
             self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
                          self.box_hold, 2.0 * float(half_skin))
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
-        # With check no the schedule is known on the host (every/delay from the last build;
-        # the host never sets FORCE_BUILD): the gated build launches are enqueued only on the
-        # steps where ``decide`` opens the gate.
-        self._host_ago += 1
-        if check or (self._host_ago >= delay and self._host_ago % every == 0):
+        self._gated_ago += 1
+        if check or (self._gated_ago >= delay and self._gated_ago % every == 0):
             self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
             if not check:
-                self._host_ago = 0
+                self._gated_ago = 0
         return None
+
+    def _set_schedule(self, mode):
+        """Who keeps LAMMPS's ago: "host" (host-scheduled builds) or "device" (``decide``).
+        Handing over costs one launch to the device (ctl[AGO] takes the host's ago) or one
+        small read to the host (ago and the build count back from the control block)."""
+        if mode == self._schedule:
+            return
+        if mode == "device":
+            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self._ago_slot, self._ago, 1)
+            self._gated_ago = self._ago
+        else:
+            self.resync_schedule()
+        self._schedule = mode
+
+    def record_launches(self, enqueue):
+        """The launches ``enqueue()`` makes, recorded instead of run (prepared launches where
+        the driver path is on, else (kernel, blocks, args))."""
+        self._recording = []
+        try:
+            enqueue()
+            return self._recording
+        finally:
+            self._recording = None
+
+    def segment_runner(self, sim, last_step, every, callback):
+        """CUDA-graph run segments for this run (graphs.py), or None: every step in Python."""
+        from . import graphs
+        self.last_segments = graphs.GraphSegments.for_run(sim, last_step, every, callback,
+                                                          require_driver=graphs.REQUIRE_DRIVER)
+        return self.last_segments
+
+    def resync_schedule(self):
+        """Reload the host's ago / build count from the control block (after device-gated steps)."""
+        h = self._read_control()
+        self._ago, self._builds = int(h[C.AGO]), int(h[C.BUILDS])
+        self._gated_ago = self._ago
 
     def count_lost(self, state) -> int:
         """Atoms now beyond a fixed face (one small read-back; called before host-driven builds)."""
@@ -326,16 +456,16 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         # to the host, on the steps that demand them.
         ev = bool(energy or virial or peratom)
         n, k, c = self.n, self.k, self.cells
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
-        cells = (self.cell_of, c.cell_start, c.cell_atoms,
-                 ncx, ncy, ncz, rx, ry, rz, px, py, pz, self.grid.smax)
+        geom = self._geom_record()
+        cells = (self.cell_of, c.cell_start, c.cell_atoms)
         if self.force_path == "list":
             kern = k.pair_list_ev if ev else k.pair_list
-            self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.nbr, self.count, self.stride, self.grid.bits,
-                         self.shifts, *self.coef, *cells, self.f, self.evatom)
+            self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.nbr, self.count, self.shifts,
+                         *self.coef, *cells, self.f, self.evatom)
         else:
             kern = k.pair_cells_ev if ev else k.pair_cells
-            self._launch(kern, blocks(n), self.ctl, self.x, self.types, n, self.shifts, *self.coef, *cells, self.f, self.evatom)
+            self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.shifts, *self.coef, *cells,
+                         self.f, self.evatom)
         if not ev:
             # No read-back on force-only steps: finiteness is reported on the next energy step
             # (the device flag is sticky), not every step as the host backends do.
@@ -409,6 +539,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             kern = self._programs[program] = cuda.jit(program_kernel(program))
         kern[1, 1](sc.data, float(a), float(b))
         self.launches += 1
+        if self.launch_log is not None:
+            self.launch_log.append(("scalar_program", 3))
 
     def group_scale_v(self, state, bit, sc, slot):
         self._launch(self.k.group_scale, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot))
