@@ -94,3 +94,15 @@ class FixLangevin(Fix):
         tsqrt = math.sqrt(ramp_target(sim, self.t_start, self.t_stop))
         sim.backend.group_langevin(sim.state, self.bit, self.rng, self.slots, len(self._stream_ids),
                                    self.gfactor1, self.gfactor2, tsqrt, self.zero)
+
+    def segment_ops(self, sim):
+        """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py): the draw
+        and the forces of group_langevin, with the atoms in stream order as it orders them
+        (storage order does not change inside a segment: sorts and lost atoms end one)."""
+        self._refresh_slots(sim)
+        st = sim.state
+        k = self.slots.data[st.ids] if st.natoms else np.zeros(0, dtype=np.int32)
+        member = np.flatnonzero(k >= 0)
+        order = member[np.argsort(k[member], kind="stable")]
+        return [("post_force", "langevin", self.bit, (self.rng, self.gfactor1, self.gfactor2, order, k[order],
+                                                      len(self._stream_ids), self.t_start, self.t_stop, self.zero))]

@@ -202,6 +202,21 @@ class FixNVT(Fix):
         be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 1.0)
         self._scale(sim)
 
+    def segment_ops(self, sim):
+        """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py): the same
+        primitives in the same order as initial_integrate / final_integrate; None with a
+        temperature compute (fix_modify temp), whose reduction has no compiled path."""
+        if getattr(self, "temperature", None) is not None:
+            return None
+        t, b = (nvt_half_step, self.sc, self.t_start, self.t_stop), self.bit
+        return [("initial_integrate", "scalar_program", b, t + (0.0,)),
+                ("initial_integrate", "scale_v", b, (self.sc, FACTOR)),
+                ("initial_integrate", "nve_initial", b, ()),
+                ("final_integrate", "nve_final", b, ()),
+                ("final_integrate", "reduce_mvv", b, (self.sc, MVV)),
+                ("final_integrate", "scalar_program", b, t + (1.0,)),
+                ("final_integrate", "scale_v", b, (self.sc, FACTOR))]
+
     def compute_scalar(self, sim):
         return self.ecouple()
 
