@@ -109,13 +109,120 @@ def test_mixed_precision_and_threads(monkeypatch):
     assert compiled_steps(b) > 100
 
 
-@pytest.mark.parametrize("fixes", ["fix 1 all nvt temp 1.5 1.5 0.5\n",
-                                   "fix 1 all nve\nfix 2 all langevin 1.5 1.5 1.0 48279\n",
-                                   "fix 1 all nve\nfix 2 all addforce 0.1 0.0 0.0\n"])
+@pytest.mark.parametrize("fixes", ["fix 1 all nve\nfix 2 all addforce 0.1 0.0 0.0\n",
+                                   # fix_modify temp: the reduction goes through the compute
+                                   "compute t all temp\nfix 1 all nvt temp 1.5 1.5 0.5\nfix_modify 1 temp t\n"])
 def test_fix_without_compiled_path_falls_back(monkeypatch, fixes):
     a, b = run_both(monkeypatch, script(fixes))
     assert_identical(a, b)
     assert compiled_steps(b) == 0
+
+
+# A hot, less dense system: many rebuilds, and with every 10 delay 10 atoms move past half
+# the skin before the first allowed check (dangerous builds).
+HOT = BASE.replace("lattice fcc 0.8442", "lattice fcc 0.5").replace("velocity all create 1.8", "velocity all create 3.0")
+
+
+def builds_logged(tmp_path, text, tag):
+    log = tmp_path / f"log.{tag}"
+    sim = mdgpu.Simulation.from_string(text, backend="cpu", log=str(log))
+    sim.close()
+    lines = [ln for ln in log.read_text().splitlines() if ln.startswith(("Neighbor list builds", "Dangerous builds"))]
+    return sim, lines
+
+
+@pytest.mark.parametrize("neigh", ["every 1 delay 0 check yes", "every 10 delay 10 check yes",
+                                   "every 3 delay 0 check no"])
+def test_rebuilds_inside_segments_bitwise(monkeypatch, tmp_path, neigh):
+    # the rebuild decision and the build itself run inside the segment: positions, velocities
+    # and forces the per-step path's bit for bit, and the build counts LAMMPS prints equal
+    text = HOT.format(neigh=neigh, ntypes=1, extra_types="") + "fix 1 all nve\nthermo 50\nrun 300\n"
+    out = []
+    for enabled in (False, True):
+        monkeypatch.setattr(segments, "ENABLED", enabled)
+        out.append(builds_logged(tmp_path, text, enabled))
+    (a, la), (b, lb) = out
+    assert_identical(a, b)
+    assert la == lb and len(la) == 2
+    assert b.stats.builds > 10
+    # builds ran inside segments, not only at the steps a segment handed back to Python
+    assert b.backend.segment_builds > b.stats.builds // 2
+    if "every 10" in neigh:
+        assert b.stats.dangerous > 0
+
+
+def test_sort_and_tight_buffers_leave_the_build_to_python(monkeypatch):
+    # a spatial sort due at a build ends the segment (the sort is Python's); buffers with no
+    # headroom make the in-segment build overflow after its wrap (the Python build grows them)
+    from mdgpu.backends.cpu import backend as cpu_backend
+
+    def tight(self, name, shape, dtype):
+        size = int(np.prod(shape))
+        arr = self._arrays.get(name)
+        if arr is None or arr.size < size or arr.dtype != dtype:
+            arr = self._arrays[name] = np.empty(size, dtype=dtype)
+        return arr[:size].reshape(shape)
+
+    text = HOT.format(neigh="every 1 delay 0 check yes", ntypes=1, extra_types="") + "fix 1 all nve\nthermo 0\nrun 0\n"
+    sims = []
+    for enabled in (False, True):
+        monkeypatch.setattr(segments, "ENABLED", enabled)
+        sim = mdgpu.Simulation.from_string(text, backend="cpu")
+        sim.sort_every = 40
+        sim.run(120, post=False)
+        inside = [getattr(sim.backend, "segment_builds", 0)]
+        with monkeypatch.context() as m:
+            m.setattr(cpu_backend.Buffers, "get", tight)
+            sim.run(120, post=False)
+        inside.append(getattr(sim.backend, "segment_builds", 0) - inside[0])
+        sims.append((sim, inside))
+    (a, _), (b, inside) = sims
+    assert_identical(a, b)
+    # each run: builds inside segments, and builds handed back (sorts due, buffers outgrown)
+    assert 0 < inside[1] < b.stats.builds
+    assert inside[0] > 0
+
+
+@pytest.mark.parametrize("fixes", [
+    "fix 1 all nvt temp 1.5 1.5 0.5\n",
+    # a ramped target, a chain of 4 with 2 loops and drag, on a group beside plain nve
+    "group low id <= 100\ngroup high id > 100\nfix 1 high nvt temp 1.0 2.0 0.3 tchain 4 tloop 2 drag 0.2\n"
+    "fix 2 low nve\n",
+    "fix 1 all nve\nfix 2 all langevin 1.5 1.5 1.0 48279\n",
+    "group low id <= 100\nfix 1 all nve\nfix 2 low langevin 1.0 2.5 0.5 9731 zero yes\n"
+    "fix 3 all langevin 0.5 0.5 2.0 111 zero yes\n",
+])
+def test_thermostats_in_segments_bitwise(monkeypatch, fixes):
+    # fix nvt's chain and fix langevin's RanMars stream inside segments: the per-step bits,
+    # and the chain / generator state carried back (a second run goes on from it)
+    text = script(fixes, run="thermo 17\nrun 150\nrun 60\n")
+    a, b = run_both(monkeypatch, text)
+    assert_identical(a, b)
+    for fa, fb in zip(a.fixes, b.fixes):
+        for name in ("sc", "rng"):
+            if hasattr(fa, name):
+                np.testing.assert_array_equal(getattr(fa, name).values(), getattr(fb, name).values())
+    assert compiled_steps(b) > 150
+
+
+def test_compiled_sums_are_numpys():
+    # the thermostat's reduction in a segment must be numpy's pairwise sum, bit for bit
+    from numba import njit
+    from mdgpu.backends.cpu import segment_ops
+    from mdgpu import groupmath
+    from mdgpu.state import State
+
+    mvv = njit(lambda v, t, m, mask, bit: segment_ops.reduce_mvv(v, t, m, mask, bit))
+    rng = np.random.default_rng(7)
+    for n in (1, 7, 8, 9, 127, 128, 129, 300, 1000, 4099):
+        v = rng.standard_normal((n, 3)) * 10 ** rng.uniform(-3, 3, (n, 1))
+        types = rng.integers(1, 3, n).astype(np.int32)
+        mask = (rng.integers(0, 4, n) | 1).astype(np.int32)
+        st = State.__new__(State)
+        st.v, st.types, st.mass, st.mask = v, types, np.array([0.0, 1.3, 2.7]), mask
+        for bit in (1, 2):
+            ref = groupmath.group_sums(st, st.in_group(bit), "mvv")[0]
+            assert mvv(v, types, st.mass, mask, bit) == ref, (n, bit)
 
 
 def test_blow_up_error_is_the_per_step_one(monkeypatch):

@@ -97,8 +97,14 @@ def _no_program(s, a, b):
     return None
 
 
-@functools.lru_cache(None)
 def make_segment(one_type, multi_type, parallel, programs=()):
+    """The cached segment driver (see _make_segment); one per distinct argument set however
+    the arguments are spelled."""
+    return _make_segment(one_type, multi_type, bool(parallel), tuple(programs))
+
+
+@functools.lru_cache(None)
+def _make_segment(one_type, multi_type, parallel, programs):
     """The segment driver for one pair style's force-only drivers (pair_kernels.kernels(...,
     False)); ``parallel``: the kernels' prange loops run on threads (False: one thread, no
     parfor launch per loop); ``programs``: the fixes' scalar programs (at most MAX_PROGRAMS,
