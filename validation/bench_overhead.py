@@ -2,8 +2,11 @@
 compiled run segments on and off, interleaved in one process (median of the pairs).
 
     PYTHONPATH=. python -m validation.bench_overhead [--steps 20000] [--pairs 5]
+    PYTHONPATH=. python -m validation.bench_overhead --baseline /path/to/other/tree [--pairs 3]
 
 Figure of merit: Simulation.loop_time / steps (each run's own Loop time; set-up excluded).
+``--baseline TREE``: before/after instead of off/on: fresh child processes alternate this
+tree's mdgpu and TREE's (each its default, segments on where it has them), warm cache.
 """
 from __future__ import annotations
 
@@ -60,12 +63,62 @@ def per_step_us(sim, steps, segments):
     return 1e6 * sim.loop_time / steps, 1e6 * cpu / steps, sim.stats.builds
 
 
+# One child process of the --baseline comparison: only API both trees have.
+CHILD = r"""
+import json, sys, time
+import mdgpu
+cases, steps, threads = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+out = {}
+for name, text in cases.items():
+    sim = mdgpu.Simulation.from_string(text, backend="cpu", threads=threads)
+    sim.run(200, post=False)
+    c0 = time.process_time()
+    sim.run(steps, post=False)
+    out[name] = [1e6 * sim.loop_time / steps, 1e6 * (time.process_time() - c0) / steps, sim.stats.builds]
+print("RESULT " + json.dumps(out))
+"""
+
+
+def compare_trees(baseline, steps, pairs, threads):
+    """Median per-step Loop time and CPU time of this tree against ``baseline``, alternated."""
+    import json
+    import subprocess
+    import sys
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    trees = {"this": here, "baseline": os.path.abspath(baseline)}
+
+    def child(tree):
+        env = dict(os.environ, PYTHONPATH=tree)
+        out = subprocess.run([sys.executable, "-c", CHILD, json.dumps(CASES), str(steps), str(threads)], env=env,
+                             capture_output=True, text=True, check=True, cwd=tree).stdout
+        return json.loads(out.split("RESULT ", 1)[1])
+
+    print(f"load average before {os.getloadavg()}; {time.strftime('%Y-%m-%d %H:%M')}")
+    for t in trees.values():
+        child(t)  # warm numba's cache for each tree
+    res = {k: [] for k in trees}
+    for _ in range(pairs):
+        for k, t in trees.items():
+            res[k].append(child(t))
+    for name in CASES:
+        for k in trees:
+            wall = [r[name][0] for r in res[k]]
+            cpu = [r[name][1] for r in res[k]]
+            print(f"{name:9s} {k:8s} per step: Loop time median {statistics.median(wall):8.2f} min {min(wall):8.2f} us; "
+                  f"CPU time median {statistics.median(cpu):8.2f} min {min(cpu):8.2f} us; builds per run "
+                  f"{res[k][0][name][2]} ({pairs} runs of {steps} steps)")
+    print(f"load average after {os.getloadavg()}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--baseline", default=None, help="another source tree: before/after instead of off/on")
     a = ap.parse_args(argv)
+    if a.baseline:
+        return compare_trees(a.baseline, a.steps, a.pairs, a.threads)
     import mdgpu
     print(f"load average before {os.getloadavg()}")
     for name, text in CASES.items():

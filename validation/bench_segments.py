@@ -3,10 +3,12 @@ side: mdgpu 1 thread vs LAMMPS serial and mdgpu 2 threads vs LAMMPS ``-sf omp -p
 pair alternated in fresh child processes (warm numba cache), median of ``--pairs`` pairs.
 
     python -m validation.bench_segments [--pairs 3] [--cases melt500,melt4000,melt32000,gas4096]
-        [--compete] [--segments both|on|off] [--json FILE]
+        [--compete] [--segments both|on|off] [--baseline TREE] [--json FILE]
 
 ``--compete`` runs a busy-loop process for the whole benchmark (the "other core is taken"
-condition); ``--segments both`` also times mdgpu with MDGPU_SEGMENTS=0 (the per-step path).
+condition); ``--segments both`` also times mdgpu with MDGPU_SEGMENTS=0 (the per-step path);
+``--baseline TREE`` also times the mdgpu of another source tree (PYTHONPATH=TREE: the code
+before a change) in the same alternation.
 Figure of merit: each engine's own "Loop time" (set-up excluded in both). Ratio = LAMMPS loop
 time / mdgpu loop time (> 1: mdgpu faster). Prints the machine, date and load average.
 """
@@ -65,7 +67,7 @@ CASES = {
     "melt500": (MELT, dict(n=5, steps=4000, thermo=1000), 500),
     "melt4000": (MELT, dict(n=10, steps=500, thermo=100), 4000),
     "melt32000": (MELT, dict(n=20, steps=100, thermo=100), 32000),
-    "gas4096": (GAS, dict(steps=2000, thermo=1000), 4096),
+    "gas4096": (GAS, dict(steps=1000, thermo=1000), 4096),
 }
 
 BUSY = "while True:\n    pass\n"
@@ -80,9 +82,11 @@ def lammps(path, threads, work):
     return loop_time(log)
 
 
-def mdgpu(path, threads, work, segments=True):
+def mdgpu(path, threads, work, segments=True, tree=None):
     log = os.path.join(work, "log.mdgpu")
     env = dict(os.environ, MDGPU_SEGMENTS="1" if segments else "0")
+    if tree is not None:
+        env["PYTHONPATH"] = tree
     subprocess.run([sys.executable, "-m", "mdgpu", "run", path, "--backend", "cpu", "--threads", str(threads),
                     "--log", log, "--screen", "none"], check=True, env=env, cwd=work)
     return loop_time(log)
@@ -95,6 +99,7 @@ def main(argv=None):
     ap.add_argument("--threads", default="1,2", help="thread counts (1: vs LAMMPS serial; >1: vs omp)")
     ap.add_argument("--compete", action="store_true")
     ap.add_argument("--segments", choices=("both", "on", "off"), default="on")
+    ap.add_argument("--baseline", default=None, help="another source tree, timed as 'mdgpu baseline'")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     busy = subprocess.Popen([sys.executable, "-c", BUSY]) if a.compete else None
@@ -111,11 +116,17 @@ def main(argv=None):
                     modes = {"both": (True, False), "on": (True,), "off": (False,)}[a.segments]
                     for seg in modes:
                         mdgpu(path, t, work, seg)  # numba cache warm
+                    if a.baseline:
+                        mdgpu(path, t, work, True, a.baseline)
                     row = {"lammps": [], **{f"mdgpu seg={'on' if s else 'off'}": [] for s in modes}}
+                    if a.baseline:
+                        row["mdgpu baseline"] = []
                     for _ in range(a.pairs):
                         row["lammps"].append(lammps(path, t, work))
                         for seg in modes:
                             row[f"mdgpu seg={'on' if seg else 'off'}"].append(mdgpu(path, t, work, seg))
+                        if a.baseline:
+                            row["mdgpu baseline"].append(mdgpu(path, t, work, True, a.baseline))
                     figures[f"{name} threads={t}"] = row
                     lm = statistics.median(row["lammps"])
                     parts = [f"{k} {statistics.median(v):.4f} s (ratio {lm / statistics.median(v):.2f}x)"
