@@ -2,7 +2,8 @@
 run inside ONE compiled call, so the run loop is entered once per segment, not once per step.
 
 A segment step is LAMMPS's Verlet step with no output: the fixes' initial-integrate ops, the
-neighbour decision (every/delay/check with the displacement test), the ghost update, the
+neighbour decision (every/delay/check with the displacement test) and, when due, the
+neighbour build (segment_build.py: wrap, images, cells, half list), the ghost update, the
 force-only pair driver, the buffer reduction, the finiteness probe, the post-force and
 final-integrate ops. It is the per-step path's arithmetic in the same order, run by copies of
 the same kernels, so its results are the same bits.
@@ -10,16 +11,20 @@ the same kernels, so its results are the same bits.
 Where Python must act the segment ends BEFORE that step (planned in :meth:`Segments.plan`): a
 thermo step, the run's last step, a callback step, a fix's end_of_step step, a step a dump is
 due or a fix/dump demands energy, virial or per-atom tallies. Data-dependent exits happen
-inside a step: a rebuild decided (the step's initial integrate and decision are done; the run
-loop resumes that step at the build) and a non-finite force (the per-step path's error).
+inside a step: a rebuild that needs Python (a spatial sort due, a box with a non-periodic
+face, a displacement near the blow-up limit, buffers too small: the step's initial integrate
+and decision are done; the run loop resumes that step at the build) and a non-finite force
+(the per-step path's error).
 
 Fix plug-in: a fix offers ``segment_ops(sim)`` -> a list of ``(hook, primitive, bit, args)``
-(hook: initial_integrate | post_force | final_integrate; primitive: one of PRIMITIVES), or None
-when it has no compiled path in its current configuration. A fix with a per-step hook and no
+(hook: initial_integrate | post_force | final_integrate; primitive: one of PRIMITIVES, args
+as listed there), or None when it has no compiled path in its current configuration. It is
+asked again before every segment (its values and stream order as they are then); the
+backend values it names are copied into one heap for the segment and back after it. A fix with a per-step hook and no
 ops makes the run take the per-step path throughout; end_of_step only ends segments.
 
 Layout: x, v, f (n, 3) float64 C order, types/mask int32, mass (ntypes + 1) float64; the op
-table is int64 (op, bit, dim) rows plus a float64 value per op. Precision: double and mixed
+table is int64 rows (hook, op, bit, NI - 3 arguments) plus NF float64 arguments per op. Precision: double and mixed
 (whose integration is float64); single takes the per-step path.
 
 numba cache: the segment is a closure over plain functions (copies of the kernels' Python
