@@ -120,7 +120,7 @@ def _run(args):
     sim = run_script(args.input, variables=variables, backend=args.backend, precision=args.precision,
                      threads=args.threads, screen=args.screen is None, log=log, max_memory=max_memory)
     sim.close()
-    return 0
+    return getattr(sim, "quit_status", 0)  # `quit N` in the script
 
 
 def main(argv=None) -> int:

@@ -172,4 +172,4 @@ def main(argv) -> int:
     else:
         sim = run_script(a.input, **kwargs)
     sim.close()
-    return 0
+    return getattr(sim, "quit_status", 0)  # `quit N` in the script

@@ -507,6 +507,8 @@ class Simulation:
         if isinstance(nsteps, bool) or not isinstance(nsteps, (int, np.integer)):
             raise MdgpuError(f"number of steps must be an integer, got {nsteps!r}")
         nsteps = int(nsteps)
+        if nsteps > 2**31 - 1:  # LAMMPS's bound on a run's length (an int)
+            raise MdgpuError(f"Invalid run command N value: {nsteps}")
         if callback is not None:
             if not callable(callback):
                 raise MdgpuError("callback must be callable: callback(sim)")

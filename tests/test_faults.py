@@ -349,10 +349,10 @@ for text, reason in [("dump 1 all custom 1 d.lammpstrj id x\ndump_modify 1 thres
                      ("run 5 every 1_0 NULL", E_INT.format("1_0")),
                      ("velocity all ramp vx 0 1_0 z 0 1", E_FLOAT.format("1_0"))]:
     add("numbers", "script", text, err(reason), lammps=True)
-# script.py's flow commands (the iosafety helper's file): LAMMPS checks quit's argument and exits with it
+# script.py's flow commands: LAMMPS checks quit's argument and exits with it
 for text in ("quit 1 2", "quit x", "quit 1_0"):
-    add("syntax", "script", text, err(""), lammps=True, xfail="iosafety branch (script.py: quit arguments)")
-add("syntax", "script", "quit 3", ("exit", 3), xfail="iosafety branch (script.py: quit N exit status)")
+    add("syntax", "script", text, err(""), lammps=True)
+add("syntax", "script", "quit 3", ("exit", 3))
 
 # --- data files (reading side) ----------------------------------------------------------------
 DATA = [
@@ -421,8 +421,7 @@ add("files", "script", "include inc.in", err(""), head=False,
 add("files", "script", "read_data bin.data", err(""), head=False,
     files={"bin.data": b"\x00\x01\x02\xff\xfe" * 40})
 add("files", "script", "units lj\nlog data.keep\nread_data data.keep", err(""), head=False,
-    files={"data.keep": (DATA_HEAD + MASSES + ATOMS).encode()},
-    xfail="iosafety branch (input protection of data files)")
+    files={"data.keep": (DATA_HEAD + MASSES + ATOMS).encode()})
 add("files", "script", "units lj\nread_data data.keep\npair_style lj/cut 2.5\npair_coeff 1 1 1 1\n"
     "write_data data.keep", err("data file data.keep is an input file"), head=False,
     files={"data.keep": (DATA_HEAD + MASSES + ATOMS).encode()})
@@ -490,7 +489,7 @@ def api_case(name, call, expect, xfail=None):
 API = {}
 for bad in (1.5, "10", None, -1, True, [10], float("nan")):
     api_case(f"sim.run({bad!r})", lambda b=bad: _sim().run(b), err(""))
-api_case("sim.run(2**40)", lambda: _sim().run(2**40), err(""), xfail="iosafety branch (API step bound)")
+api_case("sim.run(2**40)", lambda: _sim().run(2**40), err("Invalid run command N value: 1099511627776"))
 api_case("sim.run(5, start=-1)", lambda: _sim().run(5, start=-1), err("Invalid run command start value: -1"))
 api_case("sim.run(5, callback=1)", lambda: _sim().run(5, callback=1), err(""))
 api_case("sim.run(5, every=2)", lambda: _sim().run(5, every=2), err(""))
@@ -684,8 +683,7 @@ def _interactive_chunk0():
 api_case("interactive Interactive(sim, chunk=0)", _interactive_chunk0, err("chunk must be at least 1, got 0"))
 add("threads", "cli", ["run", "in.x", "--threads", "0"], err("mdgpu: --threads must be at least 1"))
 add("threads", "cli", ["run", "in.x", "--threads", "-3"], err("mdgpu: --threads must be at least 1"))
-add("threads", "cli", ["run", "in.x", "--threads", "64", "--backend", "cpu"], err(""),
-    xfail="iosafety branch (--threads 64)", slow=True)
+add("threads", "cli", ["run", "in.x", "--threads", "64", "--backend", "cpu"], err(""))
 add("threads", "cli", ["run", "in.x", "--threads", "x"], ("exit", 2))  # argparse's usage error
 add("api", "cli", ["run", "in.x", "--precision", "quad"], err(""))
 add("api", "cli", ["run", "in.x", "--backend", "nope"], err(""))
@@ -695,9 +693,9 @@ add("api", "cli", ["run", "in.x", "--screen", "yes"], err("mdgpu: --screen takes
 
 # --- signals, files written, cache (the iosafety branch; run in subprocesses) -------------------
 for sig in ("SIGTERM", "SIGHUP", "SIGINT"):
-    add("signals", "proc", sig, ("signal", sig), xfail="iosafety branch (signal handler)")
+    add("signals", "proc", sig, ("signal", sig))
 add("files", "proc", "log-truncates-include", ("data_loss",))
-add("cache", "proc", "corrupt numba cache", ("cache",), slow=True, xfail="iosafety branch (numba cache check)")
+add("cache", "proc", "corrupt numba cache", ("cache",))
 
 
 # --- the runner --------------------------------------------------------------------------------
@@ -827,10 +825,13 @@ def _run_proc(case, tmp):
             return "hang", "no exit after the signal"
         if "Traceback" in errtext:
             return "traceback", errtext[-300:]
-        m = re.search(r"terminated at step (\d+)|interrupted at step (\d+)", errtext)
+        m = re.search(r"(?:terminated|interrupted)(?: by SIG[A-Z]+)? at step (\d+)", errtext)
         if not m:
             return "wrong_message", errtext[-200:]
-        step = int(m.group(1) or m.group(2))
+        step = int(m.group(1))
+        status = {"SIGTERM": 143, "SIGHUP": 129, "SIGINT": 130}[case.payload]
+        if p.returncode != status:
+            return "wrong_message", f"exit status {p.returncode}, expected {status}"
         rows = [r for r in _log_rows(tmp) if len(r) > 1]
         frames = open(tmp / "d.lammpstrj").read().count("ITEM: TIMESTEP")
         if not rows or rows[-1][0] < step or frames < step + 1:
@@ -846,6 +847,34 @@ def _run_proc(case, tmp):
         if (tmp / "inc.in").read_text() != inc:
             return "data_loss", "--log truncated the included script"
         return ("expected", None) if p.returncode == 1 else ("wrong_message", p.stderr[-200:])
+    if case.payload == "corrupt numba cache":
+        # a cached kernel whose entries are garbled after the first run: the next run warns in
+        # one line, compiles again and gets the same answer; the one after loads the new entry
+        (tmp / "kern.py").write_text("from numba import njit\n\n\n@njit(cache=True)\n"
+                                     "def f(x):\n    return 2.0 * x + 1.0\n")
+        (tmp / "use.py").write_text("import mdgpu  # noqa: F401  (installs the cache check)\n"
+                                    "import kern\nprint(kern.f(20.5))\n")
+        cenv = dict(env, NUMBA_CACHE_DIR=str(tmp / "cache"), PYTHONPATH=f"{ROOT}{os.pathsep}{tmp}")
+
+        def use():
+            return subprocess.run([sys.executable, "use.py"], cwd=tmp, env=cenv, capture_output=True,
+                                  text=True, timeout=120)
+        runs = [use()]
+        entries = [q for q in (tmp / "cache").rglob("*") if q.suffix in (".nbi", ".nbc")]
+        if not entries:
+            return "wrong_message", "the first run left no cache entry"
+        for q in entries:
+            q.write_bytes(b"\x00garbled\x00" * 3)
+        runs += [use(), use()]
+        for r in runs:
+            if "Traceback" in r.stderr:
+                return "traceback", r.stderr[-300:]
+            if r.returncode != 0 or r.stdout.strip() != "42.0":
+                return "silent_wrong", f"exit {r.returncode}, printed {r.stdout.strip()!r}"
+        warned = [r.stderr.count("WARNING: numba cache entry") for r in runs]
+        if warned != [0, 1, 0] or len(runs[1].stderr.strip().splitlines()) != 1:
+            return "wrong_message", f"cache warnings per run {warned}: {runs[1].stderr[-200:]}"
+        return "expected", None
     return "xfail_not_built", "no subprocess scenario"
 
 

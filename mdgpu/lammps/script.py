@@ -10,7 +10,7 @@ import os
 
 from ..backends import make_backend
 from .. import signals
-from .. import errors
+from .. import errors, parse
 from ..errors import InputError, MdgpuError, internal_error_line, located, os_reason, read_text
 from ..simulation import FRONTENDS, Simulation
 from . import log as lmplog
@@ -41,7 +41,9 @@ class _Frame:
 
 
 class _Quit(Exception):
-    pass
+    def __init__(self, status=0):
+        super().__init__(status)
+        self.status = status
 
 
 class ScriptRunner:
@@ -123,8 +125,9 @@ class ScriptRunner:
                 line = fr.lines[fr.pc]
                 fr.pc += 1
                 self.execute(line)
-        except _Quit:
+        except _Quit as q:
             self.frames = []
+            self.sim.quit_status = q.status  # the exit status of `quit N` (mdgpu run / lmp's)
         except MdgpuError as exc:
             # The ERROR line goes into the log whoever drives the script (command line or
             # Simulation.command / file from Python), once.
@@ -214,7 +217,10 @@ class ScriptRunner:
     def flow_log(self, args, line):
         if not 1 <= len(args) <= 2 or (len(args) == 2 and args[1] != "append"):
             raise MdgpuError("usage: log FILE|none [append]")
-        self.sim.output.open_log(None if args[0] == "none" else args[0], len(args) == 2, self.protect)
+        # A log never truncates a file the script names for reading, even one it reads later
+        # (outputs such as write_data may make a file the script goes on to read).
+        protect = self.protect + [p for p in getattr(self, "log_protect", ()) if p not in self.protect]
+        self.sim.output.open_log(None if args[0] == "none" else args[0], len(args) == 2, protect)
 
     def flow_clear(self, args, line):
         if args:
@@ -232,7 +238,10 @@ class ScriptRunner:
         self._attach(fresh)
 
     def flow_quit(self, args, line):
-        raise _Quit()
+        """``quit [status]``: stop reading the script; the process exits with ``status``."""
+        if len(args) > 1:
+            raise MdgpuError("Illegal quit command: expected 0 or 1 argument")
+        raise _Quit(parse.integer(args[0], "quit status") if args else 0)
 
 
 def _command_line_vars(variables: Variables, given):
@@ -331,14 +340,17 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     After a ``clear`` the returned Simulation is the one the script built last; the earlier
     ones are in ``sim.script_runner.cleared``."""
     be = make_backend(backend, precision, threads)
-    # The log opens before the script runs: it must not be a file the script will read.
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=[path, *files_read(path)], echo=echo,
+    # The log opens before the script runs: it must not be a file the script will read; nor
+    # may any output the script opens before reading a file it names literally.
+    reads = [os.path.abspath(path), *files_read(path)]
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=reads, echo=echo,
                                 unbuffered=unbuffered)
     sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs, protect=[os.path.abspath(path)])
+    runner.log_protect = reads
     try:
         runner.run_file(path)
     except BaseException as exc:
@@ -357,13 +369,15 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
     if not isinstance(text, str):
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=files_read(None, text), echo=echo,
+    reads = files_read(None, text)
+    output = lmplog.Output.open(screen=screen, log_path=log, protect=reads, echo=echo,
                                 unbuffered=unbuffered)
     sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
     runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
+    runner.log_protect = reads
     try:
         runner.run_text(text if text.endswith("\n") else text + "\n", label)
     except BaseException as exc:
