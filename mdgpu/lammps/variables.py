@@ -782,8 +782,13 @@ class Variables:
         nargs = {"count": 1, "mass": 1, "charge": 1, "xcm": 2, "vcm": 2, "fcm": 2, "bound": 2,
                  "gyration": 1, "ke": 1, "angmom": 2, "torque": 2, "inertia": 2, "omega": 2}[func]
         if len(args) == nargs + 1 and func in ("count", "mass", "xcm", "vcm", "fcm", "bound", "gyration",
-                                               "ke", "angmom", "torque", "inertia", "omega", "charge"):
-            raise MdgpuError(f"group function {func}() with a region is not supported by mdgpu")
+                                               "ke", "charge"):
+            region = getattr(sim, "regions", {}).get(args[-1])
+            if region is None:
+                raise self._error(f"Region {args[-1]} in variable formula does not exist")
+            if func == "charge":
+                return 0.0
+            return _region_function(sim, func, bit, region, args[1] if nargs == 2 else None, self._error)
         if len(args) != nargs:
             raise self._error(f"Invalid {func}() function in variable formula")
         if func == "charge":
@@ -815,6 +820,53 @@ def _special(func, values):
         return float(values.sum() / n)
     # trap: trapezoidal rule with unit spacing
     return float(values.sum() - 0.5 * (values[0] + values[-1]))
+
+
+def _seq_sum(values, axis=0):
+    """Sum in storage order, one atom after another (LAMMPS's loops in group.cpp)."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[axis] == 0:
+        return np.zeros(values.shape[1:]) if values.ndim > 1 else 0.0
+    return np.cumsum(values, axis=axis)[-1]
+
+
+def _region_function(sim, func, bit, region, arg, error):
+    """count mass xcm vcm fcm bound gyration ke of a group's atoms inside ``region`` (LAMMPS's
+    region forms of the group functions, group.cpp's count/mass/xcm/... with a region): on
+    the host, atoms summed in storage order."""
+    if func in ("xcm", "vcm", "fcm") and arg not in DIMS:
+        raise error(f"Invalid {func}() function in variable formula")
+    st = atom_vars.host_state(sim)
+    sel = st.in_group(bit) & region.contains(st.x)
+    if func == "count":
+        return float(np.count_nonzero(sel))
+    m = st.per_atom_mass()[sel]
+    if func == "bound":
+        keys = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
+        if arg not in keys:
+            raise error("Invalid bound() function in variable formula")
+        if not sel.any():
+            return BIG if arg.endswith("min") else -BIG
+        col = st.x[sel, DIMS[arg[0]]]
+        return float(col.min() if arg.endswith("min") else col.max())
+    if func == "ke":
+        v = st.v[sel]
+        return float(0.5 * sim.units.mvv2e * _seq_sum(m * (v * v).sum(axis=1)))
+    if func == "fcm":
+        return float(_seq_sum(st.f[sel])[DIMS[arg]])
+    mass = float(_seq_sum(m))
+    if func == "mass":
+        return mass
+    if mass <= 0.0:
+        return 0.0
+    if func == "vcm":
+        return float(_seq_sum(st.v[sel] * m[:, None])[DIMS[arg]] / mass)
+    xu = st.unwrapped()[sel]
+    xcm = _seq_sum(xu * m[:, None]) / mass
+    if func == "xcm":
+        return float(xcm[DIMS[arg]])
+    d = xu - xcm
+    return float(math.sqrt(float(_seq_sum(m * (d * d).sum(axis=1))) / mass))
 
 
 def _group_function(sim, func, bit, arg, error):
