@@ -54,12 +54,21 @@ def pytest_collection_modifyitems(config, items):
     cases run in two processes at once (the simulator is single-threaded Python)."""
     shard = os.environ.get("MDGPU_TEST_SHARD")
     if not shard:
-        # The longest tests first, so that under pytest-xdist each starts on its own core at once
-        # instead of one of them starting last and keeping the whole run waiting.
-        items.sort(key=lambda it: 0 if it.get_closest_marker("long_first") else 1)
+        # The test that waits for the CUDA-simulator cases goes last (they run in the
+        # background from the end of collection: pytest_collection_finish).
+        items.sort(key=lambda it: 1 if it.get_closest_marker("cudasim") else 0)
         return
     i, n = (int(v) for v in shard.split("/"))
     keep = [it for k, it in enumerate(items) if k % n == i]
     config.hook.pytest_deselected(items=[it for k, it in enumerate(items) if k % n != i])
     items[:] = keep
 
+
+
+def pytest_collection_finish(session):
+    """The CUDA-simulator cases start in the background once the selection is final
+    (tests/simulator_runner.py), so they run beside the rest of the suite."""
+    if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1" and os.environ.get("MDGPU_TEST_SHARD") is None \
+            and any(it.get_closest_marker("cudasim") for it in session.items):
+        import simulator_runner
+        simulator_runner.start()

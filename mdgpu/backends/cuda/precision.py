@@ -21,6 +21,7 @@ a bare Python float literal would promote the expression to float64 in numba.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +48,9 @@ PRECISION = {
 }
 
 # Threads per block for every kernel; the shared-memory kernels size their arrays by it.
-BLOCK = 128
+# The CUDA simulator runs every thread of a block as a Python thread, idle ones included: the
+# tests' systems (tens of atoms) run there in blocks of 32, still several blocks per launch.
+BLOCK = 32 if os.environ.get("NUMBA_ENABLE_CUDASIM") == "1" else 128
 
 
 def blocks(n: int, per_block: int = BLOCK) -> int:
