@@ -140,7 +140,8 @@ def lammps_bins(box, cutneigh: float) -> float:
     size = 0.5 * cutneigh
     total = 1.0
     for d in range(box.dimension):
-        total *= math.floor((float(bhi[d]) - float(blo[d])) / size) + 3.0 if size > 0 else math.inf
+        # np.floor: an infinite extent (a runaway atom in a shrink-wrapped box) counts inf bins
+        total *= float(np.floor((float(bhi[d]) - float(blo[d])) / size)) + 3.0 if size > 0 else math.inf
     return total
 
 
@@ -149,10 +150,10 @@ def cell_count(box, cutneigh: float) -> float:
     margin of three cells each side (binned in fractional coordinates for a tilted box)."""
     if box.triclinic:
         reach = box.lamda_cutoff(cutneigh)
-        nc = [max(1.0, math.floor(2.0 / r)) if r > 0 else math.inf for r in reach]
+        nc = [max(1.0, float(np.floor(2.0 / r))) if r > 0 else math.inf for r in reach]
     else:
         L = np.asarray(box.lengths, dtype=np.float64)
-        nc = [max(1.0, math.floor(L[d] / (0.5 * cutneigh))) if cutneigh > 0 else math.inf for d in range(3)]
+        nc = [max(1.0, float(np.floor(L[d] / (0.5 * cutneigh)))) if cutneigh > 0 else math.inf for d in range(3)]
     total = 1.0
     for v in nc:
         total *= v + 6.0
@@ -200,7 +201,11 @@ def check_run(sim) -> dict:
         raise MdgpuError(f"Too many neighbor bins: {bins:.3g} for the box "
                          f"({' x '.join(f'{v:.6g}' for v in st.box.lengths)}) and neighbour cutoff {cut:.6g} "
                          f"(LAMMPS's limit {MAX_BINS})")
-    parts = run_bytes(be.name, be.precision, st.natoms, st.ntypes, st.box, cut, getattr(be, "nthreads", 1) or 1)
+    try:
+        parts = run_bytes(be.name, be.precision, st.natoms, st.ntypes, st.box, cut, getattr(be, "nthreads", 1) or 1)
+    except OverflowError:  # a cutoff so large that the estimate itself overflows
+        raise MdgpuError(f"the neighbour cutoff {cut:.6g} is too large for the box "
+                         f"({' x '.join(f'{v:.6g}' for v in st.box.lengths)}): its memory estimate overflows") from None
     check(f"the run ({st.natoms} atoms, {st.ntypes} atom types, {be.name} backend, {be.precision})",
           parts["total"], backend_limit(be))
     return parts

@@ -113,6 +113,13 @@ def test_fix_scalar_programs_compile():
     programs = {p for cls in styles.load("fix").values() for p in cls.programs}
     assert len(programs) >= 5
     sig = (types.Array(float64, 1, "C"), float64, float64)
-    for p in programs:
-        ptx = cuda.compile_ptx(program_kernel(p), sig, cc=CCS[0])[0]
-        assert ".entry" in ptx, p.__name__
+    # numba-cuda compiles a device function a program calls (fix/nh.py's helpers) for the
+    # current device's compute capability: without a GPU, the capability asked for here
+    import types as pytypes
+    from unittest import mock
+    import numba.cuda.dispatcher as dispatcher
+    device = pytypes.SimpleNamespace(compute_capability=CCS[0])
+    with mock.patch.object(dispatcher, "get_current_device", lambda: device):
+        for p in programs:
+            ptx = cuda.compile_ptx(program_kernel(p), sig, cc=CCS[0])[0]
+            assert ".entry" in ptx, p.__name__

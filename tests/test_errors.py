@@ -114,8 +114,12 @@ def test_region_too_large_for_lattice_creation_is_refused(tmp_path):
         create_box 1 box
         create_atoms 1 box
         """)
-    assert script_error(path) == (f"{path}:5: create_atoms: the region spans 1.44e+32 lattice points, "
-                                  "more than mdgpu can create (1e9)")
+    # refused from the memory estimate before any allocation (mdgpu/memory.py); the limit is
+    # this machine's available memory
+    msg = script_error(path)
+    assert msg.startswith(f"{path}:5: create_atoms: create_atoms on 1.44e+32 lattice points needs an estimated "
+                          "2.62e+22 TiB of memory, more than the "), msg
+    assert msg.endswith(" available") and "\n" not in msg, msg
 
 
 def test_before_box_errors(tmp_path):

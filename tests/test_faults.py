@@ -350,8 +350,11 @@ for text, reason in [("dump 1 all custom 1 d.lammpstrj id x\ndump_modify 1 thres
                      ("velocity all ramp vx 0 1_0 z 0 1", E_FLOAT.format("1_0"))]:
     add("numbers", "script", text, err(reason), lammps=True)
 # script.py's flow commands: LAMMPS checks quit's argument and exits with it
-for text in ("quit 1 2", "quit x", "quit 1_0"):
+for text in ("quit x", "quit 1_0"):
     add("syntax", "script", text, err(""), lammps=True)
+# lmp refuses it with this text; through the Python module LAMMPS's quit ends the instance
+# without that check, so the LAMMPS comparison (test_lammps_agrees) leaves it out
+add("syntax", "script", "quit 1 2", err("Illegal quit command: expected 0 or 1 argument but found 2"))
 add("syntax", "script", "quit 3", ("exit", 3))
 
 # --- data files (reading side) ----------------------------------------------------------------

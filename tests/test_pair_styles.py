@@ -168,7 +168,12 @@ def test_a_pair_style_is_named_only_in_its_own_module(name):
     own = os.path.relpath(cls.__module__.replace(".", os.sep) + ".py", "mdgpu")
     literal = re.compile(r"""["']%s["']""" % re.escape(name))
     word = re.compile(r"\b%s\b" % re.escape(cls.__name__))
-    allowed = {own, os.path.join("lammps", "known_names.py"), os.path.join("backends", "cuda", "device_check.py")}
+    # device_check.py and paths.py, the GPU benchmark, state in.lj's input; fix halt's
+    # `error soft` is that fix's keyword, not the pair style
+    allowed = {own, os.path.join("lammps", "known_names.py"), os.path.join("backends", "cuda", "device_check.py"),
+               os.path.join("backends", "cuda", "paths.py")}
+    if name == "soft":
+        allowed.add(os.path.join("fix", "halt.py"))
     offenders = [rel for rel, text in _sources()
                  if rel not in allowed and (literal.search(text) or word.search(text))]
     assert offenders == []
@@ -176,9 +181,9 @@ def test_a_pair_style_is_named_only_in_its_own_module(name):
 
 def test_backends_name_no_pair_style():
     """The drivers are generic: no style name, LJ coefficient or potentials module in backends/
-    (device_check.py, the GPU benchmark script, states in.lj's input and is not a driver)."""
+    (device_check.py and paths.py, the GPU benchmark, state in.lj's input and are not drivers)."""
     pattern = re.compile(r"lj|LJ|potentials|soft|smooth")
     offenders = [(rel, m.group(0)) for rel, text in _sources()
-                 if rel.startswith("backends") and not rel.endswith("device_check.py")
+                 if rel.startswith("backends") and not rel.endswith(("device_check.py", os.path.join("cuda", "paths.py")))
                  for m in [pattern.search(text)] if m]
     assert offenders == []

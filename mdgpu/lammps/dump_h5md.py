@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import __version__ as MDGPU_VERSION
 from .. import parse
 from ..errors import MdgpuError, NotSupportedError, OutputError, optional_import, os_reason
 from ..signals import critical
@@ -23,6 +22,15 @@ from ..textout import is_input
 from .dump import Dump
 
 ELEMENTS = ("position", "velocity", "force", "species")
+
+
+def _version():
+    """mdgpu's installed version (not imported from the package: the front end is below it)."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("mdgpu")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 class H5MDDump(Dump):
@@ -107,7 +115,7 @@ class H5MDDump(Dump):
             h.attrs["version"] = np.array([1, 0], dtype=np.int32)
             h.create_group("author").attrs["name"] = self.author if self.author is not None else "N/A"
             c = h.create_group("creator")
-            c.attrs["name"], c.attrs["version"] = "mdgpu", MDGPU_VERSION
+            c.attrs["name"], c.attrs["version"] = "mdgpu", _version()
             g = f.create_group(f"particles/{self.group_name}")
             for name in self.every_of:
                 shape = (natoms,) if name == "species" else (natoms, dim)

@@ -240,7 +240,7 @@ class ScriptRunner:
     def flow_quit(self, args, line):
         """``quit [status]``: stop reading the script; the process exits with ``status``."""
         if len(args) > 1:
-            raise MdgpuError("Illegal quit command: expected 0 or 1 argument")
+            raise MdgpuError(f"Illegal quit command: expected 0 or 1 argument but found {len(args)}")
         raise _Quit(parse.integer(args[0], "quit status") if args else 0)
 
 

@@ -273,7 +273,7 @@ def main(argv=None):
         save()  # partial results survive a later failure
 
     section("correctness", correctness, results)
-    section("paths", paths.check_paths, results, a.quick)
+    section("paths", paths.check_paths, results, a.quick, (bench_pair, fcc_state))
     for size in (int(s) for s in a.sizes.split(",") if s):
         section(f"size {size}", bench_size, size, results, a.quick)
     if results["sizes"]:

@@ -86,12 +86,13 @@ def _sim(text, path, backend="cuda"):
     return sim
 
 
-def per_launch(out):
+def per_launch(out, systems):
+    """``systems``: device_check's (bench_pair, fcc_state), passed in (no import back)."""
     from numba import cuda
     from . import control as C
     from . import prepared
     from .backend import CUDABackend
-    from .device_check import bench_pair, fcc_state
+    bench_pair, fcc_state = systems
     from .graphs import DriverGraph
     from .precision import BLOCK
     be = CUDABackend("double", launch="prepared")
@@ -192,12 +193,12 @@ def fixes_against_cpu(out):
     return ok
 
 
-def check_paths(results, quick):
+def check_paths(results, quick, systems):
     import os
     os.environ["MDGPU_CUDA_LAUNCH"] = "auto"  # backends made from here on: prepared where possible
     out = results["paths"] = {}
     print("launch paths", flush=True)
-    per_launch(out)
+    per_launch(out, systems)
     ok = per_step(out, quick)
     ok &= fixes_against_cpu(out)
     out["ok"] = bool(ok)
