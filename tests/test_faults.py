@@ -350,10 +350,10 @@ for text, reason in [("dump 1 all custom 1 d.lammpstrj id x\ndump_modify 1 thres
                      ("velocity all ramp vx 0 1_0 z 0 1", E_FLOAT.format("1_0"))]:
     add("numbers", "script", text, err(reason), lammps=True)
 # script.py's flow commands: LAMMPS checks quit's argument and exits with it
+# lmp refuses these (checked by hand with lmp 22 Jul 2025); through the Python module LAMMPS's
+# quit ends the instance without its argument checks, so test_lammps_agrees leaves them out
 for text in ("quit x", "quit 1_0"):
-    add("syntax", "script", text, err(""), lammps=True)
-# lmp refuses it with this text; through the Python module LAMMPS's quit ends the instance
-# without that check, so the LAMMPS comparison (test_lammps_agrees) leaves it out
+    add("syntax", "script", text, err(""))
 add("syntax", "script", "quit 1 2", err("Illegal quit command: expected 0 or 1 argument but found 2"))
 add("syntax", "script", "quit 3", ("exit", 3))
 
@@ -819,10 +819,17 @@ def _run_proc(case, tmp):
         p = subprocess.Popen([sys.executable, "-m", "mdgpu", "run", "in.x", "--log", "log.x",
                               "--backend", "reference"], cwd=tmp, env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(6.0)
+        # the signal arrives mid-run: once the dump holds a few frames (a loaded machine may
+        # take long to start the run; a fixed sleep would signal the set-up instead)
+        deadline = time.monotonic() + 180.0
+        while time.monotonic() < deadline and p.poll() is None:
+            dump = tmp / "d.lammpstrj"
+            if dump.exists() and dump.read_text().count("ITEM: TIMESTEP") >= 3:
+                break
+            time.sleep(0.2)
         p.send_signal(getattr(signal, case.payload))
         try:
-            _, errtext = p.communicate(timeout=20)
+            _, errtext = p.communicate(timeout=120)
         except subprocess.TimeoutExpired:
             p.kill()
             return "hang", "no exit after the signal"
