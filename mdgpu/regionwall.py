@@ -1,28 +1,92 @@
 """The per-atom force of fix wall/region (LAMMPS's FixWallRegion::post_force with its Region's
 match and surface_interior/surface_exterior): one plain scalar function used jitted on the host
-and inlined on the device. Regions modelled: block (side in) and sphere (side in or out);
-interaction styles: mdgpu.wallmath's (lj93 lj126 lj1043 harmonic) with its coefficients.
+and inlined on the device. Regions: block, sphere, cylinder and prism, each side in or out
+(side out: the atoms live outside the region and its outer surface is the wall); interaction
+styles: mdgpu.wallmath's (lj93 lj126 lj1043 harmonic) with its coefficients, and morse.
 
-Parameters are one float64 array ``q`` (layout below); everything is float64. Units: distance,
-force, energy of the run's unit style.
+Parameters are one float64 array ``q`` (layout below, built by ``region_parameters``);
+everything is float64. Units: distance, force, energy of the run's unit style.
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
 from .wallmath import NCOEFF, wall_terms
 
-BLOCK, SPHERE = 0, 1
+BLOCK, SPHERE, CYLINDER, PRISM = 0, 1, 2, 3
+MORSE = 16  # beside wallmath's styles; coefficients: 2 eps alpha, alpha, sigma, eps, ..., offset
 SHAPE, INTERIOR, LO, HI, CTR, RADIUS, STYLE, CUTOFF, COEFF = 0, 1, 2, 5, 8, 11, 12, 13, 14
-NPARAM = COEFF + NCOEFF
+AXIS = COEFF + NCOEFF  # cylinder: axis; its centre (c1, c2) in CTR, its lo/hi in LO, HI
+CORNERS = AXIS + 1     # prism: 8 corners (x fastest, then y, then z), 3 each
+FACES = CORNERS + 24   # prism: 6 inward unit normals (xy, xz, yz planes; lo face first)
+TRI = FACES + 18       # prism: 12 triangles (2 a face), 3 corner indices each
+HINV = TRI + 36        # prism: h^-1 (upper triangular: 00 01 02 11 12 22), box to fractional
+NPARAM = HINV + 6
+BIG = 1.0e20
+
+# LAMMPS's RegPrism triangle table: right-hand order gives the inward normal
+_PRISM_TRI = ((0, 1, 3), (0, 3, 2), (4, 7, 5), (4, 6, 7), (0, 4, 5), (0, 5, 1),
+              (2, 7, 6), (2, 3, 7), (2, 6, 4), (2, 4, 0), (1, 5, 7), (1, 7, 3))
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def prism_geometry(lo, hi, xy, xz, yz):
+    """(corners 8 x 3, inward unit face normals 6 x 3) of a prism, formed in LAMMPS's
+    operation order (RegPrism's constructor), so contacts agree to the last bit."""
+    xlo, ylo, zlo = (float(v) for v in lo)
+    a = [float(hi[0]) - xlo, 0.0, 0.0]
+    b = [float(xy), float(hi[1]) - ylo, 0.0]
+    c = [float(xz), float(yz), float(hi[2]) - zlo]
+    o = [xlo, ylo, zlo]
+    corners = [o,
+               [o[d] + a[d] for d in range(3)],
+               [o[d] + b[d] for d in range(3)],
+               [o[d] + a[d] + b[d] for d in range(3)],
+               [o[d] + c[d] for d in range(3)],
+               [o[d] + a[d] + c[d] for d in range(3)],
+               [o[d] + b[d] + c[d] for d in range(3)],
+               [o[d] + a[d] + b[d] + c[d] for d in range(3)]]
+    faces = [_cross(a, b), _cross(b, a), _cross(c, a), _cross(a, c), _cross(b, c), _cross(c, b)]
+    for f in faces:
+        scale = 1.0 / math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+        f[0] *= scale
+        f[1] *= scale
+        f[2] *= scale
+    return np.array(corners), np.array(faces)
+
+
+def morse_coefficients(epsilon, alpha, sigma, cutoff):
+    """The NCOEFF coefficients of a morse wall (FixWallRegion::init's coeff1 and offset)."""
+    c = np.zeros(NCOEFF)
+    c[0] = 2 * epsilon * alpha
+    c[1], c[2], c[3] = alpha, sigma, epsilon
+    alpha_dr = -alpha * (cutoff - sigma)
+    c[NCOEFF - 1] = epsilon * (math.exp(2.0 * alpha_dr) - 2.0 * math.exp(alpha_dr))
+    return c
+
+
+def _terms(q, r):
+    """(force magnitude away from the surface, energy) at distance r from the wall."""
+    c = q[COEFF:COEFF + NCOEFF]
+    if int(q[STYLE]) == MORSE:
+        dexp = math.exp(-c[1] * (r - c[2]))
+        return c[0] * (dexp * dexp - dexp), c[3] * (dexp * dexp - 2.0 * dexp) - c[NCOEFF - 1]
+    return wall_terms(int(q[STYLE]), r, c)
+
+
+register_jitable(_terms)
 
 
 def _contact(q, r, dx, dy, dz):
     """(fx, fy, fz, energy) of one contact at distance r along (dx, dy, dz) from the surface."""
-    fwall, eng = wall_terms(int(q[STYLE]), r, q[COEFF:COEFF + NCOEFF])
+    fwall, eng = _terms(q, r)
     rinv = 1.0 / r
     return fwall * dx * rinv, fwall * dy * rinv, fwall * dz * rinv, eng
 
@@ -30,34 +94,237 @@ def _contact(q, r, dx, dy, dz):
 register_jitable(_contact)
 
 
-def region_wall_atom(q, x0, x1, x2):
-    """(fx, fy, fz, energy, bad) on an atom at (x0, x1, x2): the sum over its contacts with the
-    region surface within the cutoff; bad = 1 when the atom is outside the region or on its
-    surface (LAMMPS's error)."""
+def _block_exterior(q, x0, x1, x2):
+    """The one contact of an atom outside a block with its nearest surface point."""
     cut = q[CUTOFF]
-    fx = fy = fz = e = 0.0
-    if int(q[SHAPE]) == BLOCK:
-        inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
-        if not inside:
-            return 0.0, 0.0, 0.0, 0.0, 1.0
-        bad = 0.0
-        for d in range(3):
-            xd = x0 if d == 0 else (x1 if d == 1 else x2)
-            for hi in range(2):
-                delta = q[HI + d] - xd if hi == 1 else xd - q[LO + d]
-                if delta >= cut:
-                    continue
-                if delta <= 0.0:
-                    bad = 1.0
-                    continue
-                sign = -delta if hi == 1 else delta
-                a, b, c, en = _contact(q, delta, sign if d == 0 else 0.0, sign if d == 1 else 0.0,
-                                       sign if d == 2 else 0.0)
-                fx += a
-                fy += b
-                fz += c
+    if (x0 <= q[LO] - cut or x0 >= q[HI] + cut or x1 <= q[LO + 1] - cut or x1 >= q[HI + 1] + cut
+            or x2 <= q[LO + 2] - cut or x2 >= q[HI + 2] + cut):
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    if q[LO] < x0 < q[HI] and q[LO + 1] < x1 < q[HI + 1] and q[LO + 2] < x2 < q[HI + 2]:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    xp = min(max(x0, q[LO]), q[HI])
+    yp = min(max(x1, q[LO + 1]), q[HI + 1])
+    zp = min(max(x2, q[LO + 2]), q[HI + 2])
+    return _surface_point(q, x0 - xp, x1 - yp, x2 - zp)
+
+
+def _surface_point(q, dx, dy, dz):
+    """Region::add_contact then the cutoff test: the contact along (dx, dy, dz) = atom minus
+    its nearest surface point."""
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if r >= q[CUTOFF]:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    if r <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    a, b, c, en = _contact(q, r, dx, dy, dz)
+    return a, b, c, en, 0.0
+
+
+register_jitable(_surface_point)
+register_jitable(_block_exterior)
+
+
+def _cylinder(q, x0, x1, x2):
+    """RegCylinder's match and surface_interior / surface_exterior (closed ends)."""
+    axis = int(q[AXIS])
+    along = x0 if axis == 0 else (x1 if axis == 1 else x2)
+    p1 = x1 if axis == 0 else x0
+    p2 = x1 if axis == 2 else x2
+    del1 = p1 - q[CTR]
+    del2 = p2 - q[CTR + 1]
+    radius = q[RADIUS]
+    lo = q[LO]
+    hi = q[HI]
+    cut = q[CUTOFF]
+    r = math.sqrt(del1 * del1 + del2 * del2)
+    inside = r <= radius and along >= lo and along <= hi
+    if inside != (q[INTERIOR] > 0.5):
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    fa = fb = fc = e = bad = 0.0
+    if q[INTERIOR] > 0.5:
+        delta = radius - r
+        if delta < cut and r > 0.0:
+            if delta <= 0.0:
+                bad = 1.0
+            else:
+                s = 1.0 - radius / r
+                a, b, c = del1 * s, del2 * s, 0.0
+                # (along, p1, p2) components back to x, y, z
+                if axis == 0:
+                    u, v, w = c, a, b
+                elif axis == 1:
+                    u, v, w = a, c, b
+                else:
+                    u, v, w = a, b, c
+                fx, fy, fz, en = _contact(q, delta, u, v, w)
+                fa += fx
+                fb += fy
+                fc += fz
                 e += en
-        return fx, fy, fz, e, bad
+        for side in range(2):
+            delta = along - lo if side == 0 else hi - along
+            if delta >= cut:
+                continue
+            if delta <= 0.0:
+                bad = 1.0
+                continue
+            sign = delta if side == 0 else -delta
+            fx, fy, fz, en = _contact(q, delta, sign if axis == 0 else 0.0, sign if axis == 1 else 0.0,
+                                      sign if axis == 2 else 0.0)
+            fa += fx
+            fb += fy
+            fc += fz
+            e += en
+        return fa, fb, fc, e, bad
+    if r >= radius + cut or along <= lo - cut or along >= hi + cut:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    if r < radius and along > lo and along < hi:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    if r > radius:
+        s1 = q[CTR] + del1 * radius / r
+        s2 = q[CTR + 1] + del2 * radius / r
+    else:
+        s1 = p1
+        s2 = p2
+    sa = min(max(along, lo), hi)
+    if axis == 0:
+        return _surface_point(q, x0 - sa, x1 - s1, x2 - s2)
+    if axis == 1:
+        return _surface_point(q, x0 - s1, x1 - sa, x2 - s2)
+    return _surface_point(q, x0 - s1, x1 - s2, x2 - sa)
+
+
+register_jitable(_cylinder)
+
+
+def _face_dot(q, i, x0, x1, x2):
+    """Signed distance of the atom from prism face i along its inward normal."""
+    k = CORNERS + (21 if i % 2 == 1 else 0)  # face pairs: lo corner, then the hi corner
+    f = FACES + 3 * i
+    return (x0 - q[k]) * q[f] + (x1 - q[k + 1]) * q[f + 1] + (x2 - q[k + 2]) * q[f + 2]
+
+
+register_jitable(_face_dot)
+
+
+def _segment(q, ia, ib, c0, c1, c2):
+    """Region::point_on_line_segment: the point of corner segment ia-ib nearest (c0, c1, c2)."""
+    a = CORNERS + 3 * ia
+    b = CORNERS + 3 * ib
+    ba0 = q[b] - q[a]
+    ba1 = q[b + 1] - q[a + 1]
+    ba2 = q[b + 2] - q[a + 2]
+    t = ((c0 - q[a]) * ba0 + (c1 - q[a + 1]) * ba1 + (c2 - q[a + 2]) * ba2) / (ba0 * ba0 + ba1 * ba1 + ba2 * ba2)
+    if t <= 0.0:
+        return q[a], q[a + 1], q[a + 2]
+    if t >= 1.0:
+        return q[b], q[b + 1], q[b + 2]
+    return q[a] + t * ba0, q[a + 1] + t * ba1, q[a + 2] + t * ba2
+
+
+register_jitable(_segment)
+
+
+def _edge_out(q, iv, jv, p0, p1, p2, f):
+    """True when (p0, p1, p2) is on the outer side of the edge iv -> jv (RegPrism::inside_tri)."""
+    a = CORNERS + 3 * iv
+    b = CORNERS + 3 * jv
+    e0 = q[b] - q[a]
+    e1 = q[b + 1] - q[a + 1]
+    e2 = q[b + 2] - q[a + 2]
+    v0 = p0 - q[a]
+    v1 = p1 - q[a + 1]
+    v2 = p2 - q[a + 2]
+    return ((e1 * v2 - e2 * v1) * q[f] + (e2 * v0 - e0 * v2) * q[f + 1] + (e0 * v1 - e1 * v0) * q[f + 2]) < 0.0
+
+
+register_jitable(_edge_out)
+
+
+def _prism(q, x0, x1, x2):
+    """RegPrism's match (fractional coordinates) and surface_interior / surface_exterior."""
+    d0 = x0 - q[LO]
+    d1 = x1 - q[LO + 1]
+    d2 = x2 - q[LO + 2]
+    la = q[HINV] * d0 + q[HINV + 1] * d1 + q[HINV + 2] * d2
+    lb = q[HINV + 3] * d1 + q[HINV + 4] * d2
+    lc = q[HINV + 5] * d2
+    inside = la >= 0.0 and la <= 1.0 and lb >= 0.0 and lb <= 1.0 and lc >= 0.0 and lc <= 1.0
+    if inside != (q[INTERIOR] > 0.5):
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    cut = q[CUTOFF]
+    if q[INTERIOR] > 0.5:
+        for i in range(6):
+            if _face_dot(q, i, x0, x1, x2) < 0.0:
+                return 0.0, 0.0, 0.0, 0.0, 0.0
+        fa = fb = fc = e = bad = 0.0
+        for i in range(6):
+            dot = _face_dot(q, i, x0, x1, x2)
+            if dot >= cut:
+                continue
+            if dot <= 0.0:
+                bad = 1.0
+                continue
+            f = FACES + 3 * i
+            fx, fy, fz, en = _contact(q, dot, dot * q[f], dot * q[f + 1], dot * q[f + 2])
+            fa += fx
+            fb += fy
+            fc += fz
+            e += en
+        return fa, fb, fc, e, bad
+    interior = True
+    for i in range(6):
+        dot = _face_dot(q, i, x0, x1, x2)
+        if dot <= -cut:
+            return 0.0, 0.0, 0.0, 0.0, 0.0
+        if dot <= 0.0:
+            interior = False
+    if interior:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    # RegPrism::find_nearest: over the 12 triangles, the projection if it falls inside,
+    # else the nearest point of each edge; the closest candidate wins (first on a tie)
+    distsq = BIG
+    n0 = n1 = n2 = 0.0
+    for itri in range(12):
+        f = FACES + 3 * (itri // 2)
+        t = TRI + 3 * itri
+        i = int(q[t])
+        j = int(q[t + 1])
+        k = int(q[t + 2])
+        ci = CORNERS + 3 * i
+        dot = (x0 - q[ci]) * q[f] + (x1 - q[ci + 1]) * q[f + 1] + (x2 - q[ci + 2]) * q[f + 2]
+        p0 = x0 - dot * q[f]
+        p1 = x1 - dot * q[f + 1]
+        p2 = x2 - dot * q[f + 2]
+        if not (_edge_out(q, i, j, p0, p1, p2, f) or _edge_out(q, j, k, p0, p1, p2, f)
+                or _edge_out(q, k, i, p0, p1, p2, f)):
+            r0 = x0 - p0
+            r1 = x1 - p1
+            r2 = x2 - p2
+            rsq = r0 * r0 + r1 * r1 + r2 * r2
+            if rsq < distsq:
+                distsq = rsq
+                n0, n1, n2 = p0, p1, p2
+        else:
+            for edge in range(3):
+                ia = i if edge != 1 else j
+                ib = j if edge == 0 else k
+                s0, s1, s2 = _segment(q, ia, ib, p0, p1, p2)
+                r0 = x0 - s0
+                r1 = x1 - s1
+                r2 = x2 - s2
+                rsq = r0 * r0 + r1 * r1 + r2 * r2
+                if rsq < distsq:
+                    distsq = rsq
+                    n0, n1, n2 = s0, s1, s2
+    return _surface_point(q, x0 - n0, x1 - n1, x2 - n2)
+
+
+register_jitable(_prism)
+
+
+def _sphere(q, x0, x1, x2):
+    """RegSphere's match and surface_interior / surface_exterior."""
     dx = x0 - q[CTR]
     dy = x1 - q[CTR + 1]
     dz = x2 - q[CTR + 2]
@@ -72,7 +339,7 @@ def region_wall_atom(q, x0, x1, x2):
         delta = radius - r
     else:
         delta = r - radius
-    if delta >= cut:
+    if delta >= q[CUTOFF]:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     if delta <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 1.0
@@ -81,9 +348,83 @@ def region_wall_atom(q, x0, x1, x2):
     return a, b, c, en, 0.0
 
 
+register_jitable(_sphere)
+
+
+def _block_interior(q, x0, x1, x2):
+    """RegBlock's match and surface_interior: a contact with each face within the cutoff."""
+    cut = q[CUTOFF]
+    fx = fy = fz = e = 0.0
+    inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
+    if not inside:
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    bad = 0.0
+    for d in range(3):
+        xd = x0 if d == 0 else (x1 if d == 1 else x2)
+        for hi in range(2):
+            delta = q[HI + d] - xd if hi == 1 else xd - q[LO + d]
+            if delta >= cut:
+                continue
+            if delta <= 0.0:
+                bad = 1.0
+                continue
+            sign = -delta if hi == 1 else delta
+            a, b, c, en = _contact(q, delta, sign if d == 0 else 0.0, sign if d == 1 else 0.0,
+                                   sign if d == 2 else 0.0)
+            fx += a
+            fy += b
+            fz += c
+            e += en
+    return fx, fy, fz, e, bad
+
+
+register_jitable(_block_interior)
+
+
+def region_wall_atom(q, x0, x1, x2):
+    """(fx, fy, fz, energy, bad) on an atom at (x0, x1, x2): the sum over its contacts with the
+    region surface within the cutoff; bad = 1 when the atom is on the wrong side of the
+    surface or on it (LAMMPS's error)."""
+    shape = int(q[SHAPE])
+    if shape == BLOCK:
+        if q[INTERIOR] > 0.5:
+            return _block_interior(q, x0, x1, x2)
+        inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
+        if inside:
+            return 0.0, 0.0, 0.0, 0.0, 1.0
+        return _block_exterior(q, x0, x1, x2)
+    if shape == SPHERE:
+        return _sphere(q, x0, x1, x2)
+    if shape == CYLINDER:
+        return _cylinder(q, x0, x1, x2)
+    return _prism(q, x0, x1, x2)
+
+
 register_jitable(region_wall_atom)
 # the plain helpers the device version binds to device functions (dependency order)
-region_wall_atom.device_calls = (wall_terms, _contact)
+region_wall_atom.device_calls = (wall_terms, _terms, _contact, _surface_point, _block_exterior, _block_interior,
+                                 _sphere, _cylinder, _face_dot, _segment, _edge_out, _prism)
+
+
+def region_parameters(shape, interior, style, cutoff, coeff, lo=(0.0, 0.0, 0.0), hi=(0.0, 0.0, 0.0),
+                      center=(0.0, 0.0, 0.0), radius=0.0, axis=0, tilt=(0.0, 0.0, 0.0), hinv=None):
+    """The float64 ``q`` of one region wall. block: lo, hi; sphere: center, radius; cylinder:
+    axis, center = (c1, c2) in the other two dimensions in order, radius, lo/hi along the axis
+    (lo[0], hi[0]); prism: lo, hi, tilt (xy, xz, yz) and its h^-1 (3 x 3, as RegPrism's)."""
+    q = np.zeros(NPARAM)
+    q[SHAPE], q[INTERIOR] = shape, 1.0 if interior else 0.0
+    q[LO:LO + 3], q[HI:HI + 3] = lo, hi
+    q[CTR:CTR + len(center)] = center
+    q[RADIUS], q[AXIS] = radius, axis
+    q[STYLE], q[CUTOFF] = style, cutoff
+    q[COEFF:COEFF + NCOEFF] = coeff
+    if shape == PRISM:
+        corners, faces = prism_geometry(lo, hi, *tilt)
+        q[CORNERS:CORNERS + 24] = corners.ravel()
+        q[FACES:FACES + 18] = faces.ravel()
+        q[TRI:TRI + 36] = np.array(_PRISM_TRI, dtype=np.float64).ravel()
+        q[HINV:HINV + 6] = (hinv[0][0], hinv[0][1], hinv[0][2], hinv[1][1], hinv[1][2], hinv[2][2])
+    return q
 
 
 @njit(cache=True)

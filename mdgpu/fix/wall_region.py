@@ -1,11 +1,13 @@
-"""``fix ID GROUP wall/region regionID lj93|lj126|lj1043|harmonic epsilon sigma cutoff``: the
-surface of a region as a wall (LAMMPS's fix wall/region): every atom of the group must be inside
-the region; each part of the surface within the cutoff pushes it inwards with the flat-wall
-interaction of that style (mdgpu.wallmath), after the pair forces (post_force, at set-up and
-in minimize). f_ID is the wall energy (fix_modify energy yes adds it to pe), f_ID[1..3] the
-force on the wall. Regions: block (side in) and sphere (side in or out), mdgpu.regionwall;
-an atom outside the region is LAMMPS's error, at once on host backends and when the wall sums
-are next read on cuda.
+"""``fix ID GROUP wall/region regionID lj93|lj126|lj1043|harmonic epsilon sigma cutoff`` (or
+``morse epsilon alpha sigma cutoff``): the surface of a region as a wall (LAMMPS's fix
+wall/region): every atom of the group must be inside the region (outside it for ``side out``);
+each part of the surface within the cutoff pushes it away with the flat-wall interaction of
+that style (mdgpu.wallmath; morse in mdgpu.regionwall), after the pair forces (post_force, at
+set-up and in minimize). f_ID is the wall energy (fix_modify energy yes adds it to pe),
+f_ID[1..3] the force on the wall. Regions: block, sphere, cylinder, prism, side in or out
+(mdgpu.regionwall); an atom on the wrong side is LAMMPS's error, at once on host backends and
+when the wall sums are next read on cuda. colloid needs per-atom radii, which atom_style atomic
+has not: LAMMPS's error.
 """
 from __future__ import annotations
 
@@ -16,10 +18,11 @@ from .. import regionwall as rw
 from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ..wallmath import HARMONIC, LJ93, LJ126, LJ1043, NCOEFF, wall_coefficients
+from ..wallmath import HARMONIC, LJ93, LJ126, LJ1043, wall_coefficients
 from .base import Fix
 
-STYLES = {"lj93": LJ93, "lj126": LJ126, "lj1043": LJ1043, "harmonic": HARMONIC}
+STYLES = {"lj93": LJ93, "lj126": LJ126, "lj1043": LJ1043, "harmonic": HARMONIC, "morse": rw.MORSE,
+          "colloid": -1}
 OUTSIDE = "Particle outside surface of region used in fix wall/region"
 
 
@@ -33,10 +36,10 @@ class FixWallRegion(Fix):
     extscalar = extvector = True
     global_freq = 1
 
-    def __init__(self, fix_id, group, bit, region_id, style, epsilon, sigma, cutoff):
+    def __init__(self, fix_id, group, bit, region_id, style, epsilon, sigma, cutoff, alpha=0.0):
         super().__init__(fix_id, group, bit)
         self.region_id, self.wall_style = region_id, style
-        self.epsilon, self.sigma, self.cutoff = epsilon, sigma, cutoff
+        self.epsilon, self.sigma, self.cutoff, self.alpha = epsilon, sigma, cutoff, alpha
         self.sc = Values(np.zeros(5))
         self.q = None
 
@@ -45,16 +48,19 @@ class FixWallRegion(Fix):
         if len(args) < 5:
             raise MdgpuError("Illegal fix wall/region command: missing argument(s)")
         region_id, style = args[0], args[1]
-        if style in ("morse", "colloid"):
-            raise NotSupportedError(f"fix wall/region style {style} is not supported by mdgpu")
         if style not in STYLES:
             raise MdgpuError(f"Unknown fix wall/region style {style}")
-        if len(args) != 5:
-            raise MdgpuError("Illegal fix wall/region command")
-        eps, sigma, cutoff = (parse.finite(a) for a in args[2:5])
+        if style == "morse":
+            if len(args) != 6:
+                raise MdgpuError("Illegal fix wall/region morse command")
+            eps, alpha, sigma, cutoff = (parse.finite(a) for a in args[2:6])
+        else:
+            if len(args) != 5:
+                raise MdgpuError("Illegal fix wall/region command")
+            (eps, sigma, cutoff), alpha = (parse.finite(a) for a in args[2:5]), 0.0
         if cutoff <= 0.0:
             raise MdgpuError("Fix wall/region cutoff <= 0.0")
-        return cls(fix_id, group, bit, region_id, STYLES[style], eps, sigma, cutoff)
+        return cls(fix_id, group, bit, region_id, STYLES[style], eps, sigma, cutoff, alpha)
 
     def at_definition(self, sim, spacing=None):
         self._params(sim)
@@ -63,26 +69,32 @@ class FixWallRegion(Fix):
         region = getattr(sim, "regions", {}).get(self.region_id)
         if region is None:
             raise MdgpuError(f"Region {self.region_id} for fix wall/region does not exist")
-        q = np.zeros(rw.NPARAM)
-        q[rw.INTERIOR] = 1.0 if region.inside else 0.0
-        kind = type(region).__name__
-        if kind == "BlockRegion" and region.inside:
-            q[rw.SHAPE] = rw.BLOCK
-            q[rw.LO:rw.LO + 3] = region.lo
-            q[rw.HI:rw.HI + 3] = region.hi
-        elif kind == "SphereRegion":
-            q[rw.SHAPE] = rw.SPHERE
-            q[rw.CTR:rw.CTR + 3] = region.center
-            q[rw.RADIUS] = region.radius
+        if self.wall_style == -1:  # colloid: refused at set-up (LAMMPS's init), see setup
+            return None
+        if self.wall_style == rw.MORSE:
+            coeff = rw.morse_coefficients(self.epsilon, self.alpha, self.sigma, self.cutoff)
         else:
-            side = "" if region.inside else " side out"
-            raise NotSupportedError(f"fix wall/region with a {kind[:-6].lower()} region{side} is not supported by mdgpu")
-        q[rw.STYLE], q[rw.CUTOFF] = self.wall_style, self.cutoff
-        q[rw.COEFF:rw.COEFF + NCOEFF] = wall_coefficients(self.wall_style, self.epsilon, self.sigma, self.cutoff)
+            coeff = wall_coefficients(self.wall_style, self.epsilon, self.sigma, self.cutoff)
+        common = (region.inside, self.wall_style, self.cutoff, coeff)
+        kind = type(region).__name__  # the region classes live in the LAMMPS layer: by name
+        if kind == "BlockRegion":
+            q = rw.region_parameters(rw.BLOCK, *common, lo=region.lo, hi=region.hi)
+        elif kind == "SphereRegion":
+            q = rw.region_parameters(rw.SPHERE, *common, center=region.center, radius=region.radius)
+        elif kind == "CylinderRegion":
+            q = rw.region_parameters(rw.CYLINDER, *common, lo=(region.lo, 0.0, 0.0), hi=(region.hi, 0.0, 0.0),
+                                     center=tuple(region.c), radius=region.radius, axis=region.axis)
+        elif kind == "PrismRegion":
+            q = rw.region_parameters(rw.PRISM, *common, lo=region.lo, hi=region.hi,
+                                     tilt=(region.xy, region.xz, region.yz), hinv=region.hinv)
+        else:
+            raise NotSupportedError(f"fix wall/region with a {kind[:-6].lower()} region is not supported by mdgpu")
         self.q = q
         return q
 
     def setup(self, sim):
+        if self.wall_style == -1:
+            raise MdgpuError("Fix wall/region colloid requires atom attribute radius")
         be = sim.backend
         self.qv = be.scalars(self._params(sim))
         self.sc = be.scalars(np.zeros(5))
