@@ -1,5 +1,7 @@
-"""The per-atom force of fix indent (LAMMPS's FixIndent::post_force): one plain scalar function
-used jitted on the host and inlined on the device, so every backend evaluates the same formula.
+"""The per-atom force of fix indent (LAMMPS's FixIndent::post_force, its cone helpers
+PointInsideCone / DistanceInteriorPoint / DistanceExteriorPoint, and Domain::minimum_image of
+an orthogonal or triclinic box): one plain scalar function used jitted on the host and inlined
+on the device, so every backend evaluates the same formula.
 
 Parameters are one float64 array ``p`` (layout below), rebuilt on the host whenever the
 indenter moves (variables) and read by the kernels; everything is float64 (the device kernel
@@ -13,15 +15,174 @@ import math
 from numba import njit
 from numba.extending import register_jitable
 
-SPHERE, CYLINDER, PLANE = range(3)
+SPHERE, CYLINDER, PLANE, CONE = range(4)
 # p layout
 GEOM, OUTSIDE, K, K3, RADIUS = 0, 1, 2, 3, 4
 CTR = 5          # 3: centre (sphere) or axis point (cylinder), already remapped into the box
-CDIM = 8         # cylinder axis / plane normal dimension
+CDIM = 8         # cylinder / cone axis, plane normal dimension
 PRD = 9          # 3: box lengths
 PERIODIC = 12    # 3: 1.0 where the dimension is periodic
 PLANE_POS, PLANE_SIDE = 15, 16
-NPARAM = 17
+RLO, RHI, CLO, CHI = 17, 18, 19, 20   # cone: radii at its ends, its ends along CDIM (remapped)
+TILT = 21        # 3: xy, xz, yz of a triclinic box
+TRICLINIC = 24   # 1.0 in a triclinic box
+NPARAM = 25
+
+
+def _minimum_image(p, d0, d1, d2):
+    """Domain::minimum_image: orthogonal as one shift a dimension; triclinic z, then y, then x,
+    a shift along c or b carrying its tilt into the lower dimensions."""
+    if p[TRICLINIC] > 0.5:
+        if p[PERIODIC + 2] > 0.5 and abs(d2) > 0.5 * p[PRD + 2]:
+            if d2 < 0.0:
+                d2 += p[PRD + 2]
+                d1 += p[TILT + 2]
+                d0 += p[TILT + 1]
+            else:
+                d2 -= p[PRD + 2]
+                d1 -= p[TILT + 2]
+                d0 -= p[TILT + 1]
+        if p[PERIODIC + 1] > 0.5 and abs(d1) > 0.5 * p[PRD + 1]:
+            if d1 < 0.0:
+                d1 += p[PRD + 1]
+                d0 += p[TILT]
+            else:
+                d1 -= p[PRD + 1]
+                d0 -= p[TILT]
+        if p[PERIODIC] > 0.5 and abs(d0) > 0.5 * p[PRD]:
+            d0 = d0 + p[PRD] if d0 < 0.0 else d0 - p[PRD]
+        return d0, d1, d2
+    if p[PERIODIC] > 0.5 and abs(d0) > 0.5 * p[PRD]:
+        d0 = d0 + p[PRD] if d0 < 0.0 else d0 - p[PRD]
+    if p[PERIODIC + 1] > 0.5 and abs(d1) > 0.5 * p[PRD + 1]:
+        d1 = d1 + p[PRD + 1] if d1 < 0.0 else d1 - p[PRD + 1]
+    if p[PERIODIC + 2] > 0.5 and abs(d2) > 0.5 * p[PRD + 2]:
+        d2 = d2 + p[PRD + 2] if d2 < 0.0 else d2 - p[PRD + 2]
+    return d0, d1, d2
+
+
+register_jitable(_minimum_image)
+
+
+def _pick(cdim, v, a0, a1, a2):
+    """(a0, a1, a2) with component cdim replaced by v."""
+    if cdim == 0:
+        return v, a1, a2
+    if cdim == 1:
+        return a0, v, a2
+    return a0, a1, v
+
+
+register_jitable(_pick)
+
+
+def _segment(a0, a1, a2, b0, b1, b2, c0, c1, c2):
+    """Region::point_on_line_segment: the point of segment a-b nearest c."""
+    ba0 = b0 - a0
+    ba1 = b1 - a1
+    ba2 = b2 - a2
+    t = ((c0 - a0) * ba0 + (c1 - a1) * ba1 + (c2 - a2) * ba2) / (ba0 * ba0 + ba1 * ba1 + ba2 * ba2)
+    if t <= 0.0:
+        return a0, a1, a2
+    if t >= 1.0:
+        return b0, b1, b2
+    return a0 + t * ba0, a1 + t * ba1, a2 + t * ba2
+
+
+register_jitable(_segment)
+
+
+def _cone_rim(p, cdim, x0, x1, x2):
+    """The two points of the cone's slanted edge in the plane of the axis and (x0, x1, x2):
+    (lo end, hi end), each 3 coordinates."""
+    c0 = p[CTR]
+    c1 = p[CTR + 1]
+    c2 = p[CTR + 2]
+    e0, e1, e2 = _pick(cdim, 0.0, x0 - c0, x1 - c1, x2 - c2)
+    r = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    rlo = p[RLO]
+    rhi = p[RHI]
+    lo0, lo1, lo2 = _pick(cdim, p[CLO], c0 + e0 * rlo / r, c1 + e1 * rlo / r, c2 + e2 * rlo / r)
+    hi0, hi1, hi2 = _pick(cdim, p[CHI], c0 + e0 * rhi / r, c1 + e1 * rhi / r, c2 + e2 * rhi / r)
+    return lo0, lo1, lo2, hi0, hi1, hi2
+
+
+register_jitable(_cone_rim)
+
+
+def _cone_vector(p, x0, x1, x2):
+    """(inside, v0, v1, v2): whether (x0, x1, x2) is inside the cone (PointInsideCone) and its
+    separation vector from the cone's surface (DistanceInterior/ExteriorPoint)."""
+    cdim = int(p[CDIM])
+    lo = p[CLO]
+    hi = p[CHI]
+    xa = x0 if cdim == 0 else (x1 if cdim == 1 else x2)
+    inside = True
+    if xa > hi or xa < lo:
+        inside = False
+    else:
+        e0, e1, e2 = _pick(cdim, 0.0, x0 - p[CTR], x1 - p[CTR + 1], x2 - p[CTR + 2])
+        dist = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        if dist > p[RLO] + (xa - lo) * (p[RHI] - p[RLO]) / (hi - lo):
+            inside = False
+    a0, a1, a2, b0, b1, b2 = _cone_rim(p, cdim, x0, x1, x2)
+    if inside:
+        if (xa - lo) < (hi - xa):
+            disk = (xa - lo) * (xa - lo)
+            w0, w1, w2 = _pick(cdim, xa - lo, 0.0, 0.0, 0.0)
+        else:
+            disk = (hi - xa) * (hi - xa)
+            w0, w1, w2 = _pick(cdim, xa - hi, 0.0, 0.0, 0.0)
+        s0, s1, s2 = _segment(a0, a1, a2, b0, b1, b2, x0, x1, x2)
+        d0 = x0 - s0
+        d1 = x1 - s1
+        d2 = x2 - s2
+        if d0 * d0 + d1 * d1 + d2 * d2 < disk:
+            return True, d0, d1, d2
+        return True, w0, w1, w2
+    # the nearest of the slanted edge and the two end radii (axis point to rim)
+    distsq = 1.0e20
+    n0 = n1 = n2 = 0.0
+    for seg in range(3):
+        if seg == 0:
+            s0, s1, s2 = _segment(a0, a1, a2, b0, b1, b2, x0, x1, x2)
+        elif seg == 1:
+            q0, q1, q2 = _pick(cdim, lo, p[CTR], p[CTR + 1], p[CTR + 2])
+            s0, s1, s2 = _segment(a0, a1, a2, q0, q1, q2, x0, x1, x2)
+        else:
+            q0, q1, q2 = _pick(cdim, hi, p[CTR], p[CTR + 1], p[CTR + 2])
+            s0, s1, s2 = _segment(b0, b1, b2, q0, q1, q2, x0, x1, x2)
+        r0 = x0 - s0
+        r1 = x1 - s1
+        r2 = x2 - s2
+        rsq = r0 * r0 + r1 * r1 + r2 * r2
+        if rsq < distsq:
+            distsq = rsq
+            n0, n1, n2 = s0, s1, s2
+    return False, x0 - n0, x1 - n1, x2 - n2
+
+
+register_jitable(_cone_vector)
+
+
+def _cone_atom(p, x0, x1, x2):
+    """fix indent cone: the force along the separation from the cone's centre point, of
+    magnitude K dr^2 (dr = distance from the surface), on atoms inside the cone (side out) or
+    outside it (side in); energy -K/3 dr^3, as LAMMPS sums it."""
+    d0, d1, d2 = _minimum_image(p, x0 - p[CTR], x1 - p[CTR + 1], x2 - p[CTR + 2])
+    y0 = d0 + p[CTR]
+    y1 = d1 + p[CTR + 1]
+    y2 = d2 + p[CTR + 2]
+    r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    inside, v0, v1, v2 = _cone_vector(p, y0, y1, y2)
+    if inside != (p[OUTSIDE] > 0.5):
+        return 0.0, 0.0, 0.0, 0.0
+    dr = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    fmag = (1.0 if inside else -1.0) * p[K] * dr * dr
+    return d0 * fmag / r, d1 * fmag / r, d2 * fmag / r, -p[K3] * dr * dr * dr
+
+
+register_jitable(_cone_atom)
 
 
 def indent_atom(p, x0, x1, x2):
@@ -43,6 +204,8 @@ def indent_atom(p, x0, x1, x2):
         if cdim == 1:
             return 0.0, fatom, 0.0, e
         return 0.0, 0.0, fatom, e
+    if geom == CONE:
+        return _cone_atom(p, x0, x1, x2)
     d0 = x0 - p[CTR]
     d1 = x1 - p[CTR + 1]
     d2 = x2 - p[CTR + 2]
@@ -54,13 +217,7 @@ def indent_atom(p, x0, x1, x2):
             d1 = 0.0
         else:
             d2 = 0.0
-    # minimum image in the periodic dimensions (orthogonal box), as Domain::minimum_image
-    if p[PERIODIC] > 0.5 and abs(d0) > 0.5 * p[PRD]:
-        d0 = d0 + p[PRD] if d0 < 0.0 else d0 - p[PRD]
-    if p[PERIODIC + 1] > 0.5 and abs(d1) > 0.5 * p[PRD + 1]:
-        d1 = d1 + p[PRD + 1] if d1 < 0.0 else d1 - p[PRD + 1]
-    if p[PERIODIC + 2] > 0.5 and abs(d2) > 0.5 * p[PRD + 2]:
-        d2 = d2 + p[PRD + 2] if d2 < 0.0 else d2 - p[PRD + 2]
+    d0, d1, d2 = _minimum_image(p, d0, d1, d2)
     r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if p[OUTSIDE] > 0.5:
         dr = r - p[RADIUS]
@@ -74,9 +231,11 @@ def indent_atom(p, x0, x1, x2):
 
 
 register_jitable(indent_atom)
+# the plain helpers the device version binds to device functions (dependency order)
+indent_atom.device_calls = (_minimum_image, _pick, _segment, _cone_rim, _cone_vector, _cone_atom)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # a zero division gives inf/nan, as LAMMPS's C++
 def indent_host(x, f, mask, bit, p, out, slot):
     """Host loop (storage order): f += the indenter force; out[slot] = energy,
     out[slot+1:slot+4] = force on the indenter (minus the sum added to the atoms)."""

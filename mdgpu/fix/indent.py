@@ -1,13 +1,15 @@
-"""``fix ID GROUP indent K sphere|cylinder|plane ... [side in|out] [units lattice|box]``:
+"""``fix ID GROUP indent K sphere|cylinder|cone|plane ... [side in|out] [units lattice|box]``:
 LAMMPS's indenter. An atom overlapping the indenter by dr (< 0) gets the force K dr^2
-pushing it out (sphere: ``x y z R``; cylinder: ``dim c1 c2 R``; plane: ``dim pos lo|hi``),
-after the pair forces (post_force, at set-up and in minimize as LAMMPS's). Any geometric
-value may be an equal-style variable ``v_name``, evaluated every step (units lattice scales
-only the numbers, as LAMMPS). f_ID is the energy sum K/3 |dr|^3 (fix_modify energy yes adds
-it to pe), f_ID[1..3] the force on the indenter.
+pushing it out (sphere: ``x y z R``; cylinder: ``dim c1 c2 R``; cone: ``dim c1 c2 Rlo Rhi lo
+hi``; plane: ``dim pos lo|hi``), after the pair forces (post_force, at set-up and in minimize
+as LAMMPS's). Any geometric value may be an equal-style variable ``v_name``, evaluated every
+step (units lattice scales only the numbers, as LAMMPS). f_ID is the energy sum K/3 |dr|^3
+(the cone's, as LAMMPS's, -K/3 dr^3; fix_modify energy yes adds it to pe), f_ID[1..3] the
+force on the indenter. Orthogonal or triclinic boxes (the centre remapped and separations
+minimum-imaged as LAMMPS's Domain does).
 
 The parameters (mdgpu.indentmath layout) live on the backend; a moving indenter re-uploads
-its 17 numbers on each step (its variables are evaluated on the host, as the script's are).
+its 25 numbers on each step (its variables are evaluated on the host, as the script's are).
 """
 from __future__ import annotations
 
@@ -16,11 +18,17 @@ import numpy as np
 from .. import indentmath as im
 from .. import parse
 from ..backends.base import Values
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 from ..styles import fix_style
 from .base import Fix
 
 ILLEGAL = "Illegal fix indent command"
+
+
+def _fmt(x):
+    """A double as LAMMPS's fmt "{}" prints it (shortest round trip, no trailing .0)."""
+    s = repr(float(x))
+    return s[:-2] if s.endswith(".0") else s
 
 
 def _value(word):
@@ -56,8 +64,8 @@ class FixIndent(Fix):
         i, n = 1, len(args)
         while i < n:
             key = args[i]
-            if key in ("sphere", "cylinder", "plane", "units", "side"):
-                if i + {"sphere": 5, "cylinder": 5, "plane": 4}.get(key, 2) > n:
+            if key in ("sphere", "cylinder", "cone", "plane", "units", "side"):
+                if i + {"sphere": 5, "cylinder": 5, "cone": 8, "plane": 4}.get(key, 2) > n:
                     raise MdgpuError(f"Illegal fix indent {key} command: missing argument(s)")
             if key == "sphere":
                 values = dict(zip(("x", "y", "z", "r"), (_value(a) for a in args[i + 1:i + 5])))
@@ -81,7 +89,13 @@ class FixIndent(Fix):
                 geom = im.PLANE
                 i += 4
             elif key == "cone":
-                raise NotSupportedError("fix indent cone is not supported by mdgpu")
+                if args[i + 1] not in ("x", "y", "z"):
+                    raise MdgpuError(f"Unknown fix indent cone argument: {args[i + 1]}")
+                cdim = "xyz".index(args[i + 1])
+                names = [c for c in "xyz" if c != args[i + 1]] + ["rlo", "rhi", "lo", "hi"]
+                values = dict(zip(names, (_value(a) for a in args[i + 2:i + 8])))
+                geom = im.CONE
+                i += 8
             elif key in ("units", "side"):
                 word = args[i + 1]
                 if word not in (("box", "lattice") if key == "units" else ("in", "out")):
@@ -100,12 +114,12 @@ class FixIndent(Fix):
     def at_definition(self, sim, spacing):
         """LAMMPS scales the numeric geometry by the lattice spacings when the fix is defined
         (R by the x spacing); variables are taken as they evaluate, in box units."""
-        if sim.state.box.triclinic:
-            raise NotSupportedError("fix indent in a triclinic box is not supported by mdgpu")
-        scale = {"x": 1.0, "y": 1.0, "z": 1.0, "r": 1.0, "p": 1.0}
+        scale = dict.fromkeys(("x", "y", "z", "r", "p", "rlo", "rhi", "lo", "hi"), 1.0)
         if self.lattice:
             sx, sy, sz = (float(s) for s in spacing)
-            scale = {"x": sx, "y": sy, "z": sz, "r": sx, "p": (sx, sy, sz)[self.cdim]}
+            axis = (sx, sy, sz)[self.cdim]  # the cone's radii and ends scale with its axis spacing
+            scale = {"x": sx, "y": sy, "z": sz, "r": sx, "p": axis, "rlo": axis, "rhi": axis, "lo": axis,
+                     "hi": axis}
         self.values = {key: (v if isinstance(v, tuple) else v * scale[key]) for key, v in self.values.items()}
         self.varflag = any(isinstance(v, tuple) for v in self.values.values())
 
@@ -122,6 +136,30 @@ class FixIndent(Fix):
         v = self.values[key]
         return float(sim.variables.equal(v[1])) if isinstance(v, tuple) else float(v)
 
+    @staticmethod
+    def _remap(box, ctr):
+        """Domain::remap of a point: wrapped into the periodic box (in fractional coordinates,
+        and back, in a triclinic box)."""
+        per = [bool(c) for c in box.periodic]
+        if box.triclinic:
+            coord = [float(c) for c in box.x2lamda(np.array([ctr], dtype=np.float64))[0]]
+            lo, hi = [0.0] * 3, [1.0] * 3
+        else:
+            coord = list(ctr)
+            lo = [float(c) for c in box.lo]
+            hi = [float(c) for c in box.hi]
+        for d in range(3):
+            if per[d]:
+                prd = 1.0 if box.triclinic else hi[d] - lo[d]
+                while coord[d] < lo[d]:
+                    coord[d] += prd
+                while coord[d] >= hi[d]:
+                    coord[d] -= prd
+                coord[d] = max(coord[d], lo[d])
+        if box.triclinic:
+            return [float(c) for c in box.lamda2x(np.array([coord], dtype=np.float64))[0]]
+        return coord
+
     def _params(self, sim):
         """The indenter now (mdgpu.indentmath layout), its centre remapped into the box."""
         box = sim.state.box
@@ -134,21 +172,30 @@ class FixIndent(Fix):
         p[im.CDIM] = self.cdim
         if self.geom == im.PLANE:
             p[im.PLANE_POS], p[im.PLANE_SIDE] = self._get(sim, "p"), self.planeside
+        elif self.geom == im.CONE:
+            rlo, rhi = self._get(sim, "rlo"), self._get(sim, "rhi")
+            if rlo < 0.0:
+                raise MdgpuError(f"Illegal fix indent cone lower radius: {_fmt(rlo)}")
+            if rhi < 0.0:
+                raise MdgpuError(f"Illegal fix indent cone high radius: {_fmt(rhi)}")
+            clo, chi = self._get(sim, "lo"), self._get(sim, "hi")
+            # LAMMPS's cone: its midpoint on the axis remapped, the ends kept about it
+            ctr = [0.5 * (chi + clo) if d == self.cdim else self._get(sim, "xyz"[d]) for d in range(3)]
+            ctr = self._remap(box, ctr)
+            p[im.CTR:im.CTR + 3] = ctr
+            p[im.RLO], p[im.RHI] = rlo, rhi
+            p[im.CHI] = ctr[self.cdim] + 0.5 * (chi - clo)
+            p[im.CLO] = ctr[self.cdim] - 0.5 * (chi - clo)
         else:
             ctr = [lo[d] if (self.geom == im.CYLINDER and d == self.cdim) else self._get(sim, "xyz"[d])
                    for d in range(3)]
-            for d in range(3):  # Domain::remap of the centre
-                if per[d]:
-                    prd = hi[d] - lo[d]
-                    while ctr[d] < lo[d]:
-                        ctr[d] += prd
-                    while ctr[d] >= hi[d]:
-                        ctr[d] -= prd
-                    ctr[d] = max(ctr[d], lo[d])
-            p[im.CTR:im.CTR + 3] = ctr
+            p[im.CTR:im.CTR + 3] = self._remap(box, ctr)
             p[im.RADIUS] = self._get(sim, "r")
         p[im.PRD:im.PRD + 3] = [hi[d] - lo[d] for d in range(3)]
         p[im.PERIODIC:im.PERIODIC + 3] = [1.0 if c else 0.0 for c in per]
+        if box.triclinic:
+            p[im.TILT:im.TILT + 3] = (float(box.xy), float(box.xz), float(box.yz))
+            p[im.TRICLINIC] = 1.0
         return p
 
     def setup(self, sim):

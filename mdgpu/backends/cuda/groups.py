@@ -533,10 +533,8 @@ class DevCompDeviceOps:
             from ...errors import NotSupportedError
             raise NotSupportedError("sums of unwrapped positions in a triclinic box are not supported on the "
                                     "cuda backend yet")
-        if getattr(self, "_shifted", False):
-            from ...errors import NotSupportedError
-            raise NotSupportedError("sums of unwrapped positions in single precision are not supported on the cuda backend yet "
-                                    "(its positions are relative to the box origin): use --precision mixed")
+        from .fix_rows import need_absolute_positions
+        need_absolute_positions(self, "sums of unwrapped positions")
         rows = self._rows_devcomp()
         self._launch(self._devcomp_kernel("unwrapped_rows", unwrapped_rows), blocks(self.n), self.x, self.image,
                      self.L, self.mask, int(bit), self.n, rows)
@@ -563,10 +561,8 @@ class DevCompDeviceOps:
         if self.triclinic:
             from ...errors import NotSupportedError
             raise NotSupportedError("compute msd in a triclinic box is not supported on the cuda backend yet")
-        if getattr(self, "_shifted", False):
-            from ...errors import NotSupportedError
-            raise NotSupportedError("compute msd in single precision are not supported on the cuda backend yet "
-                                    "(its positions are relative to the box origin): use --precision mixed")
+        from .fix_rows import need_absolute_positions
+        need_absolute_positions(self, "compute msd")
         rows = self._rows_devcomp()
         self._launch(self._devcomp_kernel("msd_rows", msd_rows), blocks(self.n), self.x, self.image, self.L,
                      self.ids, self.mask, int(bit), self.n, xorig.data, sc.data, int(shift_slot), rows)

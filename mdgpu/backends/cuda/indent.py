@@ -7,10 +7,10 @@ back. Arithmetic in float64; the force added is rounded to the storage dtype onc
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import cuda, float64
 
 from ...indentmath import indent_atom
+from .fix_rows import need_absolute_positions, rows, sum_rows
 
 _CACHE = {}
 
@@ -20,7 +20,9 @@ def make_indent_kernels(prec):
     if key in _CACHE:
         return _CACHE[key]
     S = prec.store
-    atom = cuda.jit(device=True, inline=True)(indent_atom)
+    from .groups import with_device_calls
+    # the helpers it calls are inlined device functions (compile_ptx has no GPU context)
+    atom = cuda.jit(device=True, inline=True)(with_device_calls(indent_atom))
 
     def indent_force(x, f, mask, bit, n, p, rows):
         """f += the indenter force; rows 0..3 = energy and minus the force added."""
@@ -58,15 +60,7 @@ class IndentDeviceOps:
 
     def group_indent(self, state, bit, p, sc, slot):
         from .precision import blocks
-        from .reduce import REDUCE_BLOCKS
-        if getattr(self, "_shifted", False):  # its geometry is in absolute coordinates
-            from ...errors import NotSupportedError
-            raise NotSupportedError("fix indent in single precision is not supported on the cuda backend yet "
-                                    "(its positions are relative to the box origin): use --precision mixed")
-        rows = getattr(self, "_indent_rows", None)
-        if rows is None or rows.shape[1] < max(self.n, 1):
-            rows = self._indent_rows = cuda.device_array((4, max(self.n, 1)), dtype=np.float64)
-        self._launch(self.k.indent_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, rows)
-        nb = min(REDUCE_BLOCKS, blocks(self.n))
-        self._launch(self.k.rows_partial, nb, rows, 4, self.n, self.group_partials)
-        self._launch(self.k.group_final, 1, self.group_partials, 4, nb, 1.0, sc.data, int(slot))
+        need_absolute_positions(self, "fix indent")
+        out = rows(self, "_indent_rows", 4)
+        self._launch(self.k.indent_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, out)
+        sum_rows(self, out, 4, sc, slot)

@@ -7,10 +7,10 @@ reads nothing back. Arithmetic in float64; the force added is rounded to the sto
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import cuda, float64
 
 from ...regionwall import region_wall_atom
+from .fix_rows import need_absolute_positions, rows, sum_rows
 
 _CACHE = {}
 NROWS = 5
@@ -60,16 +60,8 @@ class RegionWallDeviceOps:
 
     def group_region_wall(self, state, bit, q, sc, slot):
         from .precision import blocks
-        from .reduce import REDUCE_BLOCKS
-        if getattr(self, "_shifted", False):  # its geometry is in absolute coordinates
-            from ...errors import NotSupportedError
-            raise NotSupportedError("fix wall/region in single precision is not supported on the cuda backend yet "
-                                    "(its positions are relative to the box origin): use --precision mixed")
-        rows = getattr(self, "_region_wall_rows", None)
-        if rows is None or rows.shape[1] < max(self.n, 1):
-            rows = self._region_wall_rows = cuda.device_array((NROWS, max(self.n, 1)), dtype=np.float64)
+        need_absolute_positions(self, "fix wall/region")
+        out = rows(self, "_region_wall_rows", NROWS)
         self._launch(self.k.region_wall_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, q.data,
-                     rows)
-        nb = min(REDUCE_BLOCKS, blocks(self.n))
-        self._launch(self.k.rows_partial, nb, rows, NROWS, self.n, self.group_partials)
-        self._launch(self.k.group_final, 1, self.group_partials, NROWS, nb, 1.0, sc.data, int(slot))
+                     out)
+        sum_rows(self, out, NROWS, sc, slot)
