@@ -26,7 +26,7 @@ FACES = CORNERS + 24   # prism: 6 inward unit normals (xy, xz, yz planes; lo fac
 TRI = FACES + 18       # prism: 12 triangles (2 a face), 3 corner indices each
 HINV = TRI + 36        # prism: h^-1 (upper triangular: 00 01 02 11 12 22), box to fractional
 NPARAM = HINV + 6
-BIG = 1.0e20
+BIG = 1.0e20  # LAMMPS's initial nearest distance squared, and "no contact" here
 
 # LAMMPS's RegPrism triangle table: right-hand order gives the inward normal
 _PRISM_TRI = ((0, 1, 3), (0, 3, 2), (4, 7, 5), (4, 6, 7), (0, 4, 5), (0, 5, 1),
@@ -94,117 +94,29 @@ def _contact(q, r, dx, dy, dz):
 register_jitable(_contact)
 
 
-def _block_exterior(q, x0, x1, x2):
-    """The one contact of an atom outside a block with its nearest surface point."""
-    cut = q[CUTOFF]
-    if (x0 <= q[LO] - cut or x0 >= q[HI] + cut or x1 <= q[LO + 1] - cut or x1 >= q[HI + 1] + cut
-            or x2 <= q[LO + 2] - cut or x2 >= q[HI + 2] + cut):
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    if q[LO] < x0 < q[HI] and q[LO + 1] < x1 < q[HI + 1] and q[LO + 2] < x2 < q[HI + 2]:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    xp = min(max(x0, q[LO]), q[HI])
-    yp = min(max(x1, q[LO + 1]), q[HI + 1])
-    zp = min(max(x2, q[LO + 2]), q[HI + 2])
-    return _surface_point(q, x0 - xp, x1 - yp, x2 - zp)
+def _face_dot(q, i, x0, x1, x2):
+    """Signed distance of the atom from prism face i along its inward normal."""
+    k = CORNERS + (21 if i % 2 == 1 else 0)  # even faces pass through the lo corner, odd the hi
+    f = FACES + 3 * i
+    return (x0 - q[k]) * q[f] + (x1 - q[k + 1]) * q[f + 1] + (x2 - q[k + 2]) * q[f + 2]
 
 
-def _surface_point(q, dx, dy, dz):
-    """Region::add_contact then the cutoff test: the contact along (dx, dy, dz) = atom minus
-    its nearest surface point."""
-    r = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if r >= q[CUTOFF]:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    if r <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 1.0
-    a, b, c, en = _contact(q, r, dx, dy, dz)
-    return a, b, c, en, 0.0
+register_jitable(_face_dot)
 
 
-register_jitable(_surface_point)
-register_jitable(_block_exterior)
-
-
-def _cylinder(q, x0, x1, x2):
-    """RegCylinder's match and surface_interior / surface_exterior (closed ends)."""
+def _cylinder_frame(q, x0, x1, x2):
+    """(axis, coordinate along it, the other two coordinates, their offsets from the axis, the
+    distance from the axis) of a cylinder."""
     axis = int(q[AXIS])
     along = x0 if axis == 0 else (x1 if axis == 1 else x2)
     p1 = x1 if axis == 0 else x0
     p2 = x1 if axis == 2 else x2
     del1 = p1 - q[CTR]
     del2 = p2 - q[CTR + 1]
-    radius = q[RADIUS]
-    lo = q[LO]
-    hi = q[HI]
-    cut = q[CUTOFF]
-    r = math.sqrt(del1 * del1 + del2 * del2)
-    inside = r <= radius and along >= lo and along <= hi
-    if inside != (q[INTERIOR] > 0.5):
-        return 0.0, 0.0, 0.0, 0.0, 1.0
-    fa = fb = fc = e = bad = 0.0
-    if q[INTERIOR] > 0.5:
-        delta = radius - r
-        if delta < cut and r > 0.0:
-            if delta <= 0.0:
-                bad = 1.0
-            else:
-                s = 1.0 - radius / r
-                a, b, c = del1 * s, del2 * s, 0.0
-                # (along, p1, p2) components back to x, y, z
-                if axis == 0:
-                    u, v, w = c, a, b
-                elif axis == 1:
-                    u, v, w = a, c, b
-                else:
-                    u, v, w = a, b, c
-                fx, fy, fz, en = _contact(q, delta, u, v, w)
-                fa += fx
-                fb += fy
-                fc += fz
-                e += en
-        for side in range(2):
-            delta = along - lo if side == 0 else hi - along
-            if delta >= cut:
-                continue
-            if delta <= 0.0:
-                bad = 1.0
-                continue
-            sign = delta if side == 0 else -delta
-            fx, fy, fz, en = _contact(q, delta, sign if axis == 0 else 0.0, sign if axis == 1 else 0.0,
-                                      sign if axis == 2 else 0.0)
-            fa += fx
-            fb += fy
-            fc += fz
-            e += en
-        return fa, fb, fc, e, bad
-    if r >= radius + cut or along <= lo - cut or along >= hi + cut:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    if r < radius and along > lo and along < hi:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    if r > radius:
-        s1 = q[CTR] + del1 * radius / r
-        s2 = q[CTR + 1] + del2 * radius / r
-    else:
-        s1 = p1
-        s2 = p2
-    sa = min(max(along, lo), hi)
-    if axis == 0:
-        return _surface_point(q, x0 - sa, x1 - s1, x2 - s2)
-    if axis == 1:
-        return _surface_point(q, x0 - s1, x1 - sa, x2 - s2)
-    return _surface_point(q, x0 - s1, x1 - s2, x2 - sa)
+    return axis, along, p1, p2, del1, del2, math.sqrt(del1 * del1 + del2 * del2)
 
 
-register_jitable(_cylinder)
-
-
-def _face_dot(q, i, x0, x1, x2):
-    """Signed distance of the atom from prism face i along its inward normal."""
-    k = CORNERS + (21 if i % 2 == 1 else 0)  # face pairs: lo corner, then the hi corner
-    f = FACES + 3 * i
-    return (x0 - q[k]) * q[f] + (x1 - q[k + 1]) * q[f + 1] + (x2 - q[k + 2]) * q[f + 2]
-
-
-register_jitable(_face_dot)
+register_jitable(_cylinder_frame)
 
 
 def _segment(q, ia, ib, c0, c1, c2):
@@ -225,24 +137,131 @@ def _segment(q, ia, ib, c0, c1, c2):
 register_jitable(_segment)
 
 
-def _edge_out(q, iv, jv, p0, p1, p2, f):
-    """True when (p0, p1, p2) is on the outer side of the edge iv -> jv (RegPrism::inside_tri)."""
-    a = CORNERS + 3 * iv
-    b = CORNERS + 3 * jv
-    e0 = q[b] - q[a]
-    e1 = q[b + 1] - q[a + 1]
-    e2 = q[b + 2] - q[a + 2]
-    v0 = p0 - q[a]
-    v1 = p1 - q[a + 1]
-    v2 = p2 - q[a + 2]
-    return ((e1 * v2 - e2 * v1) * q[f] + (e2 * v0 - e0 * v2) * q[f + 1] + (e0 * v1 - e1 * v0) * q[f + 2]) < 0.0
+def _separation(x0, x1, x2, n0, n1, n2):
+    """Region::add_contact: (r, dx, dy, dz), the atom minus its nearest surface point."""
+    dx = x0 - n0
+    dy = x1 - n1
+    dz = x2 - n2
+    return math.sqrt(dx * dx + dy * dy + dz * dz), dx, dy, dz
 
 
-register_jitable(_edge_out)
+register_jitable(_separation)
 
 
-def _prism(q, x0, x1, x2):
-    """RegPrism's match (fractional coordinates) and surface_interior / surface_exterior."""
+# --- per shape: match (0: the atom is on the wrong side of the surface, Region::match fails,
+# LAMMPS's error; 1: it may touch the surface; 2: it cannot, surface_interior/exterior's early
+# returns), face m (the contacts of an atom inside a block, prism or cylinder: (r, dx, dy, dz),
+# its distance from the face and the vector from the face to it, r = BIG for none) and nearest
+# (the one contact of a sphere or of an atom outside a block, cylinder or prism) ------------------
+
+def _match_block(q, x0, x1, x2):
+    inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
+    interior = q[INTERIOR] > 0.5
+    if inside != interior:
+        return 0
+    if interior:
+        return 1
+    cut = q[CUTOFF]
+    if (x0 <= q[LO] - cut or x0 >= q[HI] + cut or x1 <= q[LO + 1] - cut or x1 >= q[HI + 1] + cut
+            or x2 <= q[LO + 2] - cut or x2 >= q[HI + 2] + cut):
+        return 2
+    if q[LO] < x0 < q[HI] and q[LO + 1] < x1 < q[HI + 1] and q[LO + 2] < x2 < q[HI + 2]:
+        return 2
+    return 1
+
+
+def _face_block(q, m, x0, x1, x2):
+    d = m // 2  # faces x lo, x hi, y lo, ...
+    xd = x0 if d == 0 else (x1 if d == 1 else x2)
+    delta = q[HI + d] - xd if m % 2 == 1 else xd - q[LO + d]
+    sign = -delta if m % 2 == 1 else delta
+    return delta, sign if d == 0 else 0.0, sign if d == 1 else 0.0, sign if d == 2 else 0.0
+
+
+def _nearest_block(q, x0, x1, x2):
+    return _separation(x0, x1, x2, min(max(x0, q[LO]), q[HI]), min(max(x1, q[LO + 1]), q[HI + 1]),
+                       min(max(x2, q[LO + 2]), q[HI + 2]))
+
+
+def _match_sphere(q, x0, x1, x2):
+    dx = x0 - q[CTR]
+    dy = x1 - q[CTR + 1]
+    dz = x2 - q[CTR + 2]
+    inside = dx * dx + dy * dy + dz * dz <= q[RADIUS] * q[RADIUS]
+    if inside != (q[INTERIOR] > 0.5):
+        return 0
+    if inside and math.sqrt(dx * dx + dy * dy + dz * dz) == 0.0:  # no contact at the centre
+        return 2
+    return 1
+
+
+def _face_none(q, m, x0, x1, x2):
+    return BIG, 0.0, 0.0, 0.0
+
+
+def _nearest_sphere(q, x0, x1, x2):
+    dx = x0 - q[CTR]
+    dy = x1 - q[CTR + 1]
+    dz = x2 - q[CTR + 2]
+    radius = q[RADIUS]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    s = 1.0 - radius / r
+    return (radius - r) if q[INTERIOR] > 0.5 else (r - radius), dx * s, dy * s, dz * s
+
+
+def _match_cylinder(q, x0, x1, x2):
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    radius = q[RADIUS]
+    interior = q[INTERIOR] > 0.5
+    inside = r <= radius and along >= q[LO] and along <= q[HI]
+    if inside != interior:
+        return 0
+    if interior:
+        return 1
+    cut = q[CUTOFF]
+    if r >= radius + cut or along <= q[LO] - cut or along >= q[HI] + cut:
+        return 2
+    if r < radius and along > q[LO] and along < q[HI]:
+        return 2
+    return 1
+
+
+def _face_cylinder(q, m, x0, x1, x2):
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    radius = q[RADIUS]
+    if m == 0:  # the curved side (none on the axis)
+        if r <= 0.0:
+            return BIG, 0.0, 0.0, 0.0
+        a = del1 * (1.0 - radius / r)
+        b = del2 * (1.0 - radius / r)
+        if axis == 0:
+            return radius - r, 0.0, a, b
+        if axis == 1:
+            return radius - r, a, 0.0, b
+        return radius - r, a, b, 0.0
+    delta = along - q[LO] if m == 1 else q[HI] - along  # the lo end, then the hi end
+    sign = delta if m == 1 else -delta
+    return delta, sign if axis == 0 else 0.0, sign if axis == 1 else 0.0, sign if axis == 2 else 0.0
+
+
+def _nearest_cylinder(q, x0, x1, x2):
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    radius = q[RADIUS]
+    if r > radius:
+        s1 = q[CTR] + del1 * radius / r
+        s2 = q[CTR + 1] + del2 * radius / r
+    else:
+        s1 = p1
+        s2 = p2
+    sa = min(max(along, q[LO]), q[HI])
+    if axis == 0:
+        return _separation(x0, x1, x2, sa, s1, s2)
+    if axis == 1:
+        return _separation(x0, x1, x2, s1, sa, s2)
+    return _separation(x0, x1, x2, s1, s2, sa)
+
+
+def _match_prism(q, x0, x1, x2):
     d0 = x0 - q[LO]
     d1 = x1 - q[LO + 1]
     d2 = x2 - q[LO + 2]
@@ -250,160 +269,172 @@ def _prism(q, x0, x1, x2):
     lb = q[HINV + 3] * d1 + q[HINV + 4] * d2
     lc = q[HINV + 5] * d2
     inside = la >= 0.0 and la <= 1.0 and lb >= 0.0 and lb <= 1.0 and lc >= 0.0 and lc <= 1.0
-    if inside != (q[INTERIOR] > 0.5):
-        return 0.0, 0.0, 0.0, 0.0, 1.0
+    interior = q[INTERIOR] > 0.5
+    if inside != interior:
+        return 0
     cut = q[CUTOFF]
-    if q[INTERIOR] > 0.5:
-        for i in range(6):
-            if _face_dot(q, i, x0, x1, x2) < 0.0:
-                return 0.0, 0.0, 0.0, 0.0, 0.0
-        fa = fb = fc = e = bad = 0.0
-        for i in range(6):
-            dot = _face_dot(q, i, x0, x1, x2)
-            if dot >= cut:
-                continue
-            if dot <= 0.0:
-                bad = 1.0
-                continue
-            f = FACES + 3 * i
-            fx, fy, fz, en = _contact(q, dot, dot * q[f], dot * q[f + 1], dot * q[f + 2])
-            fa += fx
-            fb += fy
-            fc += fz
-            e += en
-        return fa, fb, fc, e, bad
-    interior = True
+    within = True  # strictly on the inner side of every face
     for i in range(6):
         dot = _face_dot(q, i, x0, x1, x2)
-        if dot <= -cut:
-            return 0.0, 0.0, 0.0, 0.0, 0.0
+        if interior and dot < 0.0:
+            return 2
+        if not interior and dot <= -cut:
+            return 2
         if dot <= 0.0:
-            interior = False
-    if interior:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    # RegPrism::find_nearest: over the 12 triangles, the projection if it falls inside,
-    # else the nearest point of each edge; the closest candidate wins (first on a tie)
+            within = False
+    if not interior and within:
+        return 2
+    return 1
+
+
+def _face_prism(q, m, x0, x1, x2):
+    dot = _face_dot(q, m, x0, x1, x2)
+    f = FACES + 3 * m
+    return dot, dot * q[f], dot * q[f + 1], dot * q[f + 2]
+
+
+def _nearest_prism(q, x0, x1, x2):
+    """RegPrism::find_nearest: over the 12 triangles, the atom's projection on the triangle's
+    plane if it falls inside the triangle (RegPrism::inside_tri), else the nearest point of each
+    of its edges; the closest candidate wins (the first one on a tie)."""
     distsq = BIG
     n0 = n1 = n2 = 0.0
     for itri in range(12):
         f = FACES + 3 * (itri // 2)
         t = TRI + 3 * itri
-        i = int(q[t])
-        j = int(q[t + 1])
-        k = int(q[t + 2])
-        ci = CORNERS + 3 * i
+        ci = CORNERS + 3 * int(q[t])
         dot = (x0 - q[ci]) * q[f] + (x1 - q[ci + 1]) * q[f + 1] + (x2 - q[ci + 2]) * q[f + 2]
         p0 = x0 - dot * q[f]
         p1 = x1 - dot * q[f + 1]
         p2 = x2 - dot * q[f + 2]
-        if not (_edge_out(q, i, j, p0, p1, p2, f) or _edge_out(q, j, k, p0, p1, p2, f)
-                or _edge_out(q, k, i, p0, p1, p2, f)):
-            r0 = x0 - p0
-            r1 = x1 - p1
-            r2 = x2 - p2
+        intri = True
+        for e in range(3):  # edges v1->v2, v2->v3, v3->v1
+            a = CORNERS + 3 * int(q[t + e])
+            b = CORNERS + 3 * int(q[t + (e + 1) % 3])
+            e0 = q[b] - q[a]
+            e1 = q[b + 1] - q[a + 1]
+            e2 = q[b + 2] - q[a + 2]
+            v0 = p0 - q[a]
+            v1 = p1 - q[a + 1]
+            v2 = p2 - q[a + 2]
+            if (e1 * v2 - e2 * v1) * q[f] + (e2 * v0 - e0 * v2) * q[f + 1] + (e0 * v1 - e1 * v0) * q[f + 2] < 0.0:
+                intri = False
+                break
+        for cand in range(4):  # the projection, or the edges (i, j), (j, k), (i, k)
+            if cand == 0:
+                if not intri:
+                    continue
+                s0, s1, s2 = p0, p1, p2
+            else:
+                if intri:
+                    break
+                ia = int(q[t + (1 if cand == 2 else 0)])
+                ib = int(q[t + (1 if cand == 1 else 2)])
+                s0, s1, s2 = _segment(q, ia, ib, p0, p1, p2)
+            r0 = x0 - s0
+            r1 = x1 - s1
+            r2 = x2 - s2
             rsq = r0 * r0 + r1 * r1 + r2 * r2
             if rsq < distsq:
                 distsq = rsq
-                n0, n1, n2 = p0, p1, p2
-        else:
-            for edge in range(3):
-                ia = i if edge != 1 else j
-                ib = j if edge == 0 else k
-                s0, s1, s2 = _segment(q, ia, ib, p0, p1, p2)
-                r0 = x0 - s0
-                r1 = x1 - s1
-                r2 = x2 - s2
-                rsq = r0 * r0 + r1 * r1 + r2 * r2
-                if rsq < distsq:
-                    distsq = rsq
-                    n0, n1, n2 = s0, s1, s2
-    return _surface_point(q, x0 - n0, x1 - n1, x2 - n2)
+                n0, n1, n2 = s0, s1, s2
+    return _separation(x0, x1, x2, n0, n1, n2)
 
 
-register_jitable(_prism)
+# (match, face, nearest) of each shape, and the helpers they call (dependency order)
+SHAPE_PARTS = {BLOCK: (_match_block, _face_block, _nearest_block),
+               SPHERE: (_match_sphere, _face_none, _nearest_sphere),
+               CYLINDER: (_match_cylinder, _face_cylinder, _nearest_cylinder),
+               PRISM: (_match_prism, _face_prism, _nearest_prism)}
+HELPERS = (wall_terms, _terms, _contact, _face_dot, _cylinder_frame, _segment, _separation)
+for _parts in SHAPE_PARTS.values():
+    for _fn in _parts:
+        register_jitable(_fn)
 
 
-def _sphere(q, x0, x1, x2):
-    """RegSphere's match and surface_interior / surface_exterior."""
-    dx = x0 - q[CTR]
-    dy = x1 - q[CTR + 1]
-    dz = x2 - q[CTR + 2]
-    radius = q[RADIUS]
-    r = math.sqrt(dx * dx + dy * dy + dz * dz)
-    inside = dx * dx + dy * dy + dz * dz <= radius * radius
-    if inside != (q[INTERIOR] > 0.5):
-        return 0.0, 0.0, 0.0, 0.0, 1.0
-    if q[INTERIOR] > 0.5:
-        if r == 0.0:
-            return 0.0, 0.0, 0.0, 0.0, 0.0
-        delta = radius - r
-    else:
-        delta = r - radius
-    if delta >= q[CUTOFF]:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    if delta <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 1.0
-    s = 1.0 - radius / r
-    a, b, c, en = _contact(q, delta, dx * s, dy * s, dz * s)
-    return a, b, c, en, 0.0
+def _match(q, x0, x1, x2):
+    shape = int(q[SHAPE])
+    if shape == BLOCK:
+        return _match_block(q, x0, x1, x2)
+    if shape == SPHERE:
+        return _match_sphere(q, x0, x1, x2)
+    if shape == CYLINDER:
+        return _match_cylinder(q, x0, x1, x2)
+    return _match_prism(q, x0, x1, x2)
 
 
-register_jitable(_sphere)
+def _face(q, m, x0, x1, x2):
+    shape = int(q[SHAPE])
+    if shape == BLOCK:
+        return _face_block(q, m, x0, x1, x2)
+    if shape == CYLINDER:
+        return _face_cylinder(q, m, x0, x1, x2)
+    if shape == PRISM:
+        return _face_prism(q, m, x0, x1, x2)
+    return _face_none(q, m, x0, x1, x2)
 
 
-def _block_interior(q, x0, x1, x2):
-    """RegBlock's match and surface_interior: a contact with each face within the cutoff."""
-    cut = q[CUTOFF]
-    fx = fy = fz = e = 0.0
-    inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
-    if not inside:
-        return 0.0, 0.0, 0.0, 0.0, 1.0
-    bad = 0.0
-    for d in range(3):
-        xd = x0 if d == 0 else (x1 if d == 1 else x2)
-        for hi in range(2):
-            delta = q[HI + d] - xd if hi == 1 else xd - q[LO + d]
-            if delta >= cut:
-                continue
-            if delta <= 0.0:
-                bad = 1.0
-                continue
-            sign = -delta if hi == 1 else delta
-            a, b, c, en = _contact(q, delta, sign if d == 0 else 0.0, sign if d == 1 else 0.0,
-                                   sign if d == 2 else 0.0)
-            fx += a
-            fy += b
-            fz += c
-            e += en
-    return fx, fy, fz, e, bad
+def _nearest(q, x0, x1, x2):
+    shape = int(q[SHAPE])
+    if shape == BLOCK:
+        return _nearest_block(q, x0, x1, x2)
+    if shape == SPHERE:
+        return _nearest_sphere(q, x0, x1, x2)
+    if shape == CYLINDER:
+        return _nearest_cylinder(q, x0, x1, x2)
+    return _nearest_prism(q, x0, x1, x2)
 
 
-register_jitable(_block_interior)
+def _ncontacts(q):
+    """How many surfaces an atom may touch at once: the faces of a block or prism and the
+    curved side and ends of a cylinder from inside; one from outside (its nearest point)."""
+    shape = int(q[SHAPE])
+    if q[INTERIOR] > 0.5 and (shape == BLOCK or shape == PRISM):
+        return 6
+    if q[INTERIOR] > 0.5 and shape == CYLINDER:
+        return 3
+    return 1
+
+
+for _fn in (_match, _face, _nearest, _ncontacts):
+    register_jitable(_fn)
 
 
 def region_wall_atom(q, x0, x1, x2):
     """(fx, fy, fz, energy, bad) on an atom at (x0, x1, x2): the sum over its contacts with the
     region surface within the cutoff; bad = 1 when the atom is on the wrong side of the
-    surface or on it (LAMMPS's error)."""
-    shape = int(q[SHAPE])
-    if shape == BLOCK:
-        if q[INTERIOR] > 0.5:
-            return _block_interior(q, x0, x1, x2)
-        inside = (q[LO] <= x0 <= q[HI] and q[LO + 1] <= x1 <= q[HI + 1] and q[LO + 2] <= x2 <= q[HI + 2])
-        if inside:
-            return 0.0, 0.0, 0.0, 0.0, 1.0
-        return _block_exterior(q, x0, x1, x2)
-    if shape == SPHERE:
-        return _sphere(q, x0, x1, x2)
-    if shape == CYLINDER:
-        return _cylinder(q, x0, x1, x2)
-    return _prism(q, x0, x1, x2)
+    surface or on it (LAMMPS's error). On the host _match, _face and _nearest dispatch on the
+    shape; the device binds them to one shape's functions (a kernel a shape)."""
+    state = _match(q, x0, x1, x2)
+    if state == 0:
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    fx = fy = fz = e = bad = 0.0
+    if state == 2:
+        return fx, fy, fz, e, bad
+    cut = q[CUTOFF]
+    n = _ncontacts(q)
+    # the one contact of the single-contact cases is found before the loop, so the loop body
+    # (unrolled by the compiler) stays small
+    r1, dx1, dy1, dz1 = (BIG, 0.0, 0.0, 0.0) if n > 1 else _nearest(q, x0, x1, x2)
+    for m in range(n):
+        if n > 1:
+            r, dx, dy, dz = _face(q, m, x0, x1, x2)
+        else:
+            r, dx, dy, dz = r1, dx1, dy1, dz1
+        if r >= cut:
+            continue
+        if r <= 0.0:
+            bad = 1.0
+            continue
+        a, b, c, en = _contact(q, r, dx, dy, dz)
+        fx += a
+        fy += b
+        fz += c
+        e += en
+    return fx, fy, fz, e, bad
 
 
 register_jitable(region_wall_atom)
-# the plain helpers the device version binds to device functions (dependency order)
-region_wall_atom.device_calls = (wall_terms, _terms, _contact, _surface_point, _block_exterior, _block_interior,
-                                 _sphere, _cylinder, _face_dot, _segment, _edge_out, _prism)
 
 
 def region_parameters(shape, interior, style, cutoff, coeff, lo=(0.0, 0.0, 0.0), hi=(0.0, 0.0, 0.0),
