@@ -64,18 +64,6 @@ def _minimum_image(p, d0, d1, d2):
 register_jitable(_minimum_image)
 
 
-def _pick(cdim, v, a0, a1, a2):
-    """(a0, a1, a2) with component cdim replaced by v."""
-    if cdim == 0:
-        return v, a1, a2
-    if cdim == 1:
-        return a0, v, a2
-    return a0, a1, v
-
-
-register_jitable(_pick)
-
-
 def _segment(a0, a1, a2, b0, b1, b2, c0, c1, c2):
     """Region::point_on_line_segment: the point of segment a-b nearest c."""
     ba0 = b0 - a0
@@ -92,74 +80,61 @@ def _segment(a0, a1, a2, b0, b1, b2, c0, c1, c2):
 register_jitable(_segment)
 
 
-def _cone_rim(p, cdim, x0, x1, x2):
-    """The two points of the cone's slanted edge in the plane of the axis and (x0, x1, x2):
-    (lo end, hi end), each 3 coordinates."""
-    c0 = p[CTR]
-    c1 = p[CTR + 1]
-    c2 = p[CTR + 2]
-    e0, e1, e2 = _pick(cdim, 0.0, x0 - c0, x1 - c1, x2 - c2)
-    r = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-    rlo = p[RLO]
-    rhi = p[RHI]
-    lo0, lo1, lo2 = _pick(cdim, p[CLO], c0 + e0 * rlo / r, c1 + e1 * rlo / r, c2 + e2 * rlo / r)
-    hi0, hi1, hi2 = _pick(cdim, p[CHI], c0 + e0 * rhi / r, c1 + e1 * rhi / r, c2 + e2 * rhi / r)
-    return lo0, lo1, lo2, hi0, hi1, hi2
-
-
-register_jitable(_cone_rim)
-
-
 def _cone_vector(p, x0, x1, x2):
     """(inside, v0, v1, v2): whether (x0, x1, x2) is inside the cone (PointInsideCone) and its
-    separation vector from the cone's surface (DistanceInterior/ExteriorPoint)."""
+    separation vector from the cone's surface (DistanceInteriorPoint / DistanceExteriorPoint:
+    the nearer of the slanted edge and the nearer end disc inside; outside, the nearest of the
+    slanted edge and the two end radii, in the plane of the axis and the point)."""
     cdim = int(p[CDIM])
     lo = p[CLO]
     hi = p[CHI]
+    c0 = p[CTR]
+    c1 = p[CTR + 1]
+    c2 = p[CTR + 2]
     xa = x0 if cdim == 0 else (x1 if cdim == 1 else x2)
-    inside = True
-    if xa > hi or xa < lo:
-        inside = False
-    else:
-        e0, e1, e2 = _pick(cdim, 0.0, x0 - p[CTR], x1 - p[CTR + 1], x2 - p[CTR + 2])
-        dist = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-        if dist > p[RLO] + (xa - lo) * (p[RHI] - p[RLO]) / (hi - lo):
-            inside = False
-    a0, a1, a2, b0, b1, b2 = _cone_rim(p, cdim, x0, x1, x2)
-    if inside:
-        if (xa - lo) < (hi - xa):
-            disk = (xa - lo) * (xa - lo)
-            w0, w1, w2 = _pick(cdim, xa - lo, 0.0, 0.0, 0.0)
+    e0 = 0.0 if cdim == 0 else x0 - c0
+    e1 = 0.0 if cdim == 1 else x1 - c1
+    e2 = 0.0 if cdim == 2 else x2 - c2
+    r = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    rlo = p[RLO]
+    rhi = p[RHI]
+    inside = not (xa > hi or xa < lo) and not (r > rlo + (xa - lo) * (rhi - rlo) / (hi - lo))
+    distsq = 1.0e20
+    n0 = n1 = n2 = 0.0
+    for seg in range(1 if inside else 3):
+        # the slanted edge lo rim -> hi rim; then lo rim -> lo axis point, hi rim -> hi axis point
+        rad = rhi if seg == 2 else rlo
+        end = hi if seg == 2 else lo
+        a0 = end if cdim == 0 else c0 + e0 * rad / r
+        a1 = end if cdim == 1 else c1 + e1 * rad / r
+        a2 = end if cdim == 2 else c2 + e2 * rad / r
+        if seg == 0:
+            b0 = hi if cdim == 0 else c0 + e0 * rhi / r
+            b1 = hi if cdim == 1 else c1 + e1 * rhi / r
+            b2 = hi if cdim == 2 else c2 + e2 * rhi / r
         else:
-            disk = (hi - xa) * (hi - xa)
-            w0, w1, w2 = _pick(cdim, xa - hi, 0.0, 0.0, 0.0)
+            b0 = end if cdim == 0 else c0
+            b1 = end if cdim == 1 else c1
+            b2 = end if cdim == 2 else c2
         s0, s1, s2 = _segment(a0, a1, a2, b0, b1, b2, x0, x1, x2)
         d0 = x0 - s0
         d1 = x1 - s1
         d2 = x2 - s2
-        if d0 * d0 + d1 * d1 + d2 * d2 < disk:
-            return True, d0, d1, d2
-        return True, w0, w1, w2
-    # the nearest of the slanted edge and the two end radii (axis point to rim)
-    distsq = 1.0e20
-    n0 = n1 = n2 = 0.0
-    for seg in range(3):
-        if seg == 0:
-            s0, s1, s2 = _segment(a0, a1, a2, b0, b1, b2, x0, x1, x2)
-        elif seg == 1:
-            q0, q1, q2 = _pick(cdim, lo, p[CTR], p[CTR + 1], p[CTR + 2])
-            s0, s1, s2 = _segment(a0, a1, a2, q0, q1, q2, x0, x1, x2)
-        else:
-            q0, q1, q2 = _pick(cdim, hi, p[CTR], p[CTR + 1], p[CTR + 2])
-            s0, s1, s2 = _segment(b0, b1, b2, q0, q1, q2, x0, x1, x2)
-        r0 = x0 - s0
-        r1 = x1 - s1
-        r2 = x2 - s2
-        rsq = r0 * r0 + r1 * r1 + r2 * r2
+        rsq = d0 * d0 + d1 * d1 + d2 * d2
         if rsq < distsq:
             distsq = rsq
             n0, n1, n2 = s0, s1, s2
-    return False, x0 - n0, x1 - n1, x2 - n2
+    if not inside:
+        return False, x0 - n0, x1 - n1, x2 - n2
+    if (xa - lo) < (hi - xa):
+        disk = (xa - lo) * (xa - lo)
+        w = xa - lo
+    else:
+        disk = (hi - xa) * (hi - xa)
+        w = xa - hi
+    if distsq < disk:
+        return True, x0 - n0, x1 - n1, x2 - n2
+    return True, w if cdim == 0 else 0.0, w if cdim == 1 else 0.0, w if cdim == 2 else 0.0
 
 
 register_jitable(_cone_vector)
@@ -231,8 +206,15 @@ def indent_atom(p, x0, x1, x2):
 
 
 register_jitable(indent_atom)
-# the plain helpers the device version binds to device functions (dependency order)
-indent_atom.device_calls = (_minimum_image, _pick, _segment, _cone_rim, _cone_vector, _cone_atom)
+# the plain helpers the device version binds to device functions (dependency order); a device
+# kernel of the other geometries binds _cone_atom to a stub (backends/cuda/indent.py)
+CONE_CALLS = (_segment, _cone_vector, _cone_atom)
+indent_atom.device_calls = (_minimum_image,) + CONE_CALLS
+
+
+def parameters_of_cone(values):
+    """Whether a parameter array (mdgpu.indentmath layout) is a cone's."""
+    return int(values[GEOM]) == CONE
 
 
 @njit(cache=True, error_model="numpy")  # a zero division gives inf/nan, as LAMMPS's C++

@@ -198,19 +198,26 @@ class FixIndent(Fix):
             p[im.TRICLINIC] = 1.0
         return p
 
+    def _upload(self, sim):
+        """The parameters on the backend, tagged with the geometry so a device backend picks
+        its kernel without reading them back."""
+        pv = sim.backend.scalars(self._params(sim))
+        pv.indent_cone = self.geom == im.CONE
+        return pv
+
     def setup(self, sim):
         if not hasattr(self, "varflag"):
             self.at_definition(sim, (1.0, 1.0, 1.0))  # built from Python: no lattice
         self._check_variables(sim)
         be = sim.backend
         self.sc = be.scalars(np.zeros(4))
-        self.pv = be.scalars(self._params(sim))
+        self.pv = self._upload(sim)
         self._moves = self.varflag or getattr(sim.state.box, "changing", False)
         self._apply(sim)
 
     def post_force(self, sim):
         if self._moves:
-            self.pv = sim.backend.scalars(self._params(sim))
+            self.pv = self._upload(sim)
         self._apply(sim)
 
     def _apply(self, sim):

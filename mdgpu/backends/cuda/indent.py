@@ -1,4 +1,6 @@
-"""Device kernel of fix indent (host version: mdgpu.indentmath.indent_host).
+"""Device kernels of fix indent (host version: mdgpu.indentmath.indent_host): indent_force
+(sphere, cylinder, plane) and indent_cone_force (the cone's surface distances inlined only
+there, so the common kernel compiles as fast as before).
 
 Layout: positions and forces (3, N) in the storage dtype; the indenter parameters a float64
 array (mdgpu.indentmath layout); per-atom energy and force on the indenter go to four float64
@@ -9,21 +11,29 @@ from __future__ import annotations
 
 from numba import cuda, float64
 
-from ...indentmath import indent_atom
+from ... import indentmath as im
 from .fix_rows import need_absolute_positions, rows, sum_rows
 
 _CACHE = {}
 
 
-def make_indent_kernels(prec):
-    key = ("indent", prec.mode)
-    if key in _CACHE:
-        return _CACHE[key]
-    S = prec.store
-    from .groups import with_device_calls
-    # the helpers it calls are inlined device functions (compile_ptx has no GPU context)
-    atom = cuda.jit(device=True, inline=True)(with_device_calls(indent_atom))
+def _no_cone(p, x0, x1, x2):
+    return 0.0, 0.0, 0.0, 0.0
 
+
+def _device_atom(cone):
+    """mdgpu.indentmath.indent_atom with its helpers bound to inline device functions
+    (compile_ptx has no GPU context for others); without the cone's unless ``cone``."""
+    from .groups import _rebind
+    env = {}
+    for helper in (im._minimum_image,) + (im.CONE_CALLS if cone else ()):
+        env[helper.__name__] = cuda.jit(device=True, inline=True)(_rebind(helper, env))
+    if not cone:
+        env["_cone_atom"] = cuda.jit(device=True, inline=True)(_no_cone)
+    return cuda.jit(device=True, inline=True)(_rebind(im.indent_atom, env))
+
+
+def _make_kernel(S, atom):
     def indent_force(x, f, mask, bit, n, p, rows):
         """f += the indenter force; rows 0..3 = energy and minus the force added."""
         i = cuda.grid(1)
@@ -43,8 +53,15 @@ def make_indent_kernels(prec):
         rows[1, i] = -fx
         rows[2, i] = -fy
         rows[3, i] = -fz
+    return indent_force
 
-    out = {"indent_force": indent_force}
+
+def make_indent_kernels(prec):
+    key = ("indent", prec.mode)
+    if key in _CACHE:
+        return _CACHE[key]
+    out = {"indent_force": _make_kernel(prec.store, _device_atom(False)),
+           "indent_cone_force": _make_kernel(prec.store, _device_atom(True))}
     _CACHE[key] = out
     return out
 
@@ -52,7 +69,7 @@ def make_indent_kernels(prec):
 def indent_signatures(S, S1, S2, I1, I2, L1, i64):
     from .groups import cuda_types_f64
     F1, F2 = cuda_types_f64()
-    return {"indent_force": [(S2, S2, I1, i64, i64, F1, F2)]}
+    return {name: [(S2, S2, I1, i64, i64, F1, F2)] for name in ("indent_force", "indent_cone_force")}
 
 
 class IndentDeviceOps:
@@ -62,5 +79,9 @@ class IndentDeviceOps:
         from .precision import blocks
         need_absolute_positions(self, "fix indent")
         out = rows(self, "_indent_rows", 4)
-        self._launch(self.k.indent_force, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, out)
+        cone = getattr(p, "indent_cone", None)  # set by fix indent; else read back once
+        if cone is None:
+            cone = p.indent_cone = im.parameters_of_cone(p.values())
+        kernel = self.k.indent_cone_force if cone else self.k.indent_force
+        self._launch(kernel, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, out)
         sum_rows(self, out, 4, sc, slot)
