@@ -1,6 +1,6 @@
 """The per-atom force of fix wall/region (LAMMPS's FixWallRegion::post_force with its Region's
 match and surface_interior/surface_exterior): one plain scalar function used jitted on the host
-and inlined on the device. Regions: block, sphere, cylinder and prism, each side in or out
+and inlined on the device. Regions: block, sphere, cylinder, prism and plane, each side in or out
 (side out: the atoms live outside the region and its outer surface is the wall); interaction
 styles: mdgpu.wallmath's (lj93 lj126 lj1043 harmonic) with its coefficients, and morse.
 
@@ -17,12 +17,13 @@ from numba.extending import register_jitable
 
 from .wallmath import NCOEFF, wall_terms
 
-BLOCK, SPHERE, CYLINDER, PRISM = 0, 1, 2, 3
+BLOCK, SPHERE, CYLINDER, PRISM, PLANE = 0, 1, 2, 3, 4
 MORSE = 16  # beside wallmath's styles; coefficients: 2 eps alpha, alpha, sigma, eps, ..., offset
 SHAPE, INTERIOR, LO, HI, CTR, RADIUS, STYLE, CUTOFF, COEFF = 0, 1, 2, 5, 8, 11, 12, 13, 14
 AXIS = COEFF + NCOEFF  # cylinder: axis; its centre (c1, c2) in CTR, its lo/hi in LO, HI
 CORNERS = AXIS + 1     # prism: 8 corners (x fastest, then y, then z), 3 each
-FACES = CORNERS + 24   # prism: 6 inward unit normals (xy, xz, yz planes; lo face first)
+FACES = CORNERS + 24   # prism: 6 inward unit normals (xy, xz, yz planes; lo face first); plane: its
+                       # unit normal (its point in CTR)
 TRI = FACES + 18       # prism: 12 triangles (2 a face), 3 corner indices each
 HINV = TRI + 36        # prism: h^-1 (upper triangular: 00 01 02 11 12 22), box to fractional
 NPARAM = HINV + 6
@@ -341,12 +342,32 @@ def _nearest_prism(q, x0, x1, x2):
     return _separation(x0, x1, x2, n0, n1, n2)
 
 
+def _plane_dot(q, x0, x1, x2):
+    return (x0 - q[CTR]) * q[FACES] + (x1 - q[CTR + 1]) * q[FACES + 1] + (x2 - q[CTR + 2]) * q[FACES + 2]
+
+
+def _match_plane(q, x0, x1, x2):
+    if (_plane_dot(q, x0, x1, x2) >= 0.0) != (q[INTERIOR] > 0.5):
+        return 0
+    return 1
+
+
+def _nearest_plane(q, x0, x1, x2):
+    dot = _plane_dot(q, x0, x1, x2)
+    if q[INTERIOR] > 0.5:
+        return dot, dot * q[FACES], dot * q[FACES + 1], dot * q[FACES + 2]
+    dot = -dot
+    return dot, -dot * q[FACES], -dot * q[FACES + 1], -dot * q[FACES + 2]
+
+
 # (match, face, nearest) of each shape, and the helpers they call (dependency order)
 SHAPE_PARTS = {BLOCK: (_match_block, _face_block, _nearest_block),
                SPHERE: (_match_sphere, _face_none, _nearest_sphere),
                CYLINDER: (_match_cylinder, _face_cylinder, _nearest_cylinder),
-               PRISM: (_match_prism, _face_prism, _nearest_prism)}
-HELPERS = (wall_terms, _terms, _contact, _face_dot, _cylinder_frame, _segment, _separation)
+               PRISM: (_match_prism, _face_prism, _nearest_prism),
+               PLANE: (_match_plane, _face_none, _nearest_plane)}
+HELPERS = (wall_terms, _terms, _contact, _face_dot, _cylinder_frame, _segment, _separation, _plane_dot)
+register_jitable(_plane_dot)
 for _parts in SHAPE_PARTS.values():
     for _fn in _parts:
         register_jitable(_fn)
@@ -360,7 +381,9 @@ def _match(q, x0, x1, x2):
         return _match_sphere(q, x0, x1, x2)
     if shape == CYLINDER:
         return _match_cylinder(q, x0, x1, x2)
-    return _match_prism(q, x0, x1, x2)
+    if shape == PRISM:
+        return _match_prism(q, x0, x1, x2)
+    return _match_plane(q, x0, x1, x2)
 
 
 def _face(q, m, x0, x1, x2):
@@ -382,7 +405,9 @@ def _nearest(q, x0, x1, x2):
         return _nearest_sphere(q, x0, x1, x2)
     if shape == CYLINDER:
         return _nearest_cylinder(q, x0, x1, x2)
-    return _nearest_prism(q, x0, x1, x2)
+    if shape == PRISM:
+        return _nearest_prism(q, x0, x1, x2)
+    return _nearest_plane(q, x0, x1, x2)
 
 
 def _ncontacts(q):
@@ -438,10 +463,11 @@ register_jitable(region_wall_atom)
 
 
 def region_parameters(shape, interior, style, cutoff, coeff, lo=(0.0, 0.0, 0.0), hi=(0.0, 0.0, 0.0),
-                      center=(0.0, 0.0, 0.0), radius=0.0, axis=0, tilt=(0.0, 0.0, 0.0), hinv=None):
+                      center=(0.0, 0.0, 0.0), radius=0.0, axis=0, tilt=(0.0, 0.0, 0.0), hinv=None, normal=None):
     """The float64 ``q`` of one region wall. block: lo, hi; sphere: center, radius; cylinder:
     axis, center = (c1, c2) in the other two dimensions in order, radius, lo/hi along the axis
-    (lo[0], hi[0]); prism: lo, hi, tilt (xy, xz, yz) and its h^-1 (3 x 3, as RegPrism's)."""
+    (lo[0], hi[0]); prism: lo, hi, tilt (xy, xz, yz) and its h^-1 (3 x 3, as RegPrism's); plane:
+    center = its point, its unit normal."""
     q = np.zeros(NPARAM)
     q[SHAPE], q[INTERIOR] = shape, 1.0 if interior else 0.0
     q[LO:LO + 3], q[HI:HI + 3] = lo, hi
@@ -455,6 +481,8 @@ def region_parameters(shape, interior, style, cutoff, coeff, lo=(0.0, 0.0, 0.0),
         q[FACES:FACES + 18] = faces.ravel()
         q[TRI:TRI + 36] = np.array(_PRISM_TRI, dtype=np.float64).ravel()
         q[HINV:HINV + 6] = (hinv[0][0], hinv[0][1], hinv[0][2], hinv[1][1], hinv[1][2], hinv[2][2])
+    if shape == PLANE:
+        q[FACES:FACES + 3] = normal
     return q
 
 

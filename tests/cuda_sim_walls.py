@@ -1,6 +1,6 @@
 """cuda backend under the CUDA simulator against the cpu backend (run by test_cuda_simulator.py
 with NUMBA_ENABLE_CUDASIM=1): fix wall/region with a prism and a cylinder (side in), a block, a
-cylinder and a prism (side out) and the morse style; fix indent cone and a sphere indenter in
+cylinder, a prism and a plane (side out) and the morse style; fix indent cone and a sphere indenter in
 a triclinic box. 32 atoms, 10 steps: the simulator runs each thread as Python."""
 import os
 
@@ -30,7 +30,7 @@ thermo 2
 run 10
 """
 
-WALLS = BASE.format(box="region box block -1 3 -1 3 -1 3", extra="f_2 f_2[1] f_3 f_3[2] f_4 f_4[3] f_5 f_6", fixes="""
+WALLS = BASE.format(box="region box block -1 3 -1 3 -1 3", extra="f_2 f_2[1] f_3 f_3[2] f_4 f_4[3] f_5 f_6 f_7", fixes="""
 region tilted prism -0.3 1.8 -0.3 1.8 -0.3 1.8 0.1 0.05 -0.1
 region rod cylinder z 0.25 0.25 0.1 0.2 1.3
 region cube block 0.65 0.85 0.65 0.85 0.65 0.85 side out
@@ -42,6 +42,8 @@ fix 3 all wall/region rodout harmonic 5.0 1.0 0.8
 fix 4 all wall/region cube lj93 0.2 0.5 1.0
 fix 5 all wall/region can lj126 0.5 0.5 1.0
 fix 6 all wall/region wedge lj1043 0.1 0.5 1.0
+region lid plane 0 0 1.8 0 0.05 1 side out
+fix 7 all wall/region lid lj93 0.5 0.5 1.0
 fix_modify 2 energy yes""")
 INDENT = BASE.format(box="region box prism 0 2 0 2 0 2 0.4 0.3 -0.2", extra="f_2 f_2[1] f_2[3] f_3 f_3[2]", fixes="""
 variable zl equal "0.9 - 2.0*step*dt"

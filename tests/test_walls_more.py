@@ -1,5 +1,5 @@
 """fix wall/region with every region shape and side mdgpu's region command makes (block,
-sphere, cylinder, prism; side in and out) and the morse style, fix indent cone, and fix indent
+sphere, cylinder, prism, plane; side in and out) and the morse style, fix indent cone, and fix indent
 in a triclinic box, against LAMMPS (the lammps module, in the same test): the printed thermo
 rows equal LAMMPS's, and the refusals are LAMMPS's one-line errors. The cuda backend runs the
 same shapes under the CUDA simulator in cuda_sim_walls.py (run by test_cuda_simulator.py)."""
@@ -14,8 +14,9 @@ from test_lammps_agreement import _thermo_rows
 GAS = """
 units lj
 atom_style atomic
+boundary {boundary}
 lattice sc 0.4
-region box block -4 4 -4 4 -4 4
+region box block -4 4 -4 4 {zbox}
 create_box 1 box
 {start}
 create_atoms 1 region start
@@ -26,6 +27,7 @@ pair_coeff 1 1 1.0 1.0 2.5
 {wall}
 fix 1 all nve
 fix 2 all wall/region wall {style}
+{more}
 fix_modify 2 energy yes
 thermo_style custom step temp pe etotal press f_2 f_2[1] f_2[2] f_2[3]
 thermo 5
@@ -44,6 +46,10 @@ WALLS = {
                   "region wall prism -0.8 0.8 -0.8 0.8 -0.8 0.8 0.7 0.5 -0.6 side out", "lj93 1.0 1.0 2.5"),
     "sphere-out-morse": ("region start sphere 0 0 0 2.2 side out",
                          "region wall sphere 0 0 0 1.8 side out", "morse 1.0 2.0 1.0 2.5"),
+    # a tilted floor (side in) and a tilted ceiling (side out) across a slab with fixed z faces
+    "planes": ("region start block INF INF INF INF -3 3", "region wall plane 0 0 -3.6 0.005 0.01 1",
+               "lj93 1.0 1.0 2.5", "p p f",
+               "region top plane 0 0 3.7 0 0.01 1 side out\nfix 3 all wall/region top lj126 1.0 1.0 2.5", "-5 5"),
 }
 
 # an LJ slab (bottom layer held) pressed by an indenter; a triclinic periodic box above a
@@ -99,8 +105,9 @@ def _touches(rows, column):
 
 @pytest.mark.parametrize("name", list(WALLS))
 def test_wall_region_rows_equal_lammps(tmp_path, name):
-    start, wall, style = WALLS[name]
-    ref, ours = _rows_both(tmp_path, GAS.format(start=start, wall=wall, style=style))
+    start, wall, style, boundary, more, zbox = (WALLS[name] + ("p p p", "", "-4 4"))[:6]
+    ref, ours = _rows_both(tmp_path, GAS.format(start=start, wall=wall, style=style, boundary=boundary, more=more,
+                                                zbox=zbox))
     assert len(ref) == 22  # header + 21 rows
     assert ours == ref
     assert _touches(ref, 5)
@@ -127,6 +134,7 @@ region out sphere 2 2 2 1.0 side out
 region can cylinder z 1.5 1.5 1.0 0 3
 region wedge prism 1 2 1 2 1 2 0.2 0.1 0.1 side out
 region cube block 1 2 1 2 1 2 side out
+region floor plane 1 1 1 0 0 -1
 pair_style lj/cut 2.5
 pair_coeff 1 1 1.0 1.0 2.5
 fix 1 all nve
@@ -143,6 +151,8 @@ run 0
     "fix 2 all wall/region can lj126 1 1 2.5",
     "fix 2 all wall/region wedge harmonic 1 1 2.5",
     "fix 2 all wall/region cube lj1043 1 1 2.5",
+    "fix 2 all wall/region floor lj93 1 1 2.5",
+    "region bad plane 1 1 1 0 0 0",
     "fix 2 all indent 10 cone q 1 1 1 2 0 1",
     "fix 2 all indent 10 cone z 1 1 1 2 0",
     "fix 2 all indent 10 cone z 1 1 -1 2 0 1",

@@ -4,7 +4,7 @@ wall/region): every atom of the group must be inside the region (outside it for 
 each part of the surface within the cutoff pushes it away with the flat-wall interaction of
 that style (mdgpu.wallmath; morse in mdgpu.regionwall), after the pair forces (post_force, at
 set-up and in minimize). f_ID is the wall energy (fix_modify energy yes adds it to pe),
-f_ID[1..3] the force on the wall. Regions: block, sphere, cylinder, prism, side in or out
+f_ID[1..3] the force on the wall. Regions: block, sphere, cylinder, prism, plane, side in or out
 (mdgpu.regionwall); an atom on the wrong side is LAMMPS's error, at once on host backends and
 when the wall sums are next read on cuda. colloid needs per-atom radii, which atom_style atomic
 has not: LAMMPS's error.
@@ -87,6 +87,8 @@ class FixWallRegion(Fix):
         elif kind == "PrismRegion":
             q = rw.region_parameters(rw.PRISM, *common, lo=region.lo, hi=region.hi,
                                      tilt=(region.xy, region.xz, region.yz), hinv=region.hinv)
+        elif kind == "PlaneRegion":
+            q = rw.region_parameters(rw.PLANE, *common, center=region.point, normal=region.normal)
         else:
             raise NotSupportedError(f"fix wall/region with a {kind[:-6].lower()} region is not supported by mdgpu")
         self.q = q

@@ -1,6 +1,8 @@
-"""Geometric regions (``region ID block|sphere|cylinder``) in box units; bounds inclusive as
+"""Geometric regions (``region ID block|sphere|cylinder|prism|plane``) in box units; bounds inclusive as
 in LAMMPS, ``side out`` inverts membership."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -102,3 +104,23 @@ class PrismRegion(Region):
         lo[1] = min(self.lo[1], self.lo[1] + self.yz)
         hi[1] = max(self.hi[1], self.hi[1] + self.yz)
         return lo, hi
+
+
+class PlaneRegion(Region):
+    """``region plane``: the half space on the normal's side of the plane through ``point``
+    (on the plane counts as inside); the normal is made a unit vector as LAMMPS's RegPlane."""
+
+    def __init__(self, rid, point, normal, inside=True):
+        super().__init__(rid, inside)
+        self.point = np.asarray(point, dtype=np.float64)
+        n = [float(c) for c in normal]
+        rsq = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+        self.normal = np.array([c / math.sqrt(rsq) for c in n])
+
+    def _inside(self, x):
+        p, n = self.point, self.normal
+        return (x[:, 0] - p[0]) * n[0] + (x[:, 1] - p[1]) * n[1] + (x[:, 2] - p[2]) * n[2] >= 0.0
+
+    @property
+    def extent(self):
+        return np.full(3, -np.inf), np.full(3, np.inf)

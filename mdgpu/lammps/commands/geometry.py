@@ -10,7 +10,7 @@ from ...errors import MdgpuError, NotSupportedError
 from ...state import State
 from ..lattice import Lattice
 from ..min_output import fmt_number
-from ..region import BlockRegion, CylinderRegion, PrismRegion, SphereRegion
+from ..region import BlockRegion, CylinderRegion, PlaneRegion, PrismRegion, SphereRegion
 from .common import _check_args, _finite, _int
 
 
@@ -71,12 +71,15 @@ class GeometryCommands:
                 raise MdgpuError(f"region {rid} does not exist")
             del self.regions[rid]
             return
-        if style not in ("block", "sphere", "cylinder", "prism"):
-            raise NotSupportedError(f"region style {style} is not supported by mdgpu (block, sphere, cylinder, prism)")
+        if style not in ("block", "sphere", "cylinder", "prism", "plane"):
+            raise NotSupportedError(f"region style {style} is not supported by mdgpu (block, sphere, cylinder, prism, "
+                                    "plane)")
         if rid in self.regions:
             raise MdgpuError(f"region ID {rid} is already in use")
         if style == "prism":
             self._region_prism(rid, args)
+        elif style == "plane":
+            self._region_plane(rid, args)
         elif style == "block":
             _check_args(args, 8, "region ID block xlo xhi ylo yhi zlo zhi")
             units, inside = self._region_options(args[8:])
@@ -134,6 +137,17 @@ class GeometryCommands:
         tilt = (_finite(args[8], "prism xy") * scale[0], _finite(args[9], "prism xz") * scale[0],
                 _finite(args[10], "prism yz") * scale[1])
         self.regions[rid] = PrismRegion(rid, lo, hi, tilt, inside)
+
+    def _region_plane(self, rid, args):
+        """``region ID plane px py pz nx ny nz``: point and normal both scale with the lattice
+        spacings under ``units lattice``, as LAMMPS's RegPlane."""
+        _check_args(args, 8, "region ID plane px py pz nx ny nz")
+        units, inside = self._region_options(args[8:])
+        point = [self._region_value(args[2 + d], d, units, what="plane point") for d in range(3)]
+        normal = [self._region_value(args[5 + d], d, units, what="plane normal") for d in range(3)]
+        if normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2] == 0.0:
+            raise MdgpuError("Illegal region plane normal vector: " + " ".join(fmt_number(c) for c in normal))
+        self.regions[rid] = PlaneRegion(rid, point, normal, inside)
 
     def _region(self, rid):
         if rid not in self.regions:
