@@ -157,6 +157,11 @@ run 0
     "fix 2 all indent 10 cone z 1 1 1 2 0",
     "fix 2 all indent 10 cone z 1 1 -1 2 0 1",
     "fix 2 all indent 10 cone z 1 1 1 -2 0 1",
+    "fix 2 all indent -10 sphere 1 1 1 1",
+    "fix 2 all indent 10 sphere 1 1 1 -1",
+    "fix 2 all indent 10 cylinder z 1 1 -1",
+    "fix 2 all indent 10 cone z 1 1 1 1 0 1 sphere 1 1 1 1",
+    "fix 2 all indent 10 cone z 1 1 1 1 0 1 side up",
 ])
 def test_refusals_are_lammps_errors(tmp_path, fix):
     """The same one-line reason as LAMMPS's ERROR line (LAMMPS's text without its source tag)."""

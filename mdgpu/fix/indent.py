@@ -60,10 +60,15 @@ class FixIndent(Fix):
         if len(args) < 1:
             raise MdgpuError(f"{ILLEGAL}: missing argument(s)")
         k = parse.number(args[0])  # a number, as LAMMPS (no variable K)
+        if k < 0.0:
+            raise MdgpuError(f"Illegal fix indent force constant: {_fmt(k)}")
         geom, values, cdim, planeside, outside, lattice = None, {}, 0, -1, True, True
         i, n = 1, len(args)
         while i < n:
             key = args[i]
+            if key in ("sphere", "cylinder", "cone", "plane") and i > 1:
+                # LAMMPS reads one geometry right after K; later words are options only
+                raise MdgpuError(f"Unknown fix indent argument: {key}")
             if key in ("sphere", "cylinder", "cone", "plane", "units", "side"):
                 if i + {"sphere": 5, "cylinder": 5, "cone": 8, "plane": 4}.get(key, 2) > n:
                     raise MdgpuError(f"Illegal fix indent {key} command: missing argument(s)")
@@ -191,6 +196,9 @@ class FixIndent(Fix):
                    for d in range(3)]
             p[im.CTR:im.CTR + 3] = self._remap(box, ctr)
             p[im.RADIUS] = self._get(sim, "r")
+            if p[im.RADIUS] < 0.0:
+                kind = "sphere" if self.geom == im.SPHERE else "cylinder"
+                raise MdgpuError(f"Illegal fix indent {kind} radius: {_fmt(p[im.RADIUS])}")
         p[im.PRD:im.PRD + 3] = [hi[d] - lo[d] for d in range(3)]
         p[im.PERIODIC:im.PERIODIC + 3] = [1.0 if c else 0.0 for c in per]
         if box.triclinic:
