@@ -172,3 +172,22 @@ def test_refusals_are_lammps_errors(tmp_path, fix):
     lmp_msg = lmp_msg.split(": ", 1)[-1] if lmp_msg.startswith("ERROR on proc") else lmp_msg
     ours = script_error(write(tmp_path, text))
     assert ours.endswith(lmp_msg), (ours, lmp_msg)
+
+
+@pytest.mark.parametrize("kind,name", [("wall", "cylinder-in"), ("indent", "cone-z-moving")])
+def test_reference_backend_rows_equal_lammps(tmp_path, kind, name):
+    """The reference backend (the test oracle; its wall and indenter loops are the host ones the
+    cpu backend runs) prints LAMMPS's rows too (the first 10 steps: its pair forces are slow)."""
+    if kind == "wall":
+        start, wall, style, boundary, more, zbox = (WALLS[name] + ("p p p", "", "-4 4"))[:6]
+        text = GAS.format(start=start, wall=wall, style=style, boundary=boundary, more=more, zbox=zbox)
+    else:
+        (boundary, box), variables, indent = INDENTS[name]
+        text = SLAB.format(boundary=boundary, box=box, vars=variables, indent=indent)
+    text = text.replace("run 100", "run 10")
+    lmp_log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=lmp_log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, backend="reference", log=str(ours)).close()
+    ref = _thermo_rows(open(lmp_log).read())
+    assert len(ref) == 4 and _thermo_rows(ours.read_text()) == ref
