@@ -30,7 +30,8 @@ thermo 2
 run 10
 """
 
-WALLS = BASE.format(box="region box block -1 3 -1 3 -1 3", extra="f_2 f_2[1] f_3 f_3[2] f_4 f_4[3] f_5 f_6 f_7", fixes="""
+WALLS = BASE.format(box="region box block -1 3 -1 3 -1 3", extra="f_2 f_2[1] f_3 f_3[2] f_4 f_4[3] f_5 f_6 f_7",
+                    fixes="""
 region tilted prism -0.3 1.8 -0.3 1.8 -0.3 1.8 0.1 0.05 -0.1
 region rod cylinder z 0.25 0.25 0.1 0.2 1.3
 region cube block 0.65 0.85 0.65 0.85 0.65 0.85 side out
