@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from ..backends import box_change
 from ..compute.base import Demand
 from ..errors import MdgpuError
 
@@ -53,6 +54,9 @@ class Minimizer:
     style = "base"
     #: vectors of the style, storage order, reordered with the atoms at a rebuild
     vector_names: tuple = ()
+    #: True for the line-search styles: only they take the extra global degrees of freedom
+    #: of fixes such as box/relax (LAMMPS's searchflag)
+    searchflag = False
 
     def __init__(self, sim, settings):
         self.sim = sim
@@ -65,6 +69,10 @@ class Minimizer:
         self.stop = MAXITER
         self.loop_time = self.cpu_time = 0.0
         self.result = None
+        # fixes with extra global degrees of freedom (min_dof: fix box/relax) and their forces
+        self.extra_fixes = []
+        self.nextra = 0
+        self.fextra = np.zeros(0)
 
     # --- the run ----------------------------------------------------------------------
     def run(self, etol, ftol, maxiter, maxeval):
@@ -107,6 +115,13 @@ class Minimizer:
         sim._loop_t0 = None
         sim.begin_step, sim.end_step = sim.step, self.laststep
         self.norm = self._thermo_norm()
+        self.extra_fixes = [f for f in sim.fixes if hasattr(f, "min_dof")]
+        for fix in self.extra_fixes:
+            fix.min_init(sim)
+        self.nextra = sum(f.min_dof() for f in self.extra_fixes)
+        self.fextra = np.zeros(self.nextra)
+        if self.nextra:
+            st.box.changing = True  # LAMMPS's domain->box_change: binning and checks follow the box
         self.init_style()
         reporter_hook(sim, "min_start", self)
         sim.temp_count = st.natoms
@@ -117,8 +132,10 @@ class Minimizer:
         sim.backend.sync_from_host(st)
         sim._rebuild(setup=True)
         sim.backend.sync_to_host(st)
-        self.xhold = st.x.copy()
+        self._hold()
         self.ago = 0
+        if self.nextra and not self.searchflag:
+            raise MdgpuError("Cannot use a damped dynamics min style with fix box/relax")
         sim._check_overlaps()
         for comp in sim.computes.values():
             comp.clear()
@@ -172,7 +189,8 @@ class Minimizer:
 
     def _demand_now(self, thermo_due) -> Demand:
         d = self.sim._demand(self.sim.step, thermo_due)
-        return Demand(True, d.virial, d.peratom)
+        # box/relax reads the virial pressure at every evaluation
+        return Demand(True, d.virial or self.nextra > 0, d.peratom)
 
     def output(self):
         """The thermo row and dumps of this iteration when they are due."""
@@ -221,7 +239,14 @@ class Minimizer:
         self.ago += 1
         rebuilt = False
         half = 0.5 * sim.neighbor.skin
-        if st.natoms and (((st.x - self.xhold) ** 2).sum(axis=1) > half * half).any():
+        trigger = half * half
+        if self.nextra and any(st.box.image_periodic):
+            # LAMMPS's check_distance on a changing box: the skin less the corners' moves
+            if st.box.triclinic:
+                trigger = box_change.trigger_sq_tri(st.box, self.corners_hold, 2.0 * half)
+            else:
+                trigger = box_change.trigger_sq(st.box, self.lo_hold, self.hi_hold, 2.0 * half)
+        if st.natoms and (((st.x - self.xhold) ** 2).sum(axis=1) > trigger).any():
             if self.ago == 1:
                 self.dangerous += 1
             ids_before, n_before = st.ids.copy(), st.natoms
@@ -231,7 +256,7 @@ class Minimizer:
                 raise MdgpuError("Lost atoms during a minimization are not supported by mdgpu")
             self.builds += 1
             self.ago = 0
-            self.xhold = st.x.copy()
+            self._hold()
             self._follow_order(ids_before, st.ids)
             rebuilt = True
         b = time.perf_counter()
@@ -254,7 +279,22 @@ class Minimizer:
     def _energy(self, result):
         st = self.sim.state
         e = result.energy + self.sim.tables.etail / st.box.volume
+        if self.nextra:
+            k = 0
+            for fix in self.extra_fixes:
+                n = fix.min_dof()
+                e += fix.min_energy(self.sim, result, self.fextra[k:k + n])
+                k += n
         return e / st.natoms if self.norm else e
+
+    def _hold(self):
+        """Positions (and box corners) at a neighbour build, for the next rebuild decision."""
+        st = self.sim.state
+        self.xhold = st.x.copy()
+        if self.nextra:
+            self.lo_hold = np.array(st.box.lo, dtype=np.float64)
+            self.hi_hold = np.array(st.box.hi, dtype=np.float64)
+            self.corners_hold = box_change.corners(st.box) if st.box.triclinic else None
 
     def _follow_order(self, ids_before, ids_after):
         if np.array_equal(ids_before, ids_after):
@@ -277,17 +317,26 @@ class Minimizer:
 
     def fnorm_sqr(self):
         f = self.sim.state.f
-        return float((f * f).sum())
+        s = float((f * f).sum())
+        for fe in self.fextra:
+            s += fe * fe
+        return s
 
     def fnorm_inf(self):
-        """Largest squared force component."""
+        """Largest squared force component (the extra degrees of freedom included)."""
         f = self.sim.state.f
-        return float((f * f).max()) if f.size else 0.0
+        s = float((f * f).max()) if f.size else 0.0
+        for fe in self.fextra:
+            s = max(s, fe * fe)
+        return s
 
     def fnorm_max(self):
-        """Largest squared per-atom force."""
+        """Largest squared per-atom force (each extra degree of freedom counts as one)."""
         f = self.sim.state.f
-        return float((f * f).sum(axis=1).max()) if f.size else 0.0
+        s = float((f * f).sum(axis=1).max()) if f.size else 0.0
+        for fe in self.fextra:
+            s = max(s, fe * fe)
+        return s
 
     # --- style hooks ------------------------------------------------------------------------
     def init_style(self):

@@ -11,9 +11,11 @@ class MinCG(LineSearchMin):
 
     def iterate(self, maxiter):
         st = self.sim.state
-        nlimit = 3 * st.natoms  # dof of the problem; LAMMPS caps it at MAXSMALLINT
+        nlimit = 3 * st.natoms + self.nextra  # dof of the problem; LAMMPS caps it at MAXSMALLINT
         self.h = st.f.copy()
         self.g = st.f.copy()
+        self.hextra = self.fextra.copy()
+        self.gextra = self.fextra.copy()
         gg = self.fnorm_sqr()
         for _ in range(maxiter):
             self.next_iteration()
@@ -28,6 +30,10 @@ class MinCG(LineSearchMin):
             f = self.sim.state.f
             ff = float((f * f).sum())
             fg = float((f * self.g).sum())
+            fe = self.fextra
+            for k in range(self.nextra):
+                ff += fe[k] * fe[k]
+                fg += fe[k] * self.gextra[k]
             if self.force_converged(ff):
                 return FTOL
             beta = max(0.0, (ff - fg) / gg)
@@ -36,7 +42,14 @@ class MinCG(LineSearchMin):
             gg = ff
             self.g = f.copy()
             self.h = self.g + beta * self.h
-            if float((self.g * self.h).sum()) <= 0.0:
+            gh = float((self.g * self.h).sum())
+            if self.nextra:
+                self.gextra = self.fextra.copy()
+                self.hextra = self.gextra + beta * self.hextra
+                for k in range(self.nextra):
+                    gh += self.gextra[k] * self.hextra[k]
+            if gh <= 0.0:
                 self.h = self.g.copy()
+                self.hextra = self.gextra.copy()
             self.output()
         return MAXITER

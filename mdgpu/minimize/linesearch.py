@@ -7,6 +7,9 @@ so they compare with the per-atom energies; every move starts again from the ori
 """
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 
 from .base import DOWNHILL, ETOL, ZEROALPHA, ZEROFORCE, ZEROQUAD, Minimizer
@@ -21,11 +24,16 @@ EPS_QUAD = 1.0e-28      # derivatives below this make the quadratic model meanin
 
 class LineSearchMin(Minimizer):
     vector_names = ("x0", "g", "h")
+    searchflag = True
 
     def init_style(self):
         self.linemin = {"backtrack": self.linemin_backtrack, "quadratic": self.linemin_quadratic,
                         "forcezero": self.linemin_forcezero}[self.settings.line]
         self.x0 = self.g = self.h = None
+        # search direction and previous force of the extra global dof (fix box/relax)
+        self.gextra = np.zeros(self.nextra)
+        self.hextra = np.zeros(self.nextra)
+        self.box_store = None
 
     # --- shared pieces ------------------------------------------------------------------
     def _per_atom(self, v):
@@ -33,33 +41,95 @@ class LineSearchMin(Minimizer):
 
     def _start(self):
         """(f.h, max |h|) at the origin, which is stored in x0."""
-        fh = self._per_atom(float((self.f * self.h).sum()))
+        fh = float((self.f * self.h).sum())
+        for k in range(self.nextra):
+            fh += self.fextra[k] * self.hextra[k]
+        fh = self._per_atom(fh)
         hmax = float(np.abs(self.h).max()) if self.h.size else 0.0
         return fh, hmax
+
+    def _alpha_limit(self, alpha_cap, hmax):
+        """(largest step, max |h|): no coordinate moves more than dmax, no extra dof more
+        than its fix allows, the step at most ``alpha_cap``."""
+        dmax = self.settings.dmax
+        if not self.nextra:
+            return min(alpha_cap, dmax / hmax), hmax
+        alpha = min(alpha_cap, dmax / hmax if hmax > 0.0 else math.inf)
+        k = 0
+        for fix in self.extra_fixes:
+            n = fix.min_dof()
+            alpha = min(alpha, fix.max_alpha(self.hextra[k:k + n]))
+            k += n
+        for he in self.hextra:
+            hmax = max(hmax, abs(he))
+        return alpha, hmax
+
+    def _store(self):
+        """The line search's origin: positions, and the box of the extra dof's fixes."""
+        st = self.sim.state
+        self.x0 = st.x.copy()
+        if self.nextra:
+            b = st.box
+            self.box_store = dataclasses.replace(b, lo=np.array(b.lo, dtype=np.float64),
+                                                 hi=np.array(b.hi, dtype=np.float64))
+            for fix in self.extra_fixes:
+                fix.min_store(self.sim)
+
+    def _reset_ref(self):
+        """After a successful line search: fixes that reset their reference state (nreset)
+        make the energy evaluated again (not counted, as LAMMPS's)."""
+        if any([fix.min_reset_ref(self.sim) for fix in self.extra_fixes]):
+            self.ecurrent = self.energy_force(True)
+
+    def _extra_step(self, alpha):
+        """Move the extra dof to origin + alpha hextra (box/relax: box and atoms)."""
+        sim, st = self.sim, self.sim.state
+        sim.backend.sync_from_host(st)
+        k = 0
+        for fix in self.extra_fixes:
+            n = fix.min_dof()
+            fix.min_step(sim, alpha, self.hextra[k:k + n], move_atoms=alpha > 0.0)
+            k += n
+        sim.backend.sync_to_host(st)
 
     def alpha_step(self, alpha, resetflag):
         """Move to x0 + alpha h and evaluate (one force evaluation)."""
         st = self.sim.state
-        st.x = self.x0 + alpha * self.h if alpha > 0.0 else self.x0.copy()
+        if self.nextra:
+            # as LAMMPS: the box back to the origin, x = x0, then box and x0 strained
+            # together, then the atoms' step
+            self._extra_step(0.0)
+            st.x = self.x0.copy()
+            if alpha > 0.0:
+                self._extra_step(alpha)
+                st.x = st.x + alpha * self.h
+        else:
+            st.x = self.x0 + alpha * self.h if alpha > 0.0 else self.x0.copy()
         self.neval += 1
         return self.energy_force(resetflag)
 
     def dir_deriv(self):
         """(f.f, f.h) at the current positions, per atom when normalised."""
         f = self.f
-        return self._per_atom(float((f * f).sum())), self._per_atom(float((f * self.h).sum()))
+        ff, fh = float((f * f).sum()), float((f * self.h).sum())
+        for k in range(self.nextra):
+            ff += self.fextra[k] * self.fextra[k]
+            fh += self.fextra[k] * self.hextra[k]
+        return self._per_atom(ff), self._per_atom(fh)
 
     def reset_coords(self):
-        # x0 keeps the image of the atoms' unwrapped positions: shift it where a wrap moved x.
+        # x0 keeps the image of the atoms' unwrapped positions: shift it where a wrap moved x
+        # (by the images of the box at the line search's origin, as LAMMPS's store_box).
         st = self.sim.state
+        box = self.box_store if self.nextra else st.box
         d = self.x0 - st.x
-        if st.box.triclinic:  # a wrap moved x by a combination of the edge vectors
-            self.x0 = st.x + st.box.minimum_image(d)
+        if box.triclinic:  # a wrap moved x by a combination of the edge vectors
+            self.x0 = st.x + box.minimum_image(d)
             return
         for k in range(3):
-            if not st.box.periodic[k]:
+            if not box.periodic[k]:
                 continue
-            L = st.box.lengths[k]
+            L = box.lengths[k]
             shift = np.round(d[:, k] / L)
             moved = shift != 0.0
             if moved.any():
@@ -70,16 +140,19 @@ class LineSearchMin(Minimizer):
         fdoth, hmax = self._start()
         if fdoth <= 0.0:
             return DOWNHILL
+        if hmax == 0.0 and not self.nextra:
+            return ZEROFORCE
+        alpha, hmax = self._alpha_limit(ALPHA_MAX, hmax)
         if hmax == 0.0:
             return ZEROFORCE
-        alpha = min(ALPHA_MAX, self.settings.dmax / hmax)
-        self.x0 = self.sim.state.x.copy()
+        self._store()
         while True:
             self.ecurrent = self.alpha_step(alpha, True)
             self.alpha_final = alpha
             de_ideal = -BACKTRACK_SLOPE * alpha * fdoth
             de = self.ecurrent - eoriginal
             if de <= de_ideal:
+                self._reset_ref()
                 return 0
             alpha *= ALPHA_REDUCE
             self.alpha_final = alpha
@@ -94,10 +167,12 @@ class LineSearchMin(Minimizer):
         fdoth, hmax = self._start()
         if fdoth <= 0.0:
             return DOWNHILL
+        if hmax == 0.0 and not self.nextra:
+            return ZEROFORCE
+        alphamax, hmax = self._alpha_limit(ALPHA_MAX, hmax)
         if hmax == 0.0:
             return ZEROFORCE
-        alphamax = min(ALPHA_MAX, self.settings.dmax / hmax)
-        self.x0 = self.sim.state.x.copy()
+        self._store()
         alpha = alphamax
         fhprev, engprev, alphaprev = fdoth, eoriginal, 0.0
         while True:
@@ -113,10 +188,12 @@ class LineSearchMin(Minimizer):
             if relerr <= QUADRATIC_TOL and 0.0 < alpha0 < alphamax:
                 self.ecurrent = self.alpha_step(alpha0, True)
                 if self.ecurrent - eoriginal < EMACH:
+                    self._reset_ref()
                     return 0
             de_ideal = -BACKTRACK_SLOPE * alpha * fdoth
             de = self.ecurrent - eoriginal
             if de <= de_ideal:
+                self._reset_ref()
                 return 0
             fhprev, engprev, alphaprev = fh, self.ecurrent, alpha
             alpha *= ALPHA_REDUCE
@@ -132,10 +209,12 @@ class LineSearchMin(Minimizer):
         fdoth, hmax = self._start()
         if fdoth <= 0.0:
             return DOWNHILL
+        if hmax == 0.0 and not self.nextra:
+            return ZEROFORCE
+        alpha_max, hmax = self._alpha_limit(math.inf, hmax)
         if hmax == 0.0:
             return ZEROFORCE
-        alpha_max = self.settings.dmax / hmax
-        self.x0 = self.sim.state.x.copy()
+        self._store()
         fh_curr = fh_orig = fdoth
         e_curr = eoriginal
         alpha = 0.0
@@ -148,6 +227,7 @@ class LineSearchMin(Minimizer):
             if alpha > alpha_max:
                 alpha -= alpha_del
                 self.alpha_final = alpha
+                self._reset_ref()
                 return 0
             e_curr = self.alpha_step(alpha, True)
             self.ecurrent = e_curr
@@ -156,6 +236,7 @@ class LineSearchMin(Minimizer):
             if de >= ZERO_ENERGY:
                 backtrack = True
             if not backtrack and abs(fh_curr / fh_orig) <= GRAD_TOL:
+                self._reset_ref()
                 return 0
             if fh_curr < 0.0:
                 backtrack = True

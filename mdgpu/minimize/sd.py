@@ -11,6 +11,7 @@ class MinSD(LineSearchMin):
 
     def iterate(self, maxiter):
         self.h = self.sim.state.f.copy()
+        self.hextra = self.fextra.copy()
         for _ in range(maxiter):
             self.next_iteration()
             self.eprevious = self.ecurrent
@@ -24,5 +25,6 @@ class MinSD(LineSearchMin):
             if self.force_converged():
                 return FTOL
             self.h = self.sim.state.f.copy()
+            self.hextra = self.fextra.copy()
             self.output()
         return MAXITER
