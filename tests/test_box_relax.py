@@ -2,7 +2,8 @@
 LJ crystal with a vacancy at a wrong lattice constant relaxed iso, aniso with a target
 pressure, a deviatoric x/y target, a sheared (prism) box with tri; cg and sd, the quadratic,
 backtrack and forcezero line searches: stopping criterion, iterations and force evaluations,
-energies (box term included), the final box and every printed row. LAMMPS's refusals as
+energies (box term included), the final box and every printed row (f_ID, the box's energy
+term, among them). LAMMPS's refusals as
 one-line errors; the cuda backend under the simulator is tests/cuda_sim_boxrelax.py."""
 import numpy as np
 import pytest
@@ -27,9 +28,9 @@ pair_style lj/cut 2.5
 pair_coeff 1 1 1.0 1.0 2.5
 pair_modify tail {tail}
 neighbor 0.3 bin
-thermo_style custom step pe press vol lx ly lz xy xz yz
-thermo 5
 fix br all box/relax {relax}
+thermo_style custom step pe press vol lx ly lz xy xz yz f_br
+thermo 5
 min_style {style}
 min_modify line {line}
 minimize {etol} 0.0 {iters} 10000
@@ -92,7 +93,7 @@ def test_box_relax_without_minimize_does_nothing(tmp_path):
     sim = mdgpu.Simulation.from_lammps(path, backend="reference")
     np.testing.assert_array_equal(sim.state.box.lo, boxlo)
     np.testing.assert_array_equal(sim.state.box.hi, boxhi)
-    np.testing.assert_allclose(sim.thermo["PotEng"][-1], pe, rtol=1e-12)
+    np.testing.assert_allclose(sim.thermo["E_pair"][-1], pe, rtol=1e-12)
 
 
 SMALL = """

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from .. import parse
-from ..errors import MdgpuError
+from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from .base import Fix
 
@@ -192,6 +192,9 @@ class FixBoxRelax(Fix):
     def min_init(self, sim):
         """LAMMPS's init at the minimize command: the reference box and the targets."""
         box = sim.state.box
+        if box.triclinic and getattr(sim.backend, "name", "") == "cuda":
+            # the device box change (Backend.box_set) is orthogonal only so far
+            raise NotSupportedError("fix box/relax of a triclinic box is not supported on the cuda backend")
         self.nktv2p = sim.units.nktv2p
         self.pv2e = 1.0 / sim.units.nktv2p
         L = box.lengths

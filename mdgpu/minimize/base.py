@@ -124,6 +124,10 @@ class Minimizer:
             st.box.changing = True  # LAMMPS's domain->box_change: binning and checks follow the box
         self.init_style()
         reporter_hook(sim, "min_start", self)
+        if self.nextra:
+            warn = getattr(sim.reporter, "warning", None)
+            if warn is not None:
+                warn(sim, f"Energy due to {self.nextra} extra global DOFs will be included in minimizer energies")
         sim.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         sim.tables = sim.pair.tables(counts)
