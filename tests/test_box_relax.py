@@ -142,3 +142,16 @@ def test_refusals_as_lammps(tmp_path, dim, boundary, region, fix, more, error):
     lmp.close()
     assert error in str(lerr.value)
     assert script_error(path).endswith(error)
+
+
+def test_reference_equals_cpu(tmp_path):
+    """The numpy oracle and the cpu backend relax a small crystal alike (aniso, tail on)."""
+    text = CRYSTAL.format(region="block 0 2 0 2 0 2", relax="aniso 0.5 vmax 0.002", style="cg",
+                          line="quadratic", etol=1e-10, iters=10, tail="yes")
+    path = write(tmp_path, text)
+    ref, cpu = (mdgpu.Simulation.from_lammps(path, backend=b) for b in ("reference", "cpu"))
+    assert ref.step == cpu.step == 10
+    for key in cpu.thermo:
+        np.testing.assert_allclose(ref.thermo[key], cpu.thermo[key], rtol=1e-11, atol=1e-13, err_msg=key)
+    assert abs(cpu.state.box.lengths[0] - 2 * 1.5874010519681994) > 1e-3
+    np.testing.assert_allclose(ref.state.box.hi, cpu.state.box.hi, rtol=0, atol=1e-12)

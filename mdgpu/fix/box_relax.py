@@ -191,6 +191,8 @@ class FixBoxRelax(Fix):
 
     def min_init(self, sim):
         """LAMMPS's init at the minimize command: the reference box and the targets."""
+        if not hasattr(self, "pstyle"):  # made outside a script: the fix command's checks now
+            self.at_definition(sim)
         box = sim.state.box
         if box.triclinic and getattr(sim.backend, "name", "") == "cuda":
             # the device box change (Backend.box_set) is orthogonal only so far
