@@ -80,6 +80,43 @@ def test_box_relax_matches_lammps(tmp_path, name):
     assert mrows == lrows
 
 
+FLAT = """
+units lj
+dimension 2
+atom_style atomic
+lattice hex 0.8
+region box block 0 6 0 4 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+group gone id 1
+delete_atoms group gone
+region half block 0 3 INF INF INF INF
+group left region half
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+neighbor 0.3 bin
+fix br {group} box/relax {relax}
+fix 2d all enforce2d
+thermo_style custom step pe press vol lx ly f_br
+thermo 5
+minimize 1e-8 0.0 40 10000
+"""
+
+
+@pytest.mark.parametrize("group,relax", [("all", "iso 0.0 vmax 0.001"),
+                                         ("left", "aniso 0.3 vmax 0.001 dilate partial")])
+def test_box_relax_2d_matches_lammps(tmp_path, group, relax):
+    """2-D: x and y only (the area is the volume); dilate partial moves only the group."""
+    (lrows, lstats), (mrows, mstats), lbox, mbox = run_both(tmp_path, FLAT.format(group=group, relax=relax))
+    for key in ("Stopping criterion", "Iterations, force evaluations"):
+        assert mstats[key] == lstats[key], key
+    np.testing.assert_allclose(mstats["energies"], lstats["energies"], rtol=1e-11)
+    np.testing.assert_allclose(mbox, lbox, rtol=0, atol=1e-10)
+    assert mbox[5] == -mbox[2]  # z untouched
+    assert len(mrows) > 3 and mrows == lrows
+
+
 def test_box_relax_without_minimize_does_nothing(tmp_path):
     """In a run the fix has no effect (LAMMPS's box/relax only acts in min_energy)."""
     text = CRYSTAL.split("fix br")[0] + "velocity all create 1.0 5\nfix br all box/relax iso 0.0\nfix 1 all nve\nrun 2\n"
