@@ -166,6 +166,8 @@ pair_coeff 1 1 1.0 1.0 2.5
     ("", "p p p", BLOCK, "fix br all box/relax x 1.0 couple xyz", "",
      "Invalid fix box/relax command pressure settings"),
     ("", "p p p", BLOCK, "fix br all box/relax iso 0.0 foo 1", "", "Unknown fix box/relax keyword foo"),
+    ("", "p p p", BLOCK, "fix br all box/relax iso 0.0", "compute ke all ke\nfix_modify br temp ke",
+     "Fix_modify br temperature compute ke does not compute temperature"),
     ("", "p p p", BLOCK, "fix br all box/relax iso 0.0 dilate some", "",
      "Illegal fix box/relax dilate command: some unkown"),
 ])

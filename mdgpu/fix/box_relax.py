@@ -23,6 +23,7 @@ import numpy as np
 from .. import parse
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
+from . import _temp_compute as tc
 from .base import Fix
 
 NONE, XYZ, XY, YZ, XZ = range(5)
@@ -183,6 +184,14 @@ class FixBoxRelax(Fix):
             if pc == c and pt[i] != pt[j]:
                 raise MdgpuError(f"Fix box/relax pressure for {names} must be the same with couple "
                                  f"{names[0]}{names[-1]}")
+
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID, checked as LAMMPS's; the pressure this fix reads is the
+        virial only, so the temperature compute does not enter it."""
+        tc.modify_temp(self, sim, cid, f"Could not find fix_modify {self.id} temperature compute ID {{id}}",
+                       f"Fix_modify {self.id} temperature compute {{id}} does not compute temperature",
+                       f"Temperature compute {cid} for fix modify {self.id} is not for group all",
+                       lambda c: c.group != "all")
 
     # --- minimiser hooks (LAMMPS's Fix::min_*) ---------------------------------------------
     def min_dof(self):
