@@ -46,6 +46,8 @@ CASES = {
     "xy-deviatoric-backtrack": (BLOCK, "x 1.0 y 2.0 vmax 0.001", "cg", "backtrack", 1e-8, 40, "no"),
     "iso-forcezero-partial": (BLOCK, "iso 0.0 vmax 0.001 dilate partial", "cg", "forcezero", 1e-8, 40, "no"),
     "tri-cg": (PRISM, "tri 0.0 vmax 0.001", "cg", "quadratic", 1e-8, 40, "no"),
+    "tri-deviatoric-sd-nreset": (PRISM, "tri 1.0 x 2.0 xz 0.4 vmax 0.001 nreset 7", "sd", "backtrack", 1e-8, 40,
+                                 "no"),
     "couple-xy-fixedpoint": (BLOCK, "aniso 1.0 couple xy vmax 0.002 fixedpoint 0 0 0", "cg", "quadratic",
                              1e-6, 60, "no"),
 }
