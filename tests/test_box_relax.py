@@ -121,7 +121,8 @@ def test_box_relax_2d_matches_lammps(tmp_path, group, relax):
 
 def test_box_relax_without_minimize_does_nothing(tmp_path):
     """In a run the fix has no effect (LAMMPS's box/relax only acts in min_energy)."""
-    text = CRYSTAL.split("fix br")[0] + "velocity all create 1.0 5\nfix br all box/relax iso 0.0\nfix 1 all nve\nrun 2\n"
+    text = CRYSTAL.split("fix br")[0] + ("velocity all create 1.0 5\nfix br all box/relax iso 0.0\n"
+                                         "fix 1 all nve\nrun 2\n")
     text = text.format(region=BLOCK, tail="no")
     path = write(tmp_path, text)
     lmp = new_lammps()
