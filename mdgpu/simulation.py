@@ -3,8 +3,9 @@
 Order of one step (LAMMPS's Verlet):
   1. fixes' initial_integrate (nve: v += dt/2 f/m; x += dt v; nvt: chain half step first),
      then their post_integrate (wall/reflect)
-  2. neighbour decision (every/delay/check); on a build: wrap into the box, sort atoms
-     spatially when 1000 steps have passed, rebuild lists
+  2. neighbour decision (every/delay/check, or a fix's forced step); on a build: the fixes'
+     pre_exchange (box flips), wrap into the box, sort atoms spatially when 1000 steps have
+     passed, rebuild lists
   3. pair forces; energy and virial only when this step is printed by thermo
   4. fixes' post_force (langevin), final_integrate (nve, nvt), end_of_step every N steps
      (temp/rescale, momentum)
@@ -589,6 +590,11 @@ class Simulation:
         post_integrate = [f for f in self.fixes if hasattr(f, "post_integrate")]
         post_force = [f for f in self.fixes if hasattr(f, "post_force")]
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
+        # LAMMPS's pre_exchange: on a reneighbouring step, before the build (the box flip of
+        # fix deform and npt/nph); a fix's next_reneighbor forces that step's build, as
+        # Neighbor::decide. Compiled cpu segments never run beside these fixes: they change
+        # the box, and a changing box takes the per-step path (segments.Segments.for_run).
+        pre_exchange = [f for f in self.fixes if hasattr(f, "pre_exchange")]
         nb = self.neighbor
         device_decides = getattr(self.backend, "decides_rebuild_on_device", False)
         if device_decides:
@@ -633,7 +639,9 @@ class Simulation:
             if device_decides:
                 # every/delay/check and the build stay on the device: no read-back per step
                 self.backend.neighbor_step(st, nb.every, nb.delay, nb.check, 0.5 * nb.skin)
-            elif resumed or self._decide_rebuild():
+            elif resumed or any(getattr(f, "next_reneighbor", -1) == step for f in pre_exchange) or self._decide_rebuild():
+                for fix in pre_exchange:
+                    fix.pre_exchange(self)
                 self._rebuild()
                 self.stats.builds += 1
             c = pc()

@@ -228,6 +228,14 @@ class Backend:
         image shifts follow it at once."""
         raise NotImplementedError
 
+    def box_flip(self, state, flips, tilt) -> None:
+        """LAMMPS's box flip, before a neighbour build: the tilts become ``tilt`` = (yz, xz,
+        xy) (host float64, distance units; the lengths stay), the image flags follow
+        ``flips`` = (flipxy, flipxz, flipyz) (Domain::image_flip: the unwrapped positions do
+        not change) and every atom is remapped into the new box through lamda coordinates
+        (Domain::remap); velocities are untouched. Backends without it refuse the flip."""
+        raise NotImplementedError
+
     def virial_into(self, state, sc, slot) -> None:
         """sc[slot:slot+6] = the pair virial (xx yy zz xy xz yz) of the last force evaluation,
         which must have computed it; on cuda a device-to-device copy."""

@@ -7,6 +7,11 @@ through lamda coordinates, lamda = (x - lo_old) / L_old as LAMMPS forms it (h_in
 h_inv = 1 / L), x = L_new lamda + lo_new, in every dimension (LAMMPS maps all three, so
 unchanged ones round-trip too). float64 throughout.
 
+``flip_host``: LAMMPS's box flip (fix deform / fix npt pre_exchange): the tilts jump by one box
+length, the image flags follow (Domain::image_flip) so unwrapped positions are unchanged, and
+every atom is remapped into the new box (Domain::remap: lamda, one period at a time per
+periodic dimension, back to box coordinates).
+
 ``trigger_sq``: Neighbor::check_distance with a changing box: the skin is reduced by how far
 the lo and hi corners moved since the last build, trigger = (skin - |dlo| - |dhi|) / 2.
 """
@@ -99,3 +104,27 @@ def trigger_sq_tri(box, corners_hold, skin):
     if delta < 0.0:
         delta = 0.0
     return delta * delta
+
+
+def flip_images(image, flips):
+    """Domain::image_flip in place: edge vectors b' = b + m a, c' = c + p b + n a for
+    ``flips`` = (m, n, p) = (flipxy, flipxz, flipyz), so an atom's images become
+    y' = y - p z, then x' = x - m y' - n z (the unwrapped position stays the same)."""
+    m, n, p = (int(f) for f in flips)
+    if p:
+        image[:, 1] -= p * image[:, 2]
+    if m or n:
+        image[:, 0] -= m * image[:, 1] + n * image[:, 2]
+
+
+def flip_host(state, flips, tilt):
+    """The flip on host arrays: tilts (yz, xz, xy) = ``tilt``, images through flip_images,
+    then every atom remapped into the new box (State.wrapped: LAMMPS's remap, which moves no
+    velocity, unlike the pbc of a remap-v deform). Returns the displacement (n x 3) the remap
+    gave each atom."""
+    box = state.box
+    box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+    flip_images(state.image, flips)
+    old = state.x
+    state.x, state.image = state.wrapped()
+    return state.x - old

@@ -63,6 +63,15 @@ class HostGroupOps:
         box_change.set_box_host(state, state.in_group(bit), d[slot:slot + 3], d[slot + 3:slot + 6],
                                 d[slot + 6:slot + 9])
 
+    def box_flip(self, state, flips, tilt):
+        """Backend.box_flip on host arrays (box_change.flip_host). The positions kept at the
+        last build move with the remap, so the blow-up and displacement checks see only
+        the atoms' own motion since then."""
+        shift = box_change.flip_host(state, flips, tilt)
+        hold = getattr(self, "xhold", None)
+        if hold is not None and len(hold) == len(shift):
+            hold += shift
+
     def group_shear_v(self, state, bit, sc, slot, dthalf):
         """nh_v_press's off-diagonal step with omega_dot = sc[slot:slot+6] (Voigt order):
         vx -= dthalf (vy od_xy + vz od_xz), then vy -= dthalf vz od_yz, as LAMMPS orders it."""

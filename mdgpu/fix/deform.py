@@ -15,8 +15,12 @@ they are and the box's streaming rate ``h_rate`` (LAMMPS's domain->h_rate, h_rat
 left on the Box: a wrap through a periodic face then adds it to the velocity (State.wrap),
 and compute temp/deform and fix nvt/sllod read it.
 
-Not modelled: a tilt flip (flip yes with a tilt beyond half the box length stops with
-NotSupportedError; flip no goes on with the large tilt, as LAMMPS does).
+Flip (LAMMPS's ``flip yes``): once a tilt target passes half its box length (xy, xz of x, yz of
+y) end_of_step plans the flip (the tilt moves by one length; a yz flip moves xz by xy; a
+non-periodic x or y never flips) and forces a reneighbouring at the next step, whose
+pre_exchange gives the box the flipped tilts, changes the image flags and remaps the atoms
+into the new box (Backend.box_flip; the cuda backend refuses). ``flip no`` goes on with the
+large tilt, as LAMMPS does.
 """
 from __future__ import annotations
 
@@ -25,6 +29,7 @@ import math
 import numpy as np
 
 from .. import parse
+from ..backends.base import Backend
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from .base import Fix
@@ -71,6 +76,10 @@ class FixDeform(Fix):
         self.nevery = nevery
         self.set = sets
         self.remap, self.flipflag, self.box_units = remap, flip, box_units
+        # LAMMPS's flip state: a flip planned at end_of_step, done at the next step's
+        # pre_exchange, whose reneighbouring next_reneighbor forces
+        self.flip, self.next_reneighbor = False, -1
+        self._flips, self._tilt_flip = (0, 0, 0), (0.0, 0.0, 0.0)
         self._scaled = box_units
 
     # --- parsing --------------------------------------------------------------------------
@@ -371,16 +380,7 @@ class FixDeform(Fix):
                 if abs(s.tilt_target / denom - 1.0 - current) < abs(s.tilt_target / denom - current):
                     s.tilt_target -= denom
             if self.flipflag:
-                xprdinv = 1.0 / (sets[0].hi_target - sets[0].lo_target)
-                yprdinv = 1.0 / (sets[1].hi_target - sets[1].lo_target)
-                t3, t4, t5 = sets[3].tilt_target, sets[4].tilt_target, sets[5].tilt_target
-                if (t3 * yprdinv < -0.5 or t3 * yprdinv > 0.5 or t4 * xprdinv < -0.5 or t4 * xprdinv > 0.5
-                        or t5 * xprdinv < -0.5 or t5 * xprdinv > 0.5):
-                    per = box.periodic
-                    if (per[1] and abs(t3 * yprdinv) > 0.5) or (per[0] and (abs(t4 * xprdinv) > 0.5
-                                                                            or abs(t5 * xprdinv) > 0.5)):
-                        raise NotSupportedError("fix deform flip (a tilt beyond half the box length) is not "
-                                                "supported by mdgpu; use flip no")
+                self._plan_flip(sim)
         lo = np.array(box.lo, dtype=np.float64)
         hi = np.array(box.hi, dtype=np.float64)
         for i in range(3):
@@ -393,6 +393,68 @@ class FixDeform(Fix):
                     tilt[i - 3] = sets[i].tilt_target
         bit = self.bit if self.remap == "x" else 0
         sim.backend.box_set(sim.state, bit, lo, hi, np.array(tilt, dtype=np.float64))
+
+
+    # --- the box flip: LAMMPS's FixDeform flip in end_of_step, done in pre_exchange ----------------
+    def _plan_flip(self, sim):
+        """A tilt target past half its box length: the flipped tilts (yz first, which moves
+        xz by xy; then xz and xy by one x length; none in a non-periodic x or y) and a forced
+        reneighbouring at the next step, whose pre_exchange flips the box."""
+        sets = self.set
+        xprd = sets[0].hi_target - sets[0].lo_target
+        yprd = sets[1].hi_target - sets[1].lo_target
+        xprdinv, yprdinv = 1.0 / xprd, 1.0 / yprd
+        t3, t4, t5 = sets[3].tilt_target, sets[4].tilt_target, sets[5].tilt_target
+        if not (t3 * yprdinv < -0.5 or t3 * yprdinv > 0.5 or t4 * xprdinv < -0.5 or t4 * xprdinv > 0.5
+                or t5 * xprdinv < -0.5 or t5 * xprdinv > 0.5):
+            return
+        per = sim.state.box.periodic
+        fxy = fxz = fyz = 0
+        if per[1]:
+            if t3 * yprdinv < -0.5:
+                t3 += yprd
+                t4 += t5
+                fyz = 1
+            elif t3 * yprdinv > 0.5:
+                t3 -= yprd
+                t4 -= t5
+                fyz = -1
+        if per[0]:
+            if t4 * xprdinv < -0.5:
+                t4 += xprd
+                fxz = 1
+            if t4 * xprdinv > 0.5:
+                t4 -= xprd
+                fxz = -1
+            if t5 * xprdinv < -0.5:
+                t5 += xprd
+                fxy = 1
+            if t5 * xprdinv > 0.5:
+                t5 -= xprd
+                fxy = -1
+        # LAMMPS keeps the last flip's values when this one flips nothing
+        self._tilt_flip = (t3, t4, t5)
+        if fxy or fxz or fyz:
+            if not has_box_flip(sim.backend):
+                raise NotSupportedError(f"fix deform flip is not supported on the {sim.backend.name} backend yet; "
+                                        "use flip no")
+            self._flips = (fxy, fxz, fyz)
+            self.flip = True
+            self.next_reneighbor = sim.step + 1
+
+    def pre_exchange(self, sim):
+        """LAMMPS's FixDeform::pre_exchange: the flip planned at the last end_of_step."""
+        if not self.flip:
+            return
+        t3, t4, t5 = self._tilt_flip
+        self.set[3].tilt_target, self.set[4].tilt_target, self.set[5].tilt_target = t3, t4, t5
+        sim.backend.box_flip(sim.state, self._flips, (t3, t4, t5))
+        self.flip = False
+
+
+def has_box_flip(backend) -> bool:
+    """Whether the backend implements Backend.box_flip."""
+    return type(backend).box_flip is not Backend.box_flip
 
 
 def _volume(box):
