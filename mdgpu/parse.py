@@ -83,6 +83,15 @@ def yesno(word, what):
     raise MdgpuError(f"expected yes or no for {what}, got {word!r}")
 
 
+def logical(word):
+    """LAMMPS's utils::logical: yes/on/true/1 or no/off/false/0, with its refusal."""
+    if word in ("yes", "on", "true", "1"):
+        return True
+    if word in ("no", "off", "false", "0"):
+        return False
+    raise MdgpuError(f"Expected boolean parameter instead of '{word}' in input script or data file")
+
+
 def type_bounds(word: str, ntypes: int):
     """LAMMPS type ranges: ``3``, ``*``, ``2*``, ``*3``, ``1*3``; returns inclusive (lo, hi)."""
     if "*" in word:

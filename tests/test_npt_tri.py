@@ -1,7 +1,7 @@
 """fix npt / nph on triclinic boxes (tri, xy xz yz, the scalexy/xz/yz tilt scaling) against
 LAMMPS in the same process: the first 100 printed rows character for character and LAMMPS's
-neighbour-build count, the reference backend against cpu, LAMMPS's refusals and the flip that
-mdgpu refuses. The cuda backend's re-grid of a shrinking box is in cuda_sim_nptlong.py (run
+neighbour-build count, the reference backend against cpu, LAMMPS's refusals and flip no (the
+flip itself is in test_flip.py). The cuda backend's re-grid of a shrinking box is in cuda_sim_nptlong.py (run
 under the CUDA simulator by test_cuda_simulator.py)."""
 import os
 
@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import mdgpu
-from mdgpu.errors import NotSupportedError
 from conftest import INPUTS, lammps_run, mdgpu_run, script_error, write
 from test_npt import thermo_rows
 
@@ -133,10 +132,9 @@ def test_triclinic_refusals_match_lammps(tmp_path, setup, tilt, fix, message):
     assert message in str(lerr.value), str(lerr.value)
 
 
-def test_flip_is_refused_and_flip_no_runs_as_lammps(tmp_path):
-    """A shear stress drives xy past 0.6 lx: LAMMPS would flip the box at the next
-    reneighbouring, which mdgpu does not model, so it stops with a one-line refusal; with
-    flip no both engines keep the tilted box and print the same rows."""
+def test_flip_no_runs_as_lammps(tmp_path):
+    """A shear stress drives xy past 0.6 lx: with flip no both engines keep the tilted box
+    and print the same rows (the flip itself: test_flip.py)."""
     text = """
 units lj
 lattice fcc 0.8442
@@ -152,11 +150,6 @@ thermo_style custom step temp pe press vol xy pxy econserve
 thermo 10
 run 300
 """
-    path = write(tmp_path, text.format(flip=""))
-    with pytest.raises(NotSupportedError) as err:
-        mdgpu.Simulation.from_lammps(path, backend="cpu")
-    assert str(err.value).endswith("fix npt flipping a tilted box is not supported by mdgpu "
-                                   "(the tilt passed 0.6 box lengths; use flip no)")
     no = text.format(flip=" flip no")
     lammps_run(no, log=str(tmp_path / "log.lammps")).close()
     sim = mdgpu_run(tmp_path, no, log=str(tmp_path / "log.mdgpu"))

@@ -275,3 +275,8 @@ class Backend:
     @property
     def nthreads(self) -> int:
         return 1
+
+
+def has_box_flip(backend) -> bool:
+    """Whether ``backend`` implements :meth:`Backend.box_flip` (fixes refuse a flip otherwise)."""
+    return type(backend).box_flip is not Backend.box_flip

@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from .. import parse
-from ..backends.base import Backend
+from ..backends.base import has_box_flip
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from .base import Fix
@@ -130,9 +130,7 @@ class FixDeform(Fix):
                     raise MdgpuError(f"Illegal fix deform remap command: {val}")
                 remap = val
             elif key == "flip":
-                if val not in ("yes", "no", "on", "off", "true", "false", "1", "0"):
-                    raise MdgpuError(f"Expected boolean parameter instead of '{val}' in input script or data file")
-                flip = val in ("yes", "on", "true", "1")
+                flip = parse.logical(val)
             else:
                 if val not in ("lattice", "box"):
                     raise MdgpuError(f"Illegal fix deform units command: {val}")
@@ -261,6 +259,9 @@ class FixDeform(Fix):
                 raise MdgpuError("Cannot use fix deform trate on a box with zero tilt")
         if sets[3].style and sets[5].style:
             s3, s1 = sets[3], sets[1]
+            # a variable yz cannot be checked for flips, which would drag xz along with xy
+            if self.flipflag and s3.style == VARIABLE:
+                raise MdgpuError("Fix deform cannot use yz variable with xy")
             if self.flipflag and s3.style == WIGGLE:
                 lo, hi = s3.tilt_min, s3.tilt_max
             else:
@@ -450,11 +451,6 @@ class FixDeform(Fix):
         self.set[3].tilt_target, self.set[4].tilt_target, self.set[5].tilt_target = t3, t4, t5
         sim.backend.box_flip(sim.state, self._flips, (t3, t4, t5))
         self.flip = False
-
-
-def has_box_flip(backend) -> bool:
-    """Whether the backend implements Backend.box_flip."""
-    return type(backend).box_flip is not Backend.box_flip
 
 
 def _volume(box):

@@ -14,10 +14,10 @@ read by the scale kernels from the array.
 
 The temperature and pressure are those of the computes LAMMPS's fix creates (``ID_temp all
 temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
-includes the pair tail correction. Refusals are LAMMPS's. Not modelled: the box flip
-(``flip yes``, LAMMPS's default, is refused once a tilt passes the flip threshold) and npt on
-a triclinic box on the cuda backend (refused); the triclinic remap runs on the host backends
-(Backend.box_remap, group_shear_v).
+includes the pair tail correction. Refusals are LAMMPS's. ``flip yes`` (LAMMPS's default): on
+a reneighbouring step a tilt beyond 0.6 of its length flips the box by one length
+(pre_exchange, Backend.box_flip). Not modelled: npt on a triclinic box on the cuda backend
+(refused); the triclinic remap runs on the host backends (Backend.box_remap, group_shear_v).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from .. import parse
-from ..backends.base import Values
+from ..backends.base import Values, has_box_flip
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
 from .base import Fix, group_dof, half_dtf
@@ -562,7 +562,7 @@ class FixNH(Fix):
                 k += 2
             elif key == "flip":
                 need(2, key)
-                o["flip"] = parse.yesno(args[k + 1], key)
+                o["flip"] = parse.logical(args[k + 1])
                 k += 2
             elif key == "couple":
                 need(2, key)
@@ -645,6 +645,10 @@ class FixNH(Fix):
             for d in ((3, 4, 5) if which == "all" else (which,)):
                 scale[d] = val
         self.scale = scale
+        # LAMMPS's pre_exchange_flag: flips are looked for only when the barostat moves a
+        # tilt or the box was tilted when the fix was defined
+        self.can_flip = bool(o["flip"] and (pf[3] or pf[4] or pf[5] or box.yz != 0.0 or box.xz != 0.0
+                                            or box.xy != 0.0))
         if dim == 2 and (pf[2] or pf[3] or pf[4]):
             raise MdgpuError(f"Invalid fix {style} command for a 2d simulation")
         pc = o["pcouple"]
@@ -835,22 +839,36 @@ class FixNH(Fix):
         be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"][:3]))
 
     def _check_tilt(self, sim):
-        """LAMMPS's per-step tilt limit, and its box flip, which mdgpu does not model: refused
-        when a tilt passes the flip threshold (LAMMPS would flip at the next reneighbouring)."""
+        """LAMMPS's per-step tilt limit; on a backend without Backend.box_flip, a refusal
+        once a tilt passes the flip threshold (LAMMPS would flip at the next reneighbouring)."""
         s = self.sc.values()
         if s[TILTERR] > 0.5:
             raise MdgpuError("Fix npt/nph has tilted box too far in one step - periodic cell is too far "
                              "from equilibrium state")
-        if not self.o["flip"]:
+        if not self.can_flip or has_box_flip(sim.backend):
             return
-        box = sim.state.box
-        L = box.lengths
-        xmax, ymax = (0.5 + DELTAFLIP) * L[0], (0.5 + DELTAFLIP) * L[1]
-        per = box.periodic
-        if (per[1] and (box.yz < -ymax or box.yz >= ymax)) or \
-                (per[0] and (box.xz < -xmax or box.xz >= xmax or box.xy < -xmax or box.xy >= xmax)):
-            raise NotSupportedError(f"fix {self.style} flipping a tilted box is not supported by mdgpu "
-                                    "(the tilt passed 0.6 box lengths; use flip no)")
+        if any(_flips(sim.state.box)[0]):
+            raise NotSupportedError(f"fix {self.style} flipping a tilted box is not supported on the "
+                                    f"{sim.backend.name} backend yet (the tilt passed 0.6 box lengths; use flip no)")
+
+    def pre_exchange(self, sim):
+        """LAMMPS's FixNH::pre_exchange on a reneighbouring step: a tilt beyond (0.5 +
+        DELTAFLIP) of its length (the margin keeps an oscillating tilt from flipping back at
+        once) flips the box by one length (Backend.box_flip); the barostat's own copy of the
+        tilts follows."""
+        if not (self.can_flip and getattr(self, "tri", False)):
+            return
+        st = sim.state
+        flips, tilt = _flips(st.box)
+        if not any(flips):
+            return
+        sim.backend.box_flip(st, flips, tilt)
+        if self.sc.on_host:
+            self.sc.data[TILT:TILT + 3] = tilt
+        else:
+            s = np.array(self.sc.values())
+            s[TILT:TILT + 3] = tilt
+            self.sc = sim.backend.scalars(s)
 
     def final_integrate(self, sim):
         be, st, sc = sim.backend, sim.state, self.sc
@@ -906,6 +924,41 @@ class FixNH(Fix):
             d2 = g[4] * (h4 * h2) + g[3] * (h3 * h2) + g[2] * (h2 * h2)
             energy += 0.5 * (d0 + d1 + d2) / s[NKTV2P]
         return float(energy)
+
+
+def _flips(box):
+    """((flipxy, flipxz, flipyz), (yz, xz, xy) after the flip) of FixNH::pre_exchange: yz
+    first (its flip moves xz by the current xy), then xz and xy; a non-periodic y never flips
+    yz, a non-periodic x never flips xz or xy; ``>=`` on the upper side as LAMMPS."""
+    L = box.lengths
+    xprd, yprd = float(L[0]), float(L[1])
+    xmax, ymax = (0.5 + DELTAFLIP) * xprd, (0.5 + DELTAFLIP) * yprd
+    yz, xz, xy = float(box.yz), float(box.xz), float(box.xy)
+    fxy = fxz = fyz = 0
+    per = box.periodic
+    if per[1]:
+        if yz < -ymax:
+            yz += yprd
+            xz += xy
+            fyz = 1
+        elif yz >= ymax:
+            yz -= yprd
+            xz -= xy
+            fyz = -1
+    if per[0]:
+        if xz < -xmax:
+            xz += xprd
+            fxz = 1
+        elif xz >= xmax:
+            xz -= xprd
+            fxz = -1
+        if xy < -xmax:
+            xy += xprd
+            fxy = 1
+        elif xy >= xmax:
+            xy -= xprd
+            fxy = -1
+    return (fxy, fxz, fyz), (yz, xz, xy)
 
 
 def _take_tcur(s, unused_a, unused_b):
