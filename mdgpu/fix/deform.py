@@ -70,6 +70,7 @@ class FixDeform(Fix):
     box_change = True
     # LAMMPS's restart_pbc: with remap v or none the fix moves atoms against the box
     REMAPS = ("x", "v", "none")
+    flip, next_reneighbor = False, -1
 
     def __init__(self, fix_id, group, bit, nevery, sets, remap="x", flip=True, box_units=False):
         super().__init__(fix_id, group, bit)

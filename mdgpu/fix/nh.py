@@ -474,6 +474,7 @@ class FixNH(Fix):
     box_change = True
     programs = PROGRAMS
     tstat_style = True  # npt: the temp keyword is required; nph: refused
+    can_flip = False  # LAMMPS's pre_exchange_flag, set at the fix command (at_definition)
 
     def __init__(self, fix_id, group, bit, opts):
         super().__init__(fix_id, group, bit)
