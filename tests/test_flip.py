@@ -36,7 +36,8 @@ compute         td all temp/deform
 thermo_style    custom step temp c_td pe etotal press pxy lx xy
 thermo          10
 dump            1 all atom 25 {dump}
-run             300
+run             51
+run             249 start 0
 """
 
 XZYZ = HEAD.format(tilt="0.6 0 0", bnd="p p p", where="box", t=1.0) + """
@@ -100,9 +101,11 @@ def check_final(lmp, sim):
     np.testing.assert_allclose(sim.positions, lammps_by_id(lmp, "x"), rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("template,cols,nflips,rows", [(SLLOD, (8,), 3, 31), (XZYZ, (8, 9), 3, 31),
-                                                       (NPT, (5,), 1, 16)], ids=["xy-sllod", "xz-yz", "npt-tri"])
-def test_flips_match_lammps(tmp_path, template, cols, nflips, rows):
+@pytest.mark.parametrize("template,cols,nflips,rows,frames", [
+    (SLLOD, (8,), 3, 33, 13), (XZYZ, (8, 9), 3, 31, 13), (NPT, (5,), 1, 16, 7)], ids=["xy-sllod", "xz-yz", "npt-tri"])
+def test_flips_match_lammps(tmp_path, template, cols, nflips, rows, frames):
+    """xy-sllod: the first flip is planned at the last step of a run and done at the first
+    step of the next (whose deformation runs from step 0: start 0)."""
     lmp, sim, lt, mt, ld, md = both(tmp_path, template)
     ref, ours = thermo_rows(lt), thermo_rows(mt)
     assert len(ref) == len(ours) == rows
@@ -111,7 +114,7 @@ def test_flips_match_lammps(tmp_path, template, cols, nflips, rows):
     if template is not NPT:  # npt's tilted-box build count is not LAMMPS's, flip or not (a gap)
         assert builds(mt) == builds(lt)
     ref_boxes, our_boxes = boxes(ld), boxes(md)
-    assert len(ref_boxes) == len(our_boxes) == (rows - 1) * 10 // 25 + 1
+    assert len(ref_boxes) == len(our_boxes) == frames
     for a, b in zip(our_boxes, ref_boxes):
         assert a[0] == b[0]
         np.testing.assert_allclose(np.loadtxt(a[1:]), np.loadtxt(b[1:]), rtol=0, atol=1e-12)
