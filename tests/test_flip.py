@@ -111,7 +111,9 @@ def test_flips_match_lammps(tmp_path, template, cols, nflips, rows, frames):
     assert len(ref) == len(ours) == rows
     assert ours == ref
     assert sum(flips_in(ref, c) for c in cols) == nflips  # the input does flip
-    if template is not NPT:  # npt's tilted-box build count is not LAMMPS's, flip or not (a gap)
+    # npt's box differs from LAMMPS's in the last bits (the barostat's rounding), which can move a
+    # displacement-triggered build by a step late in a run, flip or not; deform's box is exact
+    if template is not NPT:
         assert builds(mt) == builds(lt)
     ref_boxes, our_boxes = boxes(ld), boxes(md)
     assert len(ref_boxes) == len(our_boxes) == frames
