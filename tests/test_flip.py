@@ -1,11 +1,15 @@
 """The box flip of fix deform and fix npt/nph (``flip yes``, LAMMPS's default) against LAMMPS in
 the same process: an xy shear that flips three times (nvt/sllod, remap v), xz and yz shear that
-flip (yz's flip moves xz by xy), an npt tri run whose shear stress flips xy; each compared row
+flip (yz's flip moves xz by xy), npt runs whose shear stress flips xy, and yz (moving xz by xy);
+each compared row
 for row, with the dumped box bounds and tilts, LAMMPS's neighbour-build count (the flip forces
 a build), the final tilts, positions and image flags by id. A non-periodic x never flips, the
 reference backend flips as cpu, a backend without Backend.box_flip refuses, and LAMMPS's
 refusals come as one-line errors. The cuda backend refuses a tilted fix deform and npt on a
-triclinic box before any flip (see cuda_sim_deform.py)."""
+triclinic box before any flip (see cuda_sim_deform.py).
+
+Agreement: every printed row character for character; box bounds and tilts within 1e-12;
+positions by id within 1e-8; image flags equal."""
 import numpy as np
 import pytest
 
@@ -57,6 +61,16 @@ dump            1 all atom 25 {dump}
 run             150
 """
 
+# yz driven past 0.6 ly with xy tilted: the yz flip moves xz by xy (the barostat's xz follows)
+NPT_YZ = HEAD.format(tilt="0.5 0 1.9", bnd="p p p", where="box", t=1.2) + """
+fix             1 all npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0 y 1.0 1.0 1.0 z 1.0 1.0 1.0 yz -3.0 -3.0 0.5 &
+                xz 0 0 0.5 xy 0 0 0.5
+thermo_style    custom step temp pe press vol xy xz yz econserve
+thermo          10
+dump            1 all atom 25 {dump}
+run             150
+"""
+
 
 def builds(text):
     return [line for line in text.splitlines() if line.startswith(("Neighbor list builds", "Dangerous builds"))]
@@ -102,7 +116,8 @@ def check_final(lmp, sim):
 
 
 @pytest.mark.parametrize("template,cols,nflips,rows,frames", [
-    (SLLOD, (8,), 3, 33, 13), (XZYZ, (8, 9), 3, 31, 13), (NPT, (5,), 1, 16, 7)], ids=["xy-sllod", "xz-yz", "npt-tri"])
+    (SLLOD, (8,), 3, 33, 13), (XZYZ, (8, 9), 3, 31, 13), (NPT, (5,), 1, 16, 7), (NPT_YZ, (6, 7), 2, 16, 7)],
+    ids=["xy-sllod", "xz-yz", "npt-tri", "npt-yz"])
 def test_flips_match_lammps(tmp_path, template, cols, nflips, rows, frames):
     """xy-sllod: the first flip is planned at the last step of a run and done at the first
     step of the next (whose deformation runs from step 0: start 0)."""
@@ -113,7 +128,7 @@ def test_flips_match_lammps(tmp_path, template, cols, nflips, rows, frames):
     assert sum(flips_in(ref, c) for c in cols) == nflips  # the input does flip
     # npt's box differs from LAMMPS's in the last bits (the barostat's rounding), which can move a
     # displacement-triggered build by a step late in a run, flip or not; deform's box is exact
-    if template is not NPT:
+    if template not in (NPT, NPT_YZ):
         assert builds(mt) == builds(lt)
     ref_boxes, our_boxes = boxes(ld), boxes(md)
     assert len(ref_boxes) == len(our_boxes) == frames
