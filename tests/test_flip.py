@@ -1,12 +1,11 @@
 """The box flip of fix deform and fix npt/nph (``flip yes``, LAMMPS's default) against LAMMPS in
 the same process: an xy shear that flips three times (nvt/sllod, remap v), xz and yz shear that
-flip (yz's flip moves xz by xy), npt runs whose shear stress flips xy, and yz (moving xz by xy);
-each compared row
-for row, with the dumped box bounds and tilts, LAMMPS's neighbour-build count (the flip forces
-a build), the final tilts, positions and image flags by id. A non-periodic x never flips, the
-reference backend flips as cpu, a backend without Backend.box_flip refuses, and LAMMPS's
-refusals come as one-line errors. The cuda backend refuses a tilted fix deform and npt on a
-triclinic box before any flip (see cuda_sim_deform.py).
+flip (yz's flip moves xz by xy), npt runs whose shear stress flips xy, and yz (moving xz by
+xy); each compared row for row, with the dumped box bounds and tilts, LAMMPS's neighbour-build
+count (deform: the flip forces a build), the final tilts, positions and image flags by id. A
+non-periodic x never flips, the reference backend flips as cpu, a backend without
+Backend.box_flip refuses, and LAMMPS's refusals come as one-line errors. The cuda backend
+refuses a tilted fix deform and npt on a triclinic box before any flip (cuda_sim_deform.py).
 
 Agreement: every printed row character for character; box bounds and tilts within 1e-12;
 positions by id within 1e-8; image flags equal."""
