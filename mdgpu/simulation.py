@@ -391,6 +391,12 @@ class Simulation:
         every = self.thermo_settings.every
         return step == last_step or (every > 0 and step % every == 0)
 
+    @staticmethod
+    def _forced_rebuild(step, fixes) -> bool:
+        """A fix asked for a build at this step (LAMMPS's next_reneighbor: checked before
+        every/delay/check, without counting the step as one since the last build)."""
+        return any(getattr(f, "next_reneighbor", -1) == step for f in fixes)
+
     def _decide_rebuild(self) -> bool:
         nb = self.neighbor
         self._ago += 1
@@ -571,6 +577,8 @@ class Simulation:
         # act run in one compiled call; `resumed`: that call did the next step's integrate and
         # decided its rebuild, so the step goes on from the build.
         segments = getattr(self.backend, "segment_runner", None)
+        if any(hasattr(f, "pre_exchange") for f in self.fixes):
+            segments = None  # a segment builds inside its compiled call, past a fix's pre_exchange
         segments = segments(self, last_step, every, callback) if segments is not None else None
         # Compile (or load from numba's cache) what the steps will call before the clock
         # starts: numba's lock time in the loop is left out anyway, but not the first-call
@@ -592,8 +600,7 @@ class Simulation:
         end_of_step = [f for f in self.fixes if hasattr(f, "end_of_step")]
         # LAMMPS's pre_exchange: on a reneighbouring step, before the build (the box flip of
         # fix deform and npt/nph); a fix's next_reneighbor forces that step's build, as
-        # Neighbor::decide. Compiled cpu segments never run beside these fixes: they change
-        # the box, and a changing box takes the per-step path (segments.Segments.for_run).
+        # Neighbor::decide. Runs with such a fix take the per-step path (no segments above).
         pre_exchange = [f for f in self.fixes if hasattr(f, "pre_exchange")]
         nb = self.neighbor
         device_decides = getattr(self.backend, "decides_rebuild_on_device", False)
@@ -639,7 +646,7 @@ class Simulation:
             if device_decides:
                 # every/delay/check and the build stay on the device: no read-back per step
                 self.backend.neighbor_step(st, nb.every, nb.delay, nb.check, 0.5 * nb.skin)
-            elif resumed or any(getattr(f, "next_reneighbor", -1) == step for f in pre_exchange) or self._decide_rebuild():
+            elif resumed or self._forced_rebuild(step, pre_exchange) or self._decide_rebuild():
                 for fix in pre_exchange:
                     fix.pre_exchange(self)
                 self._rebuild()
