@@ -433,7 +433,8 @@ def test_fix_steps_move_nothing_between_host_and_device(tmp_path, monkeypatch, n
     launches = sorted({n for _, n in quiet.values()})
     print(name, "launches per non-output step:", launches)
     if name == "nvt":
-        assert launches == [9]  # chain program + scale + nve + forces + nve + 2 sums + program + scale
+        # chain program, scaled nve, forces, nve + block sums, sum + program, scale (cuda_sim_launches.py)
+        assert launches == [6]
 
 
 def test_nve_step_launches_at_most_four(tmp_path, monkeypatch):

@@ -54,12 +54,8 @@ def step_launches(fix, every, check, steps=6):
     return out[:-1]  # the run's last step prints thermo (energy, virial, temperature)
 
 
-NVT_GAP = pytest.mark.xfail(strict=True, reason="fix nvt issues 9 launches a step (nh.py's scalar programs and "
-                                                 "two-pass group sums): not yet fused")
-
-
 @pytest.mark.parametrize("fix,every,check", [("nve", 1, "yes"), ("nve", 20, "no"), ("langevin", 1, "yes"),
-                                             ("langevin", 20, "no"), pytest.param("nvt", 1, "yes", marks=NVT_GAP)])
+                                             ("langevin", 20, "no"), ("nvt", 1, "yes"), ("nvt", 20, "no")])
 def test_launches_per_non_rebuild_step(fix, every, check):
     steps = step_launches(fix, every, check, steps=5)
     quiet = [log for log, rebuilt in steps if not rebuilt]

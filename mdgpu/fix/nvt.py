@@ -6,7 +6,10 @@ Verlet half step, each time scaling the group's velocities.
 The chain lives in a float64 scalar array on the backend (layout below) and is advanced by
 the scalar program :func:`nvt_half_step`, so on cuda a step moves nothing between host and
 device: the group's sum m v^2 is reduced into the array, the program updates the chain and
-leaves the velocity factor, and the scale kernel reads it there.
+leaves the velocity factor, and the scale kernel reads it there. A backend that offers
+``scaled_initial_integrate`` / ``final_integrate_program`` (cuda) runs the first scale inside
+the first Verlet pass and the sum inside the second, the program in the sum's last pass:
+program, scaled nve, forces, nve + block sums, sum + program, scale (6 launches).
 """
 from __future__ import annotations
 
@@ -189,17 +192,31 @@ class FixNVT(Fix):
         else:
             self.temperature.scale_v(sim, self.bit, self.sc, FACTOR, self.base)
 
+    def _folded(self, be):
+        """Whether the backend folds this step's scale and m v.v sum into its integrate passes
+        (cuda: 6 launches a step instead of 9): the group's own temperature only, and the
+        plain velocity scale (nvt/sllod has its own)."""
+        return (getattr(self, "temperature", None) is None and hasattr(be, "scaled_initial_integrate")
+                and type(self)._scale is FixNVT._scale)
+
     def initial_integrate(self, sim):
         be = sim.backend
         be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 0.0)
+        if self._folded(be):
+            be.scaled_initial_integrate(sim.state, sim.dt, half_dtf(sim), self.bit, self.sc, FACTOR)
+            return
         self._scale(sim)
         be.initial_integrate(sim.state, sim.dt, half_dtf(sim), self.bit)
 
     def final_integrate(self, sim):
         be = sim.backend
-        be.final_integrate(sim.state, half_dtf(sim), self.bit)
-        self._reduce(sim)
-        be.scalar_program(nvt_half_step, self.sc, ramp_target(sim, self.t_start, self.t_stop), 1.0)
+        target = ramp_target(sim, self.t_start, self.t_stop)
+        if self._folded(be):
+            be.final_integrate_program(sim.state, half_dtf(sim), self.bit, self.sc, MVV, nvt_half_step, target, 1.0)
+        else:
+            be.final_integrate(sim.state, half_dtf(sim), self.bit)
+            self._reduce(sim)
+            be.scalar_program(nvt_half_step, self.sc, target, 1.0)
         self._scale(sim)
 
     def segment_ops(self, sim):

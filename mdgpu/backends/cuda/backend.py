@@ -508,6 +508,29 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(self.k.final_integrate, blocks(self.n), self.ctl, self.v, self.f, self.types, self.mass,
                      self.mask, int(bit), self.n, self.prec.store(dtf))
 
+    # --- a thermostat's step folded into the integrate passes (fix nvt; integrate.py) ---------
+    def scaled_initial_integrate(self, state, dtv, dtf, bit, sc, slot):
+        """group_scale_v(sc[slot]) then initial_integrate, in one launch."""
+        S = self.prec.store
+        self._launch(self.k.scaled_initial_integrate, blocks(self.n), self.ctl, self.x, self.v, self.f, self.types,
+                     self.mass, self.mask, int(bit), self.n, S(dtf), S(dtv), self.xhold,
+                     S(self.half_skin * self.half_skin), sc.data, int(slot))
+
+    def final_integrate_program(self, state, dtf, bit, sc, slot, program, a=0.0, b=0.0):
+        """final_integrate, group_reduce(mvv) into sc[slot], scalar_program(program, sc, a, b):
+        two launches (the sum's block partials come from the integrate pass)."""
+        nb = blocks(self.n)
+        part = getattr(self, "_mvv_partials", None)
+        if part is None or part.shape[1] < nb:
+            part = self._mvv_partials = cuda.device_array((1, nb), dtype=np.float64)
+        self._launch(self.k.final_integrate_mvv, nb, self.ctl, self.v, self.f, self.types, self.mass, self.mask,
+                     int(bit), self.n, self.prec.store(dtf), part)
+        kern = self._programs.get(("reduce", program))
+        if kern is None:
+            from .reduce import reduce_program_kernel
+            kern = self._programs[("reduce", program)] = cuda.jit(reduce_program_kernel(program))
+        self._launch(kern, 1, part, nb, sc.data, int(slot), float(a), float(b))
+
     # --- group primitives (all on the device; see groups.py) ----------------------------------
     def scalars(self, values, dtype=np.float64):
         return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())

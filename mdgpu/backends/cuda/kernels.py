@@ -70,6 +70,8 @@ def _signatures(prec):
         "pair_cells_ev": [pair_cells],
         "initial_integrate": [(I1, S2, S2, A2, I1, S1, I1, i64, i64, S, S, S2, S)],
         "final_integrate": [(I1, S2, A2, I1, S1, I1, i64, i64, S)],
+        "scaled_initial_integrate": [(I1, S2, S2, A2, I1, S1, I1, i64, i64, S, S, S2, S, arr(types.float64), i64)],
+        "final_integrate_mvv": [(I1, S2, A2, I1, S1, I1, i64, i64, S, arr(types.float64, 2))],
         "save_positions": [(*ctl, S2, i64, S2)],
         "kinetic_terms": [(S2, I1, S1, i64, S2)],
         "shrink_wrap": [(*ctl, S2, i64, S1, S1, S1, S1, S1, S1, I1)],

@@ -6,7 +6,16 @@ log2(BLOCK) barriers) leaves ``partial[r, block]``. Launched once with up to RED
 blocks and once more with one block on the partials, the result lands in ``out[r, 0]`` in a
 fixed order (no floating-point atomics: the same input gives the same bits). Accumulation in
 the accumulator dtype of the mode.
+
+``reduce_program_kernel(program)``: the second, one-block pass of a float64 group sum (the
+block partials of integrate.py's ``final_integrate_mvv``) followed, in the same launch, by
+the scalar program that reads it (fix nvt's chain half step): sc[slot] = the sum, then
+thread 0 runs ``program(sc, a, b)``. Summation order and bits as groups.py's
+``group_final`` (grid-stride over the partials, then the tree), so the fused step gives what
+group_reduce + scalar_program gave.
 """
+import functools
+
 import numpy as np
 from numba import cuda, from_dtype
 
@@ -46,3 +55,31 @@ def make_reduce_kernel(prec):
 
     _CACHE[prec.mode] = sum_rows
     return sum_rows
+
+
+@functools.lru_cache(maxsize=None)
+def reduce_program_kernel(program):
+    """The one-block kernel ``(partial, nb, sc, slot, a, b)``: float64 sum of partial[0, :nb]
+    into sc[slot], then ``program(sc, a, b)`` on thread 0 (a plain function, see
+    Backend.scalar_program; its helpers bound as groups.with_device_calls does)."""
+    from numba import float64
+    from .groups import with_device_calls
+    dev = cuda.jit(device=True, inline=True)(with_device_calls(program))
+
+    def reduce_program(partial, nb, sc, slot, a, b):
+        sh = cuda.shared.array(BLOCK, float64)
+        t = cuda.threadIdx.x
+        acc = 0.0
+        for k in range(t, nb, BLOCK):
+            acc += partial[0, k]
+        sh[t] = acc
+        h = BLOCK // 2
+        while h > 0:
+            cuda.syncthreads()
+            if t < h:
+                sh[t] += sh[t + h]
+            h //= 2
+        if t == 0:
+            sc[slot] = sh[0]
+            dev(sc, a, b)
+    return reduce_program
