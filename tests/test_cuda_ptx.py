@@ -123,3 +123,22 @@ def test_fix_scalar_programs_compile():
         for p in programs:
             ptx = cuda.compile_ptx(program_kernel(p), sig, cc=CCS[0])[0]
             assert ".entry" in ptx, p.__name__
+
+
+def test_reduce_program_kernels_compile():
+    """fix nvt's folded step: the one-block sum + chain half step (reduce.reduce_program_kernel
+    of nvt_half_step) and the two integrate passes it pairs with, in every precision mode."""
+    from numba import float64, int64, types
+
+    from mdgpu import styles
+    from mdgpu.backends.cuda.reduce import reduce_program_kernel
+    from mdgpu.fix.nvt import nvt_half_step
+    programs = {p for cls in styles.load("fix").values() for p in cls.programs}
+    assert nvt_half_step in programs
+    sig = (types.Array(float64, 2, "C"), int64, types.Array(float64, 1, "C"), int64, float64, float64)
+    for mode in PRECISION:
+        for name in ("scaled_initial_integrate", "final_integrate_mvv"):
+            for s in kernels.signatures(PRECISION[mode])[name]:
+                assert ".entry" in ptx_of(mode, name, s, CCS[0]), (mode, name)
+    ptx = cuda.compile_ptx(reduce_program_kernel(nvt_half_step), sig, cc=CCS[0])[0]
+    assert ".entry" in ptx and "bar.sync" in ptx
