@@ -19,6 +19,11 @@ class Reporter:
     def row(self, sim, result, header: bool = False) -> None:
         """An output step: ``result`` is the step's ForceResult (energy/virial as asked)."""
 
+    def reads_host_state(self, sim) -> bool:
+        """Whether the next row reads the host copy of the per-atom state (a device backend
+        copies the whole state before it when true, only its control block and box when false)."""
+        return True
+
     def run_end(self, sim, info: dict) -> None:
         """After the last step: loop time, step count, timers and neighbour statistics."""
 

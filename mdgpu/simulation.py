@@ -655,7 +655,10 @@ class Simulation:
             ce = clock.seconds
             if out:
                 self.stats.energy_evals += 1
-                self.backend.sync_to_host(st)
+                if self.reporter.reads_host_state(self):
+                    self.backend.sync_to_host(st)
+                else:  # a row of device reductions (thermo temp pe press...): no per-atom copy
+                    getattr(self.backend, "sync_control", self.backend.sync_to_host)(st)
                 self._print_thermo(result)
             self._write_dumps()
             if callback is not None and step % every == 0:

@@ -160,3 +160,37 @@ def test_graph_capture_failure_falls_back(tmp_path, monkeypatch):
     for key in th0:
         np.testing.assert_array_equal(th1[key], th0[key])
     np.testing.assert_array_equal(x1, x0)
+
+
+THERMO_RUN = BASE.replace("thermo 100", "compute vmax all reduce max vx\nthermo {thermo}\n"
+                                        "thermo_style custom step temp pe press{extra}\nrun 6\n")
+
+
+@pytest.mark.parametrize("extra,rows_copy", [("", False), (" f_1", False), (" c_vmax", True)])
+def test_thermo_rows_of_device_sums_copy_no_state(monkeypatch, extra, rows_copy):
+    """fix nvt, step temp pe press (and f_1, the chain's energy) printed every 2 steps copy
+    the whole state to the host as often as with rows at the run's start and end only (thermo
+    100): no copy for the rows between; a keyword that reads per-atom host state (c_vmax, a
+    compute reduce of the velocities) copies at those rows. The rows equal the cpu backend's."""
+    from mdgpu.backends.cuda import CUDABackend
+    calls = []
+    orig = CUDABackend.sync_to_host
+
+    def counted(self, state):
+        calls.append(self.n)
+        return orig(self, state)
+    monkeypatch.setattr(CUDABackend, "sync_to_host", counted)
+    copies = []
+    for thermo in (2, 100):
+        calls.clear()
+        text = THERMO_RUN.format(every=1, check="yes", fix=FIXES["nvt"], extra=extra, thermo=thermo)
+        gpu = mdgpu.Simulation.from_string(text, backend="cuda")
+        gpu.close()
+        copies.append(len(calls))
+        if thermo == 2:
+            cpu = mdgpu.Simulation.from_string(text, backend="cpu")
+            cpu.close()
+            assert len(gpu.thermo["Step"]) == 4
+            for key in cpu.thermo:
+                np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+    assert (copies[0] > copies[1]) if rows_copy else (copies[0] == copies[1]), copies

@@ -39,6 +39,8 @@ def c_format(fmt, value):
 @fix_style("ave/time")
 class FixAveTime(Fix):
     style = "ave/time"
+    # f_ID reads the stored averages (its samples copy what they need: _values.sync_for)
+    reads_host_state = False
 
     def __init__(self, fix_id, group, bit, nevery, nrepeat, nfreq, values, ave="one", nwindow=0,
                  start=0, mode="scalar", off=(), file=None, append=False, overwrite=False,

@@ -111,6 +111,8 @@ class FixNVT(Fix):
     restart_global = True
     # f_ID in thermo: the energy the thermostat exchanged (LAMMPS's compute_scalar, extensive)
     extscalar = True
+    # f_ID reads the chain's scalar array, not the atoms (a cuda thermo row copies no state)
+    reads_host_state = False
     programs = (nvt_setup, nvt_half_step)
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, tchain=3, tloop=1, drag=0.0):

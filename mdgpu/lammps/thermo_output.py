@@ -25,6 +25,15 @@ ENERGY_KEYWORDS = ("pe", "etotal", "evdwl", "epair", "enthalpy", "econserve")
 ZERO_KEYWORDS = ("emol", "ebond", "eangle", "edihed", "eimp", "ecoul", "elong")
 TEMP_KEYWORDS = ("temp", "ke", "etotal", "econserve", "enthalpy")
 PE_KEYWORDS = ("pe", "etotal", "econserve", "enthalpy")
+# Keywords a row evaluates from the step's ForceResult, the thermo computes (reduced on the
+# backend: see reads_host_state), the fixes' scalar arrays and the host box: with only these
+# (and c_/f_ of computes and fixes with reads_host_state False) a device backend copies no
+# per-atom state at a thermo step.
+DEVICE_KEYWORDS = frozenset(("step", "elapsed", "elaplong", "dt", "time", "cpu", "tpcpu", "spcpu", "atoms",
+                             "temp", "ke", "pe", "press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "etotal",
+                             "evdwl", "epair", "ecouple", "econserve", "etail", "enthalpy", "vol", "density",
+                             "lx", "ly", "lz", "xy", "xz", "yz", "xlo", "xhi", "ylo", "yhi", "zlo", "zhi",
+                             *CELL_KEYWORDS, *ZERO_KEYWORDS))
 # c_ID, c_ID[I], c_ID[I][J] (f_ likewise): LAMMPS's thermo references to computes and fixes
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
@@ -146,6 +155,30 @@ class LammpsThermo(Reporter):
             if ref is not None and ref[0] == "c" and ref[1] in sim.computes:
                 d = d | _compute_demand(sim, sim.computes[ref[1]])
         return d
+
+    def reads_host_state(self, sim):
+        """True unless every printed keyword is a DEVICE_KEYWORDS one whose thermo compute
+        (temp, press, pe) reduces on the backend, or a c_/f_ reference to a compute or fix
+        that declares ``reads_host_state = False`` (fix/_values.py's rule for fix ave/*)."""
+        kw = self.keywords(sim)
+        for k in kw:
+            if k in DEVICE_KEYWORDS:
+                continue
+            ref = parse_reference(k)
+            if ref is None:
+                return True  # v_ and anything else: may read per-atom state
+            obj = sim.computes.get(ref[1]) if ref[0] == "c" else _find_fix(sim, ref[1])
+            if obj is None or getattr(obj, "reads_host_state", True):
+                return True
+        from .commands.computes import thermo_computes
+        roles = {"temp": TEMP_KEYWORDS + ("press",) + tuple(ThermoContext.PRESSURE_INDEX),
+                 "press": VIRIAL_KEYWORDS, "pe": PE_KEYWORDS}
+        for role, keys in roles.items():
+            if any(k in keys for k in kw):
+                comp = thermo_computes(sim).get(getattr(self, f"{role}_id", f"thermo_{role}"))
+                if comp is None or getattr(comp, "reads_host_state", True):
+                    return True
+        return False
 
     def run_start(self, sim):
         from .commands.computes import thermo_computes

@@ -646,10 +646,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._launch(self.k.group_add, blocks(self.n), self.f, self.mask, int(bit), self.n, self._fran_sum, 0)
 
     # --- host views -------------------------------------------------------------------------
-    def sync_to_host(self, state):
+    def sync_control(self, state):
+        """What an output step needs from the device besides the numbers it prints: list
+        growth, the box check and the host box (a barostat or shrink-wrap moves it); no
+        per-atom copy (``sync_to_host`` makes those)."""
         if self.n == 0:
             return
-        n = self.n
         if self._built and self._grow_if_overflowed(self._read_control()):
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
@@ -663,6 +665,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
         if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def sync_to_host(self, state):
+        if self.n == 0:
+            return
+        self.sync_control(state)
+        n = self.n
         state.x = self._abs(np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64))
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
