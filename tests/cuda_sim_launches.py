@@ -2,8 +2,8 @@
 test_cuda_simulator.py): a step that cannot rebuild launches only what it needs (the host
 schedules rebuilds from every/delay and, with check yes, one MOVED read per check step), and
 that host schedule builds on exactly the steps the device-side decision did; recorded run
-segments (CUDA graphs on a GPU) give the per-step results, and a failed capture falls back.
-32 atoms."""
+segments (CUDA graphs on a GPU) give the per-step results, and a failed capture falls back;
+a thermo row of device sums copies no per-atom state. 32 atoms."""
 import os
 
 import numpy as np
