@@ -508,6 +508,29 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(self.k.final_integrate, blocks(self.n), self.ctl, self.v, self.f, self.types, self.mass,
                      self.mask, int(bit), self.n, self.prec.store(dtf))
 
+    # --- a thermostat's step folded into the integrate passes (fix nvt; integrate.py) ---------
+    def scaled_initial_integrate(self, state, dtv, dtf, bit, sc, slot):
+        """group_scale_v(sc[slot]) then initial_integrate, in one launch."""
+        S = self.prec.store
+        self._launch(self.k.scaled_initial_integrate, blocks(self.n), self.ctl, self.x, self.v, self.f, self.types,
+                     self.mass, self.mask, int(bit), self.n, S(dtf), S(dtv), self.xhold,
+                     S(self.half_skin * self.half_skin), sc.data, int(slot))
+
+    def final_integrate_program(self, state, dtf, bit, sc, slot, program, a=0.0, b=0.0):
+        """final_integrate, group_reduce(mvv) into sc[slot], scalar_program(program, sc, a, b):
+        two launches (the sum's block partials come from the integrate pass)."""
+        nb = blocks(self.n)
+        part = getattr(self, "_mvv_partials", None)
+        if part is None or part.shape[1] < nb:
+            part = self._mvv_partials = cuda.device_array((1, nb), dtype=np.float64)
+        self._launch(self.k.final_integrate_mvv, nb, self.ctl, self.v, self.f, self.types, self.mass, self.mask,
+                     int(bit), self.n, self.prec.store(dtf), part)
+        kern = self._programs.get(("reduce", program))
+        if kern is None:
+            from .reduce import reduce_program_kernel
+            kern = self._programs[("reduce", program)] = cuda.jit(reduce_program_kernel(program))
+        self._launch(kern, 1, part, nb, sc.data, int(slot), float(a), float(b))
+
     # --- group primitives (all on the device; see groups.py) ----------------------------------
     def scalars(self, values, dtype=np.float64):
         return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())
@@ -623,10 +646,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._launch(self.k.group_add, blocks(self.n), self.f, self.mask, int(bit), self.n, self._fran_sum, 0)
 
     # --- host views -------------------------------------------------------------------------
-    def sync_to_host(self, state):
+    def sync_control(self, state):
+        """What an output step needs from the device besides the numbers it prints: list
+        growth, the box check and the host box (a barostat or shrink-wrap moves it); no
+        per-atom copy (``sync_to_host`` makes those)."""
         if self.n == 0:
             return
-        n = self.n
         if self._built and self._grow_if_overflowed(self._read_control()):
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
@@ -640,6 +665,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
         if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def sync_to_host(self, state):
+        if self.n == 0:
+            return
+        self.sync_control(state)
+        n = self.n
         state.x = self._abs(np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64))
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
