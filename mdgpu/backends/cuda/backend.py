@@ -34,7 +34,7 @@ from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
 from .box_change import REGRID
 from .box_extent import face_codes
-from .grid import DeviceGrid
+from .grid import SAFETY as GRID_SAFETY, DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, DevCompDeviceOps, Fix14DeviceOps, program_kernel
 from .indent import IndentDeviceOps
 from .region_wall import RegionWallDeviceOps
@@ -61,7 +61,7 @@ NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that mus
 class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
-    remaps_velocity = False  # the device wrap does not apply fix deform remap v yet
+    remaps_velocity = True  # the wrap kernels apply fix deform remap v (cell_index.py)
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
                  reorder_every=10, launch=None, check_read=False):
@@ -186,8 +186,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.box_change = box_change_host.checks_box(box)
         grow = GROW if self.box_change else 1.0
         self.regrids = 0
+        self._box = box  # fix deform's remap v group and rates are read from it at each build
         if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
-            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max),
+            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * grow),
                                        box.image_periodic, h=box.h)
             self.h = cuda.to_device(box.h.astype(S))
             self.hinv = cuda.to_device(box.h_inv.astype(S))
@@ -256,6 +257,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._rnd = None
         self.box_hold = cuda.to_device(np.concatenate([self._rel(box.lo), self._rel(box.hi)]).astype(S))
         self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
+        if self.triclinic:
+            self.corners_hold = cuda.to_device(box_change_host.corners(box).reshape(-1) - np.tile(self.origin, 8))
 
     @staticmethod
     def _host_mask(state):
@@ -278,12 +281,13 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.shrink:
             self._launch(k.shrink_wrap, 1, self.ctl, gate, self.x, n, self.lo, self.hi, self.L, self.pad,
                          self.min_lo, self.min_hi, self.faces)
+        vremap = self._vremap_args()
         if self.triclinic:
             self._launch(k.wrap_and_index_tri, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.h,
-                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of)
+                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
         else:
             self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
-                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of)
+                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
         self.cells.run(self.ctl, gate, self.cell_of)
         if self.reorder_every > 0:
             s = self.scratch
@@ -295,7 +299,28 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(k.save_positions, blocks(n), self.ctl, gate, self.x, n, self.xhold)
         if self.box_change:
             self._launch(k.save_box, 1, self.ctl, gate, self.lo, self.hi, self.box_hold)
+            if self.triclinic:
+                self._launch(k.save_corners, 1, self.ctl, gate, self.lo, self.h, self.corners_hold)
         self._built = True
+
+    def _vremap_args(self):
+        """(v, mask, group bit, h_rate x 6) for the wrap: fix deform remap v's velocity change
+        at a crossing (State.wrap), from the host box as it is when the build is enqueued."""
+        box = self._box
+        bit = int(getattr(box, "vremap_bit", 0) or 0) if box.changing else 0
+        rate = getattr(box, "h_rate", None) if bit else None
+        rate = [0.0] * 6 if rate is None else [float(r) for r in rate]
+        return (self.v, self.mask, bit, *rate)
+
+    def _enqueue_box_moved(self, half_skin):
+        """MOVED from scratch by LAMMPS's trigger for a changing box (corners when triclinic)."""
+        self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
+        if self.triclinic:
+            self._launch(self.k.box_moved_tri, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                         self.h, self.corners_hold, 2.0 * float(half_skin))
+        else:
+            self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                         self.hi, self.box_hold, 2.0 * float(half_skin))
 
     def _enqueue_list(self, gate):
         if self.force_path != "list":
@@ -363,9 +388,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             if self.box_change:
                 # LAMMPS's trigger shrinks with the box motion since the last build: recheck
                 # here, after the fix's second remap (the fused check came before it)
-                self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
-                self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
-                             self.hi, self.box_hold, 2.0 * float(half_skin))
+                self._enqueue_box_moved(half_skin)
             h = self._read_control()
             if not h[C.FORCE_BUILD]:  # (a build request written into the block, as decide honours)
                 if not h[C.MOVED]:
@@ -383,9 +406,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         checks it. With check yes the host mirror of ago/builds cannot follow; it is reloaded
         from the device (``resync_schedule``) before the host schedules again."""
         if self.box_change and check:
-            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
-            self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
-                         self.box_hold, 2.0 * float(half_skin))
+            self._enqueue_box_moved(half_skin)
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         self._gated_ago += 1
         if check or (self._gated_ago >= delay and self._gated_ago % every == 0):
@@ -565,7 +586,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
 
     def box_set(self, state, bit, lo, hi, tilt):
         if self.triclinic:
-            raise NotSupportedError("fix deform of a triclinic box is not supported on the cuda backend yet")
+            self._box_set_tri(state, bit, lo, hi, tilt)
+            return
         g = self.grid
         lo = [float(v) for v in lo]
         hi = [float(v) for v in hi]
@@ -581,6 +603,55 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      int(g.ncodes))
         # the host box is the fix's (float64): the device copy follows it
         state.box.lo, state.box.hi = np.array(lo), np.array(hi)
+
+    def _box_set_tri(self, state, bit, lo, hi, tilt):
+        """box_set on a triclinic box: the new box is the fix's host data, so the old and new
+        lo, h, h_inv go to the device as launch arguments (no copy); the image shifts follow h
+        on the device. When the new tilt or lengths make the cells too narrow for the cutoff's
+        reach, the host (which knows the box) makes a new grid and the lists are rebuilt."""
+        box = state.box
+        old_lo, old_inv = self._rel(box.lo), box.h_inv
+        box.lo, box.hi = np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64)
+        box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+        new_lo, h, inv = self._rel(box.lo), box.h, box.h_inv
+        dlo, dhi = self._rel(box.lo), self._rel(box.hi)
+        self._launch(self.k.box_assign_tri, 1, self.lo, self.hi, self.L, self.h, self.hinv,
+                     *(float(v) for v in (*dlo, *dhi, box.yz, box.xz, box.xy, *inv)))
+        if bit:
+            self._launch(self.k.remap_atoms_tri, blocks(self.n), self.x, self.mask, int(bit), self.n,
+                         *(float(v) for v in (*old_lo, *old_inv, *new_lo, *h)))
+        g = self.grid
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        if self._built and not self._tri_grid_fits(box):
+            self._regrid_tri(box)
+            self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def _tri_grid_fits(self, box) -> bool:
+        """The lamda cells still reach the list cutoff in every periodic dimension."""
+        g = self.grid
+        need = np.asarray(box.lamda_cutoff(self.cutneigh_max), dtype=np.float64) * GRID_SAFETY
+        reach = g.size * g.reach
+        return not any(p and need[d] > reach[d] for d, p in enumerate(g.periodic))
+
+    def _regrid_tri(self, box):
+        """A new lamda cell grid for the triclinic box ``box`` (host values), with headroom."""
+        new = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * GROW), box.image_periodic,
+                         h=box.h)
+        if self.n >= new.max_atoms():
+            raise MdgpuError(f"{self.n} atoms exceed the {new.max_atoms()} a packed neighbour entry can address "
+                             "with this box's image shifts")
+        self.grid = new
+        S = self.prec.store
+        self.size.copy_to_device(new.size.astype(S))
+        tab = new.shift_table(S)
+        if tab.shape == self.shifts.shape:
+            self.shifts.copy_to_device(tab)
+        else:
+            self.shifts = cuda.to_device(tab)
+        if new.ncells != self.cells.ncells:
+            self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
+        self.regrids += 1
 
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))

@@ -115,3 +115,123 @@ def box_assign(ctl, lo, hi, L, size, old, lo0, lo1, lo2, hi0, hi1, hi2, cut):
         size[d] = (hi_d - lo_d) / old[6 + d]
         if size[d] < cut and old[6 + d] > 1.5:
             ctl[REGRID] = 1
+
+
+# --- triclinic boxes (fix deform with tilts; see Backend.box_set) -----------------------------
+# h, hinv (6,) storage dtype: LAMMPS's h (lx ly lz yz xz xy) and h_inv; ``hold`` (24,) storage
+# dtype: the box's 8 corners at the last build (LAMMPS's corners, x fastest). Arithmetic in
+# the storage precision, in the host Box's operation order (bit for bit in double).
+
+def box_assign_tri(lo, hi, L, h, hinv, lo0, lo1, lo2, hi0, hi1, hi2, yz, xz, xy, i0, i1, i2, i3, i4, i5):
+    """The new box (host float64 values as launch arguments: fix deform's targets, and
+    h_inv formed as Box.h_inv does)."""
+    if cuda.grid(1) != 0:
+        return
+    lo[0] = lo0
+    lo[1] = lo1
+    lo[2] = lo2
+    hi[0] = hi0
+    hi[1] = hi1
+    hi[2] = hi2
+    for d in range(3):
+        L[d] = hi[d] - lo[d]
+        h[d] = L[d]
+    h[3] = yz
+    h[4] = xz
+    h[5] = xy
+    hinv[0] = i0
+    hinv[1] = i1
+    hinv[2] = i2
+    hinv[3] = i3
+    hinv[4] = i4
+    hinv[5] = i5
+
+
+_TRI = {}
+
+
+def make_tri_kernels(prec):
+    """The precision-dependent triclinic kernels, one set per mode (stable functions: the
+    jit cache is keyed by them)."""
+    if prec.mode in _TRI:
+        return _TRI[prec.mode]
+    S = prec.store
+
+    def remap_atoms_tri(x, mask, bit, n, a0, a1, a2, j0, j1, j2, j3, j4, j5, b0, b1, b2, g0, g1, g2, g3, g4, g5):
+        """x -> lamda in the old box (lo a, h_inv j) -> x in the new one (lo b, h g): LAMMPS's
+        x2lamda / lamda2x for the atoms of group ``bit`` (device frame)."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        d0 = x[0, i] - S(a0)
+        d1 = x[1, i] - S(a1)
+        d2 = x[2, i] - S(a2)
+        l0 = S(j0) * d0 + S(j5) * d1 + S(j4) * d2
+        l1 = S(j1) * d1 + S(j3) * d2
+        l2 = S(j2) * d2
+        x[0, i] = S(g0) * l0 + S(g5) * l1 + S(g4) * l2 + S(b0)
+        x[1, i] = S(g1) * l1 + S(g3) * l2 + S(b1)
+        x[2, i] = S(g2) * l2 + S(b2)
+
+    def box_moved_tri(ctl, x, n, xhold, lo, h, hold, skin):
+        """MOVED = some atom moved more than LAMMPS's trigger for a changing triclinic box:
+        the skin less the two largest corner displacements as Neighbor::check_distance
+        picks them (backends/box_change.py trigger_sq_tri)."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        delta1 = 0.0
+        delta2 = 0.0
+        for k in range(8):
+            a = float(k % 2)
+            b = float((k // 2) % 2)
+            c = float(k // 4)
+            c0 = float(h[0]) * a + float(h[5]) * b + float(h[4]) * c + float(lo[0])
+            c1 = float(h[1]) * b + float(h[3]) * c + float(lo[1])
+            c2 = float(h[2]) * c + float(lo[2])
+            u0 = c0 - float(hold[3 * k])
+            u1 = c1 - float(hold[3 * k + 1])
+            u2 = c2 - float(hold[3 * k + 2])
+            delta = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            if delta > delta1:
+                delta1 = delta
+            elif delta > delta2:
+                delta2 = delta
+        delta = 0.5 * (skin - (delta1 + delta2))
+        if delta < 0.0:
+            delta = 0.0
+        r = 0.0
+        for d in range(3):
+            dd = float(x[d, i]) - float(xhold[d, i])
+            r += dd * dd
+        if r > delta * delta:
+            ctl[C.MOVED] = 1
+
+    _TRI[prec.mode] = {"remap_atoms_tri": remap_atoms_tri, "box_moved_tri": box_moved_tri}
+    return _TRI[prec.mode]
+
+
+def update_shifts_tri(shifts, h, smax, base, ncodes):
+    """Image shifts of a triclinic box (grid.DeviceGrid.shift_table's formula) from the current h."""
+    c = cuda.grid(1)
+    if c >= ncodes:
+        return
+    f0 = float(c % base - smax)
+    f1 = float((c // base) % base - smax)
+    f2 = float(c // (base * base) - smax)
+    shifts[0, c] = f0 * float(h[0]) + f1 * float(h[5]) + f2 * float(h[4])
+    shifts[1, c] = f1 * float(h[1]) + f2 * float(h[3])
+    shifts[2, c] = f2 * float(h[2])
+
+
+def save_corners(ctl, gate, lo, h, hold):
+    """hold = the box's 8 corners (lamda (0|1)^3 through lamda2x, x fastest) at a build."""
+    if ctl[gate] == 0 or cuda.grid(1) != 0:
+        return
+    for k in range(8):
+        a = float(k % 2)
+        b = float((k // 2) % 2)
+        c = float(k // 4)
+        hold[3 * k] = float(h[0]) * a + float(h[5]) * b + float(h[4]) * c + float(lo[0])
+        hold[3 * k + 1] = float(h[1]) * b + float(h[3]) * c + float(lo[1])
+        hold[3 * k + 2] = float(h[2]) * c + float(lo[2])

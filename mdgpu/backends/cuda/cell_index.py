@@ -7,22 +7,46 @@ floor((x - lo) / size) clamped to [0, nc - 1] (clamping keeps atoms outside a no
 face in the edge cell, which is safe: they are farther than a cell from the other cells).
 Layout: x (3, N) storage dtype, image (3, N) int32, cell_of (N,) int32, flat cell
 (cz * ncy + cy) * ncx + cx. Float arithmetic in the storage precision.
+
+fix deform remap v: an atom of group ``vbit`` (0: none) whose image changes takes the box's
+streaming rate with it, v -= (image change) h_rate as State.wrap orders it (x, then y, then
+z crossings); r0..r5 are LAMMPS's h_rate (float64 launch arguments, the host box's).
 """
 import math
 
 from numba import cuda
 
 
+@cuda.jit(device=True, inline=True)
+def remap_velocity(v, i, e0, e1, e2, r0, r1, r2, r3, r4, r5):
+    """v -= image change (e0 e1 e2) times the streaming rate, in State.wrap's order."""
+    v0 = v[0, i]
+    v1 = v[1, i]
+    v2 = v[2, i]
+    v0 -= e0 * r0
+    v0 -= e1 * r5
+    v1 -= e1 * r1
+    v0 -= e2 * r4
+    v1 -= e2 * r3
+    v2 -= e2 * r2
+    v[0, i] = v0
+    v[1, i] = v1
+    v[2, i] = v2
+
 
 def make_wrap_and_index(prec):
     S = prec.store
 
-    def wrap_and_index(ctl, gate, x, image, n, lo, hi, L, size, ncx, ncy, ncz, px, py, pz, cell_of):
+    def wrap_and_index(ctl, gate, x, image, n, lo, hi, L, size, ncx, ncy, ncz, px, py, pz, cell_of,
+                       v, mask, vbit, r0, r1, r2, r3, r4, r5):
         if ctl[gate] == 0:
             return
         i = cuda.grid(1)
         if i >= n:
             return
+        e0 = image[0, i]
+        e1 = image[1, i]
+        e2 = image[2, i]
         flat = 0
         for d in range(2, -1, -1):
             periodic = px if d == 0 else (py if d == 1 else pz)
@@ -44,6 +68,12 @@ def make_wrap_and_index(prec):
             k = min(max(k, 0), nc - 1)
             flat = flat * nc + k
         cell_of[i] = flat
+        if vbit != 0 and (mask[i] & vbit) != 0:
+            e0 = image[0, i] - e0
+            e1 = image[1, i] - e1
+            e2 = image[2, i] - e2
+            if e0 != 0 or e1 != 0 or e2 != 0:
+                remap_velocity(v, i, S(e0), S(e1), S(e2), S(r0), S(r1), S(r2), S(r3), S(r4), S(r5))
 
     return wrap_and_index
 
@@ -58,12 +88,16 @@ def make_wrap_and_index_tri(prec):
     ONE = S(1.0)
     ZERO = S(0.0)
 
-    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of):
+    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of,
+                           v, mask, vbit, r0, r1, r2, r3, r4, r5):
         if ctl[gate] == 0:
             return
         i = cuda.grid(1)
         if i >= n:
             return
+        e0 = image[0, i]
+        e1 = image[1, i]
+        e2 = image[2, i]
         lam = cuda.local.array(3, S)
         d0 = x[0, i] - lo[0]
         d1 = x[1, i] - lo[1]
@@ -101,5 +135,11 @@ def make_wrap_and_index_tri(prec):
         x[1, i] = h[1] * lam[1] + h[3] * lam[2] + lo[1]
         x[2, i] = h[2] * lam[2] + lo[2]
         cell_of[i] = flat
+        if vbit != 0 and (mask[i] & vbit) != 0:
+            e0 = image[0, i] - e0
+            e1 = image[1, i] - e1
+            e2 = image[2, i] - e2
+            if e0 != 0 or e1 != 0 or e2 != 0:
+                remap_velocity(v, i, S(e0), S(e1), S(e2), S(r0), S(r1), S(r2), S(r3), S(r4), S(r5))
 
     return wrap_and_index_tri

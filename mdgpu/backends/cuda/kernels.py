@@ -35,6 +35,8 @@ def _signatures(prec):
     tables = (arr(P, 3), P2)  # coeff (T+1, T+1, ncoeff), cutsq
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     geom = L1  # records.py: sizes and the cell grid
+    f64, F1 = types.float64, arr(types.float64)
+    vremap = (S2, I1, i64, *(f64,) * 6)  # v, mask, fix deform remap v's group bit, h_rate
     pair_list = (I1, S2, I1, geom, I2, I1, S2, *tables, *cells, A2, A2)
     pair_cells = (I1, S2, I1, geom, S2, *tables, *cells, A2, A2)
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64),
@@ -46,8 +48,8 @@ def _signatures(prec):
         "decide": [(I1, i64, i64, i64, i64)],
         "request_build": [(I1, i64)],
         "open_build": [(I1, i64, i64)],
-        "wrap_and_index": [(*ctl, S2, I2, i64, S1, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1)],
-        "wrap_and_index_tri": [(*ctl, S2, I2, i64, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1)],
+        "wrap_and_index": [(*ctl, S2, I2, i64, S1, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1, *vremap)],
+        "wrap_and_index_tri": [(*ctl, S2, I2, i64, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1, *vremap)],
         "bucket_plain": [(*ctl, I1, i64, I1, I1)],
         "bucket_shared": [(*ctl, I1, i64, I1, I1)],
         "count_lists": [(*ctl, I1, I1, i64, I1)],
@@ -78,6 +80,11 @@ def _signatures(prec):
         "dilate_atoms": [(S2, I1, i64, i64, arr(types.float64), S1, S1)],
         "box_assign": [(I1, S1, S1, S1, S1, arr(types.float64), types.float64, types.float64, types.float64, types.float64, types.float64, types.float64, types.float64)],
         "update_shifts": [(S2, S1, i64, i64, i64)],
+        "box_assign_tri": [(S1, S1, S1, S1, S1, *(f64,) * 15)],
+        "remap_atoms_tri": [(S2, I1, i64, i64, *(f64,) * 18)],
+        "box_moved_tri": [(I1, S2, i64, S2, S1, S1, F1, f64)],
+        "update_shifts_tri": [(S2, S1, i64, i64, i64)],
+        "save_corners": [(*ctl, S1, S1, F1)],
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
         "virial_copy": [(A2, arr(types.float64), i64)],
@@ -118,10 +125,13 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_new": box_change.box_new, "dilate_atoms": box_change.dilate_atoms, "box_assign": box_change.box_assign,
         "update_shifts": box_change.update_shifts, "save_box": box_change.save_box,
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
+        "box_assign_tri": box_change.box_assign_tri, "update_shifts_tri": box_change.update_shifts_tri,
+        "save_corners": box_change.save_corners,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
     f.update(box_extent.make_box_kernels(prec))
+    f.update(box_change.make_tri_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     f.update(groups.make_group_kernels(prec))
     f.update(groups.make_fix14_kernels(prec))

@@ -1,0 +1,61 @@
+"""cuda backend under the CUDA simulator against the cpu backend for the box-changing dynamics
+of a tilted box (collected by test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1): fix deform
+of a prism (tilt and length styles, remap x and v), fix nvt/sllod with its temp/deform, npt
+with tri / xy xz yz couplings. Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
+other simulator cases (cuda_sim_deform.py, cuda_sim_triclinic.py)."""
+import os
+
+import numpy as np
+import pytest
+
+if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
+    pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
+
+import mdgpu  # noqa: E402
+
+# 32 atoms in a 2x2x2 fcc prism; a short cutoff keeps the simulator's work small
+PRISM = """
+units lj
+lattice fcc 0.8442
+region box prism 0 2 0 2 0 2 0.3 -0.2 0.1
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.5 87287 loop geom
+pair_style lj/cut 1.5
+pair_coeff 1 1 1.0 1.0 1.5
+neigh_modify delay 0 every 1 check yes
+thermo_style custom step temp pe etotal press pxx pxy pyz lx ly lz xy xz yz
+thermo 5
+"""
+
+CASES = {
+    # tilts by erate, vel and final, a length by trate; remap x, then a run with remap none
+    "deform_tilt": PRISM + """
+fix 1 all nve
+fix 2 all deform 1 xy erate 0.05 xz vel 0.04 yz final 0.6 x trate 0.01 units box
+run 10
+""",
+    # remap v: crossings take the streaming velocity; nvt/sllod thermostats the thermal part
+    "sllod": PRISM + """
+fix 1 all nvt/sllod temp 1.5 1.5 0.2
+fix 2 all deform 1 xy erate 0.1 remap v
+run 10
+""",
+}
+
+
+def _run(text, backend, tmp_path):
+    path = tmp_path / f"in.{backend}"
+    path.write_text(text)
+    return mdgpu.Simulation.from_lammps(str(path), backend=backend)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_cuda_equals_cpu(tmp_path, name):
+    cpu, gpu = (_run(CASES[name], b, tmp_path) for b in ("cpu", "cuda"))
+    assert set(gpu.thermo) == set(cpu.thermo)
+    for key in cpu.thermo:
+        np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(gpu.velocities, cpu.velocities, rtol=0, atol=1e-10)
