@@ -37,9 +37,12 @@ fix 2 all deform 1 xy erate 0.05 xz vel 0.04 yz final 0.6 x trate 0.01 units box
 run 10
 """,
     # remap v: crossings take the streaming velocity; nvt/sllod thermostats the thermal part
+    # (a drift along -y makes the atoms on the y = lo face cross it at the first build)
     "sllod": PRISM + """
+velocity all set NULL -4.0 NULL sum yes
 fix 1 all nvt/sllod temp 1.5 1.5 0.2
-fix 2 all deform 1 xy erate 0.1 remap v
+fix 2 all deform 1 xy erate 0.5 yz erate -0.3 remap v
+thermo_style custom step temp c_1_temp pe etotal press pxy lx xy yz
 run 10
 """,
 }
@@ -59,3 +62,9 @@ def test_cuda_equals_cpu(tmp_path, name):
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
     np.testing.assert_allclose(gpu.velocities, cpu.velocities, rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
+                                  cpu.state.image[np.argsort(cpu.state.ids)])
+    xy = cpu.thermo[{k.lower(): k for k in cpu.thermo}["xy"]]
+    assert xy[-1] != xy[0]  # the box's shape changed
+    if name == "sllod":
+        assert (cpu.state.image[:, 1] != 0).any()  # atoms crossed y with remap v

@@ -4,7 +4,9 @@ h_rate l + h_ratelo (h_rate = rates of lx ly lz yz xz xy, h_ratelo = rates of th
 bounds, both set by fix deform; zero without one); dof as compute temp.
 
 Evaluated on the host copy of the state in float64, atoms summed in storage order as
-LAMMPS's loop (see _host_temp)."""
+LAMMPS's loop (see _host_temp). For a thermostat on a device backend (fix nvt/sllod on cuda)
+the temperature and tensor are reduced on the device instead (``deform_thermal_into``: the
+box and rates are fix deform's host values, passed to the kernels), so a step copies nothing."""
 from __future__ import annotations
 
 import numpy as np
@@ -13,6 +15,7 @@ from numba import njit
 from ..errors import MdgpuError
 from ..styles import compute_style
 from ._host_temp import HostBiasTemp
+from .temp import KE_TENSOR, scale_slot
 
 
 def streaming_velocity(box, x):
@@ -66,3 +69,22 @@ class ComputeTempDeform(HostBiasTemp):
         self._check_dof()
         _, m, vt = self._thermal(sim)
         return float(_sum_mvv(np.ascontiguousarray(m), np.ascontiguousarray(vt))) * self.tfactor
+
+    # --- a thermostat's temperature on a device backend (sc on the device) --------------------
+    @staticmethod
+    def _on_device(sim, sc):
+        return not sc.on_host and hasattr(sim.backend, "deform_thermal_into")
+
+    def temperature_into(self, sim, sc, base, be=None):
+        if not self._on_device(sim, sc):
+            return super().temperature_into(sim, sc, base, be)
+        if self.dynamic:
+            self.dof_compute(sim)
+        self._check_dof()
+        sim.backend.deform_thermal_into(sim.state, self.bit, sc, base)
+        sim.backend.scalar_program(scale_slot, sc, base, self.tfactor)
+
+    def tensor_into(self, sim, sc, base, be=None):
+        if not self._on_device(sim, sc):
+            return super().tensor_into(sim, sc, base, be)
+        sim.backend.deform_thermal_into(sim.state, self.bit, sc, base + KE_TENSOR, tensor=True)

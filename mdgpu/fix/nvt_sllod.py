@@ -5,9 +5,10 @@ with remap v (LAMMPS's fix nvt/sllod; chain of 1 by default, not fix nvt's 3).
 The fix creates ``compute ID_temp GROUP temp/deform`` as LAMMPS does; the thermostat acts on
 the thermal velocity u = v - (h_rate lamda + h_ratelo): at each chain half step
 u <- u factor - dt/2 (h_rate h_inv) u (p-SLLOD: the correction from the lab velocity v),
-v = u + streaming velocity, in LAMMPS's operation order. The velocity update runs on the
-host state in float64 (the streaming velocity depends on positions); on a device backend
-NotSupportedError.
+v = u + streaming velocity, in LAMMPS's operation order. On host backends the update runs on
+the host state in float64; on cuda with temp/deform it runs on the device
+(``sllod_scale_v``: fix deform's box and rates as launch arguments, no copy per step); a
+device run with another biased compute is NotSupportedError.
 """
 from __future__ import annotations
 
@@ -97,8 +98,9 @@ class FixNVTSllod(FixNVT):
             raise MdgpuError("Using fix nvt/sllod with no fix deform defined")
         if deform.remap != "v":
             raise MdgpuError("Using fix nvt/sllod with inconsistent fix deform remap option")
-        if not self.sc.on_host and getattr(sim.backend, "name", "") == "cuda":
-            raise NotSupportedError("fix nvt/sllod is not supported by mdgpu on a device backend")
+        if getattr(sim.backend, "name", "") == "cuda" and comp is not None and not isinstance(comp, ComputeTempDeform):
+            raise NotSupportedError(f"fix nvt/sllod with compute {comp.style} is not supported by mdgpu on the "
+                                    "cuda backend")
         deform.prepare(sim)  # the rates this run's temperatures remove
         super().setup(sim)
 
@@ -109,6 +111,10 @@ class FixNVTSllod(FixNVT):
         factor = float(self.sc.values()[FACTOR])
         dthalf = 0.5 * sim.dt
         comp = self.temperature
+        if not self.sc.on_host:  # cuda, temp/deform (checked at set-up)
+            h2 = shape_product(box.h_rate, box.h_inv)
+            sim.backend.sllod_scale_v(st, self.bit, self.sc, FACTOR, dthalf, self.psllod, h2)
+            return
         sel = st.in_group(self.bit)
         x, v = st.x[sel], st.v[sel]
         if isinstance(comp, ComputeTempDeform):

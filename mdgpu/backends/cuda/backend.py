@@ -653,6 +653,31 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
         self.regrids += 1
 
+    # --- the streaming velocity of fix deform (compute temp/deform, fix nvt/sllod) ------------
+    def _stream_args(self, box):
+        """lo (device frame), h_inv, h_rate, h_ratelo of the host box (fix deform keeps it
+        current on the host) as float64 launch arguments (streaming.py)."""
+        hr = getattr(box, "h_rate", None)
+        hl = getattr(box, "h_ratelo", None)
+        hr = np.zeros(6) if hr is None else hr
+        hl = np.zeros(3) if hl is None else hl
+        return tuple(float(v) for v in (*self._rel(box.lo), *box.h_inv, *hr, *hl))
+
+    def deform_thermal_into(self, state, bit, sc, slot, tensor=False):
+        """sc[slot] = sum m |v - b|^2 over group ``bit`` (b the streaming velocity), or with
+        ``tensor`` sc[slot:slot+6] = sum m u_a u_b (xx yy zz xy xz yz); on the device."""
+        nb = min(REDUCE_BLOCKS, blocks(self.n))
+        self._launch(self.k.deform_thermal_partial, nb, int(bool(tensor)), self.x, self.v, self.types, self.mass,
+                     self.mask, int(bit), self.n, *self._stream_args(state.box), self.group_partials)
+        self._launch(self.k.group_final, 1, self.group_partials, 6 if tensor else 1, nb, 1.0, sc.data, int(slot))
+
+    def sllod_scale_v(self, state, bit, sc, slot, dthalf, psllod, h2):
+        """fix nvt/sllod's velocity update with factor sc[slot] (FixNVTSllod::nh_v_temp);
+        ``h2``: h_rate h_inv (h order), host float64."""
+        self._launch(self.k.sllod_scale, blocks(self.n), self.x, self.v, self.mask, int(bit), self.n, sc.data,
+                     int(slot), float(dthalf), int(bool(psllod)), *self._stream_args(state.box),
+                     *(float(v) for v in h2))
+
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))
 

@@ -1,0 +1,115 @@
+"""The streaming velocity of a deforming box on the device: compute temp/deform's thermal
+sums and fix nvt/sllod's velocity update (LAMMPS's compute temp/deform, FixNVTSllod::nh_v_temp).
+
+The bias of an atom is b = h_rate lamda + h_ratelo with lamda = h_inv (x - lo), in the host
+formula's order (compute/temp_deform.py streaming_velocity). The box and the rates are fix
+deform's host float64 values, passed as launch arguments (``geo``: lo (device frame) 3,
+h_inv 6, h_rate 6, h_ratelo 3), so nothing is copied per step.
+Layout: x, v (3, N) storage dtype; mask (N,) int32; ``partial`` (GROUP_ROWS, REDUCE_BLOCKS)
+float64; ``sc`` a fix's float64 scalars. Sums in float64 (block-stride slices, a shared tree:
+fixed order); per-atom updates in the storage dtype, the factor rounded to it.
+"""
+from numba import cuda, float64
+
+from .groups import GROUP_ROWS
+from .precision import BLOCK
+
+THERMAL_MVV, THERMAL_TENSOR = 0, 1  # what deform_thermal_partial sums: sum m |u|^2, or m u_a u_b
+_CACHE = {}
+
+
+def make_streaming_kernels(prec):
+    if prec.mode in _CACHE:
+        return _CACHE[prec.mode]
+    S = prec.store
+
+    @cuda.jit(device=True, inline=True)
+    def bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2):
+        d0 = float64(x[0, i]) - a0
+        d1 = float64(x[1, i]) - a1
+        d2 = float64(x[2, i]) - a2
+        l0 = j0 * d0 + j5 * d1 + j4 * d2
+        l1 = j1 * d1 + j3 * d2
+        l2 = j2 * d2
+        return (r0 * l0 + r5 * l1 + r4 * l2 + q0, r1 * l1 + r3 * l2 + q1, r2 * l2 + q2)
+
+    def deform_thermal_partial(what, x, v, types, mass, mask, bit, n, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+                               r0, r1, r2, r3, r4, r5, q0, q1, q2, partial):
+        """Block sums of the thermal velocity u = v - b of group ``bit``: sum m |u|^2 (what 0,
+        one row) or the tensor sum m u_a u_b, xx yy zz xy xz yz (what 1, six rows)."""
+        sh = cuda.shared.array((GROUP_ROWS, BLOCK), float64)
+        acc = cuda.local.array(GROUP_ROWS, float64)
+        t = cuda.threadIdx.x
+        for r in range(GROUP_ROWS):
+            acc[r] = 0.0
+        for i in range(cuda.blockIdx.x * BLOCK + t, n, cuda.gridDim.x * BLOCK):
+            if (mask[i] & bit) == 0:
+                continue
+            b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+            m = float64(mass[types[i]])
+            u0 = float64(v[0, i]) - b0
+            u1 = float64(v[1, i]) - b1
+            u2 = float64(v[2, i]) - b2
+            if what == 0:
+                acc[0] += (u0 * u0 + u1 * u1 + u2 * u2) * m
+            else:
+                acc[0] += m * u0 * u0
+                acc[1] += m * u1 * u1
+                acc[2] += m * u2 * u2
+                acc[3] += m * u0 * u1
+                acc[4] += m * u0 * u2
+                acc[5] += m * u1 * u2
+        rows = 1 if what == 0 else 6
+        for r in range(rows):
+            sh[r, t] = acc[r]
+        h = BLOCK // 2
+        while h > 0:
+            cuda.syncthreads()
+            if t < h:
+                for r in range(rows):
+                    sh[r, t] += sh[r, t + h]
+            h //= 2
+        if t == 0:
+            for r in range(rows):
+                partial[r, cuda.blockIdx.x] = sh[r, 0]
+
+    def sllod_scale(x, v, mask, bit, n, sc, slot, dthalf, psllod, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+                    r0, r1, r2, r3, r4, r5, q0, q1, q2, k0, k1, k2, k3, k4, k5):
+        """FixNVTSllod::nh_v_temp: w = v - b; w = w factor - dthalf (h_rate h_inv) u with
+        u = v (psllod) or w; v = w + b. k: the shape product h_rate h_inv (h order)."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        factor = sc[slot]
+        b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+        v0 = float64(v[0, i])
+        v1 = float64(v[1, i])
+        v2 = float64(v[2, i])
+        w0 = v0 - b0
+        w1 = v1 - b1
+        w2 = v2 - b2
+        if psllod != 0:
+            u0, u1, u2 = v0, v1, v2
+        else:
+            u0, u1, u2 = w0, w1, w2
+        e0 = k0 * u0 + k5 * u1 + k4 * u2
+        e1 = k1 * u1 + k3 * u2
+        e2 = k2 * u2
+        w0 = w0 * factor - dthalf * e0
+        w1 = w1 * factor - dthalf * e1
+        w2 = w2 * factor - dthalf * e2
+        v[0, i] = S(w0 + b0)
+        v[1, i] = S(w1 + b1)
+        v[2, i] = S(w2 + b2)
+
+    _CACHE[prec.mode] = {"deform_thermal_partial": deform_thermal_partial, "sllod_scale": sllod_scale}
+    return _CACHE[prec.mode]
+
+
+def signatures(S1, S2, I1, i64):
+    from numba import types
+    f64 = types.float64
+    F1, F2 = types.Array(f64, 1, "C"), types.Array(f64, 2, "C")
+    geo = (f64,) * 18
+    return {"deform_thermal_partial": [(i64, S2, S2, I1, S1, I1, i64, i64, *geo, F2)],
+            "sllod_scale": [(S2, S2, I1, i64, i64, F1, i64, f64, i64, *geo, *(f64,) * 6)]}
