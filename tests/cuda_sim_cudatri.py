@@ -45,6 +45,14 @@ fix 2 all deform 1 xy erate 0.5 yz erate -0.3 remap v
 thermo_style custom step temp c_1_temp pe etotal press pxy lx xy yz
 run 10
 """,
+    # the barostat's six box degrees of freedom, then xy xz yz alone with an iso-like z
+    "npt_tri": PRISM + """
+fix 1 all npt temp 1.5 1.5 0.1 tri 1.0 2.0 0.5 flip no
+run 5
+unfix 1
+fix 1 all nph x 1.0 1.0 0.5 xy 0.0 0.2 0.5 xz 0.1 0.1 0.5 yz 0.0 0.0 0.5 flip no
+run 5
+""",
 }
 
 

@@ -15,9 +15,9 @@ read by the scale kernels from the array.
 The temperature and pressure are those of the computes LAMMPS's fix creates (``ID_temp all
 temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
 includes the pair tail correction. Refusals are LAMMPS's. Not modelled: the box flip
-(``flip yes``, LAMMPS's default, is refused once a tilt passes the flip threshold) and npt on
-a triclinic box on the cuda backend (refused); the triclinic remap runs on the host backends
-(Backend.box_remap, group_shear_v).
+(``flip yes``, LAMMPS's default, is refused once a tilt passes the flip threshold). The
+triclinic remap is Backend.box_remap and group_shear_v on every backend (on cuda on the
+device; the per-step tilt checks, which read the scalars, run on host backends only).
 """
 from __future__ import annotations
 
@@ -829,7 +829,8 @@ class FixNH(Fix):
         if self.tri:
             be.scalar_program(nh_remap_tri, self.sc)
             be.box_remap(sim.state, self.dilate_bit, self.sc, BOXLO)
-            self._check_tilt(sim)
+            if self.sc.on_host:  # on cuda the scalars and the box stay on the device
+                self._check_tilt(sim)
             return
         be.scalar_program(nh_remap_factors, self.sc)
         be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"][:3]))

@@ -258,6 +258,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.box_hold = cuda.to_device(np.concatenate([self._rel(box.lo), self._rel(box.hi)]).astype(S))
         self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
         if self.triclinic:
+            self.tri_old = cuda.to_device(np.zeros(9))
             self.corners_hold = cuda.to_device(box_change_host.corners(box).reshape(-1) - np.tile(self.origin, 8))
 
     @staticmethod
@@ -627,10 +628,35 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._regrid_tri(box)
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
 
-    def _tri_grid_fits(self, box) -> bool:
+    def box_remap(self, state, bit, sc, slot):
+        """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,
+        xy) = sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates; the image
+        shifts follow h. Cells that no longer reach the cutoff raise REGRID (sync_to_host)."""
+        g = self.grid
+        if self._shifted:  # the new bounds into the device frame, and back after
+            self._shift_sc(sc, slot, -1.0)
+            self._shift_sc(sc, slot + 3, -1.0)
+        cover = [float(g.size[d] * g.reach[d]) if g.periodic[d] else 0.0 for d in range(3)]
+        cut = float(self.cutneigh_max * GRID_SAFETY)
+        self._launch(self.k.box_remap_tri, 1, self.ctl, self.lo, self.hi, self.L, self.h, self.hinv,
+                     self.tri_old, sc.data, int(slot), *cover, cut, cut, cut)
+        if bit:
+            self._launch(self.k.remap_atoms_tri_dev, blocks(self.n), self.x, self.mask, int(bit), self.n,
+                         self.tri_old, self.lo, self.h)
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        if self._shifted:
+            self._shift_sc(sc, slot, 1.0)
+            self._shift_sc(sc, slot + 3, 1.0)
+
+    def group_shear_v(self, state, bit, sc, slot, dthalf):
+        self._launch(self.k.group_shear, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot),
+                     float(dthalf))
+
+    def _tri_grid_fits(self, box, margin=1.0) -> bool:
         """The lamda cells still reach the list cutoff in every periodic dimension."""
         g = self.grid
-        need = np.asarray(box.lamda_cutoff(self.cutneigh_max), dtype=np.float64) * GRID_SAFETY
+        need = np.asarray(box.lamda_cutoff(self.cutneigh_max * margin), dtype=np.float64) * GRID_SAFETY
         reach = g.size * g.reach
         return not any(p and need[d] > reach[d] for d, p in enumerate(g.periodic))
 
@@ -734,6 +760,13 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.shrink or self.box_change:
             state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
+        if self.box_change and self.triclinic:  # a barostat's tilts live on the device
+            h = self.h.copy_to_host().astype(np.float64)
+            state.box.yz, state.box.xz, state.box.xy = float(h[3]), float(h[4]), float(h[5])
+            # half the headroom used up: a new grid (and a full rebuild) now, on the host
+            if self._built and not self._tri_grid_fits(state.box, 1.0 + 0.5 * (GROW - 1.0)):
+                self._regrid_tri(state.box)
+                self._enqueue_build(C.ALWAYS, NEVER)
         if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
         state.x = self._abs(np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64))

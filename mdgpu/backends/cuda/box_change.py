@@ -207,7 +207,37 @@ def make_tri_kernels(prec):
         if r > delta * delta:
             ctl[C.MOVED] = 1
 
-    _TRI[prec.mode] = {"remap_atoms_tri": remap_atoms_tri, "box_moved_tri": box_moved_tri}
+    def remap_atoms_tri_dev(x, mask, bit, n, old, lo, h):
+        """remap_atoms_tri with the boxes on the device: ``old`` (9,) float64 the old lo and
+        h_inv (box_remap_tri leaves them), lo and h the new box (a barostat's remap)."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        d0 = x[0, i] - S(old[0])
+        d1 = x[1, i] - S(old[1])
+        d2 = x[2, i] - S(old[2])
+        l0 = S(old[3]) * d0 + S(old[8]) * d1 + S(old[7]) * d2
+        l1 = S(old[4]) * d1 + S(old[6]) * d2
+        l2 = S(old[5]) * d2
+        x[0, i] = h[0] * l0 + h[5] * l1 + h[4] * l2 + lo[0]
+        x[1, i] = h[1] * l1 + h[3] * l2 + lo[1]
+        x[2, i] = h[2] * l2 + lo[2]
+
+    def group_shear(v, mask, bit, n, sc, slot, dthalf):
+        """nh_v_press's off-diagonal step (Backend.group_shear_v): omega_dot = sc[slot:slot+6]
+        (Voigt order); vx -= dthalf (vy od_xy + vz od_xz), then vy -= dthalf vz od_yz."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        vx = v[0, i]
+        vy = v[1, i]
+        vz = v[2, i]
+        m = S(-dthalf)
+        v[0, i] = vx + m * (vy * S(sc[slot + 5]) + vz * S(sc[slot + 4]))
+        v[1, i] = vy + m * vz * S(sc[slot + 3])
+
+    _TRI[prec.mode] = {"remap_atoms_tri": remap_atoms_tri, "box_moved_tri": box_moved_tri,
+                       "remap_atoms_tri_dev": remap_atoms_tri_dev, "group_shear": group_shear}
     return _TRI[prec.mode]
 
 
@@ -235,3 +265,51 @@ def save_corners(ctl, gate, lo, h, hold):
         hold[3 * k] = float(h[0]) * a + float(h[5]) * b + float(h[4]) * c + float(lo[0])
         hold[3 * k + 1] = float(h[1]) * b + float(h[3]) * c + float(lo[1])
         hold[3 * k + 2] = float(h[2]) * c + float(lo[2])
+
+
+def box_remap_tri(ctl, lo, hi, L, h, hinv, old, sc, slot, n0, n1, n2, c0, c1, c2):
+    """Backend.box_remap on the device: the box becomes lo, hi, (yz, xz, xy) = sc[slot:slot+9]
+    (a barostat's scalars); ``old`` keeps the old lo and h_inv for the atoms' lamda round
+    trip; h_inv as Box.h_inv forms it. REGRID is raised when the lamda width the cell stencil
+    covers (n0..n2: cell size times reach, 0 where not periodic; grid.py) is less than the
+    cutoff's lamda reach (Box.lamda_cutoff of c0..c2, distance), as box_new does for an
+    orthogonal box."""
+    if cuda.grid(1) != 0:
+        return
+    for d in range(3):
+        old[d] = float(lo[d])
+    for k in range(6):
+        old[3 + k] = float(hinv[k])
+    for d in range(3):
+        lo[d] = sc[slot + d]
+        hi[d] = sc[slot + 3 + d]
+        L[d] = hi[d] - lo[d]
+        h[d] = L[d]
+    h[3] = sc[slot + 6]
+    h[4] = sc[slot + 7]
+    h[5] = sc[slot + 8]
+    g0 = float(h[0])
+    g1 = float(h[1])
+    g2 = float(h[2])
+    g3 = float(h[3])
+    g4 = float(h[4])
+    g5 = float(h[5])
+    hinv[0] = 1.0 / g0
+    hinv[1] = 1.0 / g1
+    hinv[2] = 1.0 / g2
+    hinv[3] = -g3 / (g1 * g2)
+    hinv[4] = (g3 * g5 - g1 * g4) / (g0 * g1 * g2)
+    hinv[5] = -g5 / (g0 * g1)
+    # the lamda reach of the cutoff (Box.lamda_cutoff) against the cells' reach
+    i0 = 1.0 / g0
+    i1 = 1.0 / g1
+    i2 = 1.0 / g2
+    i3 = -g3 / (g1 * g2)
+    i4 = (g3 * g5 - g1 * g4) / (g0 * g1 * g2)
+    i5 = -g5 / (g0 * g1)
+    if n0 > 0.0 and math.sqrt(i0 * i0 + i5 * i5 + i4 * i4) * c0 > n0:
+        ctl[REGRID] = 1
+    if n1 > 0.0 and math.sqrt(i1 * i1 + i3 * i3) * c1 > n1:
+        ctl[REGRID] = 1
+    if n2 > 0.0 and abs(i2) * c2 > n2:
+        ctl[REGRID] = 1
