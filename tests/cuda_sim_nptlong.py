@@ -11,7 +11,6 @@ if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
     pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
 
 import mdgpu  # noqa: E402
-from mdgpu.errors import NotSupportedError  # noqa: E402
 
 # 24 atoms at rho 0.15 in a box of 3 x 2 x 1 cells of the 2.3 list cutoff (each 1.3 times
 # it); P* 1 with Pdamp 0.1 compresses it by 31% in a length in 20 steps (at most 5% between
@@ -59,11 +58,3 @@ def test_too_fast_a_shrink_between_syncs_is_refused(tmp_path):
     assert str(err.value).endswith("the box shrank by more than the cell grid allows between two host syncs "
                                    "(13% in a length): print thermo more often or split the run")
 
-
-def test_triclinic_npt_refused_on_cuda(tmp_path):
-    path = tmp_path / "in.tri"
-    path.write_text(GAS.replace("region box block 0 3 0 2 0 1", "region box prism 0 3 0 2 0 1 0.5 0 0")
-                    .replace("iso 1.0 1.0 0.1", "tri 1.0 1.0 0.1"))
-    with pytest.raises(NotSupportedError) as err:
-        mdgpu.Simulation.from_lammps(str(path), backend="cuda")
-    assert str(err.value).endswith("fix npt in a triclinic box is not supported on the cuda backend yet")

@@ -310,7 +310,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         box = self._box
         bit = int(getattr(box, "vremap_bit", 0) or 0) if box.changing else 0
         rate = getattr(box, "h_rate", None) if bit else None
-        rate = [0.0] * 6 if rate is None else [float(r) for r in rate]
+        S = self.prec.store
+        rate = [S(0.0)] * 6 if rate is None else [S(r) for r in rate]
         return (self.v, self.mask, bit, *rate)
 
     def _enqueue_box_moved(self, half_skin):

@@ -10,7 +10,7 @@ Layout: x (3, N) storage dtype, image (3, N) int32, cell_of (N,) int32, flat cel
 
 fix deform remap v: an atom of group ``vbit`` (0: none) whose image changes takes the box's
 streaming rate with it, v -= (image change) h_rate as State.wrap orders it (x, then y, then
-z crossings); r0..r5 are LAMMPS's h_rate (float64 launch arguments, the host box's).
+z crossings); r0..r5 are LAMMPS's h_rate (the host box's, as storage-dtype launch arguments).
 """
 import math
 

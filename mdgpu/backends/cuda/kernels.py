@@ -36,7 +36,7 @@ def _signatures(prec):
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     geom = L1  # records.py: sizes and the cell grid
     f64, F1 = types.float64, arr(types.float64)
-    vremap = (S2, I1, i64, *(f64,) * 6)  # v, mask, fix deform remap v's group bit, h_rate
+    vremap = (S2, I1, i64, *(S,) * 6)  # v, mask, fix deform remap v's group bit, h_rate (storage dtype)
     pair_list = (I1, S2, I1, geom, I2, I1, S2, *tables, *cells, A2, A2)
     pair_cells = (I1, S2, I1, geom, S2, *tables, *cells, A2, A2)
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64),
