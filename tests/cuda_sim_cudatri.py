@@ -1,7 +1,7 @@
 """cuda backend under the CUDA simulator against the cpu backend for the box-changing dynamics
 of a tilted box (collected by test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1): fix deform
 of a prism (tilt and length styles, remap x and v), fix nvt/sllod with its temp/deform, npt
-with tri / xy xz yz couplings. Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
+with tri / xy xz yz couplings, fix momentum angular in a tilted box. Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
 other simulator cases (cuda_sim_deform.py, cuda_sim_triclinic.py)."""
 import os
 
@@ -30,10 +30,13 @@ thermo 5
 """
 
 CASES = {
-    # tilts by erate, vel and final, a length by trate; remap x, then a run with remap none
+    # tilts by erate, vel and final, a length by trate (remap x); fix momentum's rotation
+    # removal through the tilted images
     "deform_tilt": PRISM + """
+velocity all set NULL -4.0 NULL sum yes
 fix 1 all nve
 fix 2 all deform 1 xy erate 0.05 xz vel 0.04 yz final 0.6 x trate 0.01 units box
+fix 3 all momentum 2 angular
 run 10
 """,
     # remap v: crossings take the streaming velocity; nvt/sllod thermostats the thermal part
@@ -74,5 +77,5 @@ def test_cuda_equals_cpu(tmp_path, name):
                                   cpu.state.image[np.argsort(cpu.state.ids)])
     xy = cpu.thermo[{k.lower(): k for k in cpu.thermo}["xy"]]
     assert xy[-1] != xy[0]  # the box's shape changed
-    if name == "sllod":
-        assert (cpu.state.image[:, 1] != 0).any()  # atoms crossed y with remap v
+    if name != "npt_tri":
+        assert (cpu.state.image[:, 1] != 0).any()  # atoms crossed the tilted y faces

@@ -536,10 +536,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())
 
     def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
-        if self.triclinic and quantity in ("mx", "angmom", "inertia"):
-            raise NotSupportedError(f"group sums of unwrapped positions ({quantity}) in a triclinic box are not "
-                                    "supported on the cuda backend yet")
         q, width = QUANTITY[quantity]
+        unwrapped = quantity in ("mx", "angmom", "inertia")
         nb = min(REDUCE_BLOCKS, blocks(self.n))
         vec = self.f if quantity == "f" else self.v
         # single: positions are relative to the origin; a centre moves into that frame for the
@@ -547,8 +545,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         about = self._shifted and center >= 0 and quantity in ("angmom", "inertia")
         if about:
             self._shift_sc(sc, center, -1.0)
-        self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
-                     self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
+        if self.triclinic and unwrapped:  # the unmap through h (tri_groups.py)
+            self._launch(self.k.group_partial_tri, nb, q, width, self.x, vec, self.image, self.h, self.types,
+                         self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
+        else:
+            self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
+                         self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
         self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
         if about:
             self._shift_sc(sc, center, 1.0)
@@ -721,12 +723,14 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      int(bool(hi)), self.prec.store(coord - self.origin[dim]))
 
     def group_remove_rotation(self, state, bit, sc, slot):
-        if self.triclinic:
-            raise NotSupportedError("removing rotation in a triclinic box is not supported on the cuda backend yet")
         if self._shifted:
             self._shift_sc(sc, slot + 3, -1.0)
-        self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
-                     int(bit), self.n, sc.data, int(slot))
+        if self.triclinic:
+            self._launch(self.k.remove_rotation_tri, blocks(self.n), self.x, self.v, self.image, self.h, self.mask,
+                         int(bit), self.n, sc.data, int(slot))
+        else:
+            self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L,
+                         self.mask, int(bit), self.n, sc.data, int(slot))
         if self._shifted:
             self._shift_sc(sc, slot + 3, 1.0)
 

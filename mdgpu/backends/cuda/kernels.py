@@ -13,7 +13,7 @@ from numba import cuda, from_dtype, types
 
 from . import box_change, box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
-from . import indent, region_wall, streaming
+from . import indent, region_wall, streaming, tri_groups
 
 i32, i64 = types.int32, types.int64
 
@@ -42,7 +42,7 @@ def _signatures(prec):
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64),
              **indent.indent_signatures(S, S1, S2, I1, I2, L1, i64),
              **region_wall.region_wall_signatures(S, S1, S2, I1, I2, L1, i64),
-             **streaming.signatures(S1, S2, I1, i64)}
+             **streaming.signatures(S1, S2, I1, i64), **tri_groups.signatures(S1, S2, I1, I2, i64)}
     return {
         **group,
         "fill_int": [(*ctl, I1, i64, i64)],
@@ -137,6 +137,7 @@ def pyfuncs(prec, pair=None) -> dict:
     f.update(box_extent.make_box_kernels(prec))
     f.update(box_change.make_tri_kernels(prec))
     f.update(streaming.make_streaming_kernels(prec))
+    f.update(tri_groups.make_tri_group_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
     f.update(groups.make_group_kernels(prec))
     f.update(groups.make_fix14_kernels(prec))
