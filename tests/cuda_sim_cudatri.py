@@ -1,7 +1,8 @@
 """cuda backend under the CUDA simulator against the cpu backend for the box-changing dynamics
 of a tilted box (collected by test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1): fix deform
 of a prism (tilt and length styles, remap x and v), fix nvt/sllod with its temp/deform, npt
-with tri / xy xz yz couplings, fix momentum angular in a tilted box. Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
+with tri / xy xz yz couplings, fix momentum angular in a tilted box; and an npt box that
+shrinks below its cell grid between two host syncs (the stencil widens on the device). Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
 other simulator cases (cuda_sim_deform.py, cuda_sim_triclinic.py)."""
 import os
 
@@ -56,6 +57,25 @@ unfix 1
 fix 1 all nph x 1.0 1.0 0.5 xy 0.0 0.2 0.5 xz 0.1 0.1 0.5 yz 0.0 0.0 0.5 flip no
 run 5
 """,
+    # a dilute gas compressed by 45% in a length with no host sync in between: its 2 cells a
+    # side fall below the list cutoff, and the device widens the stencil at each build
+    "npt_shrink": """
+units lj
+lattice fcc 0.15
+region box block 0 2 0 2 0 2
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 2.0 4928 loop geom
+pair_style lj/cut 2.0
+pair_coeff 1 1 1.0 1.0 2.0
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all npt temp 2.0 2.0 0.1 iso 5.0 5.0 0.05
+thermo_style custom step temp pe press vol lx xy ecouple econserve
+thermo 10
+run 10
+""",
 }
 
 
@@ -75,6 +95,11 @@ def test_cuda_equals_cpu(tmp_path, name):
     np.testing.assert_allclose(gpu.velocities, cpu.velocities, rtol=0, atol=1e-10)
     np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
                                   cpu.state.image[np.argsort(cpu.state.ids)])
+    if name == "npt_shrink":
+        # the set-up grid's 2 cells a side are narrower than the 2.3 list cutoff by the only
+        # later sync (step 10): the builds in between had to widen the stencil
+        assert (cpu.box.lengths / 2 < 2.3).all()
+        return
     xy = cpu.thermo[{k.lower(): k for k in cpu.thermo}["xy"]]
     assert xy[-1] != xy[0]  # the box's shape changed
     if name != "npt_tri":

@@ -41,14 +41,16 @@ from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
 from .precision import BLOCK, PRECISION, blocks
+from . import records as R
 from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
-# A barostat's box: cells are made this much longer than the list cutoff, so the box may
-# shrink by up to 1 - 1/GROW between two host syncs (checked on the device, box_change.REGRID);
-# at a sync where half of that headroom is used up, or the box grew enough for another cell,
-# the host re-grids (``_regrid``).
+# A barostat's box: cells are made this much longer than the list cutoff; a box that shrinks
+# further between two host syncs gets a wider cell stencil on the device at its next build
+# (box_change.stencil_reach; REGRID only when the image codes cannot hold that stencil); at a
+# sync where half of the headroom is used up, or the box grew enough for another cell, the
+# host re-grids (``_regrid``).
 GROW = 1.15
 # auto: prepared launches (and graph segments) where the driver API is usable (a GPU; never
 # the simulator), else numba. The default stays numba until device_check has passed on a GPU
@@ -328,9 +330,18 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.force_path != "list":
             return
         c = self.cells
+        geom = self._geom_record()
+        self._enqueue_reach(gate, geom)
         self._launch(self.k.build_full_list, blocks(self.n), self.ctl, gate, self.x, self.types, self.cell_of,
-                     self._geom_record(), c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr,
-                     self.count)
+                     geom, c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr, self.count)
+
+    def _enqueue_reach(self, gate, geom):
+        """A changing box: the stencil reach in the device's geometry record follows the box
+        (box_change.stencil_reach), after any upload of the host's record."""
+        if self.box_change:
+            self._launch(self.k.stencil_reach, 1, self.ctl, gate, geom, self.size,
+                         self.hinv if self.triclinic else self.size, int(self.triclinic),
+                         float(self.cutneigh_max * GRID_SAFETY))
 
     def _read_control(self):
         return self.ctl.copy_to_host()
@@ -487,6 +498,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                          *self.coef, *cells, self.f, self.evatom)
         else:
             kern = k.pair_cells_ev if ev else k.pair_cells
+            self._enqueue_reach(C.ALWAYS, geom)
             self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.shifts, *self.coef, *cells,
                          self.f, self.evatom)
         if not ev:
@@ -634,15 +646,13 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     def box_remap(self, state, bit, sc, slot):
         """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,
         xy) = sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates; the image
-        shifts follow h. Cells that no longer reach the cutoff raise REGRID (sync_to_host)."""
+        shifts follow h; the stencil widens at the next build if the cells narrowed (stencil_reach)."""
         g = self.grid
         if self._shifted:  # the new bounds into the device frame, and back after
             self._shift_sc(sc, slot, -1.0)
             self._shift_sc(sc, slot + 3, -1.0)
-        cover = [float(g.size[d] * g.reach[d]) if g.periodic[d] else 0.0 for d in range(3)]
-        cut = float(self.cutneigh_max * GRID_SAFETY)
-        self._launch(self.k.box_remap_tri, 1, self.ctl, self.lo, self.hi, self.L, self.h, self.hinv,
-                     self.tri_old, sc.data, int(slot), *cover, cut, cut, cut)
+        self._launch(self.k.box_remap_tri, 1, self.lo, self.hi, self.L, self.h, self.hinv, self.tri_old, sc.data,
+                     int(slot))
         if bit:
             self._launch(self.k.remap_atoms_tri_dev, blocks(self.n), self.x, self.mask, int(bit), self.n,
                          self.tri_old, self.lo, self.h)
@@ -762,6 +772,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             if int(self._read_control()[REGRID]):
                 raise MdgpuError("the box shrank by more than the cell grid allows between two host syncs "
                                  "(13% in a length): print thermo more often or split the run")
+            if self._built:  # the host's grid mirror takes the stencil the device widened
+                reach = self.geom.data.copy_to_host()[R.RX:R.RZ + 1]
+                self.grid.reach = np.array(reach, dtype=np.int64)
         if self.shrink or self.box_change:
             state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))

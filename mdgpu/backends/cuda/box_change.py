@@ -11,8 +11,9 @@ import math
 from numba import cuda
 
 from . import control as C
+from . import records as R
 
-REGRID = 11  # control slot: the box shrank below the current cell grid since the last host sync (sticky)
+REGRID = 11  # control slot (sticky): a build found the box too small for the grid's image codes
 
 
 def box_new(ctl, lo, hi, L, size, old, sc, slot, dx, dy, dz, cut):
@@ -33,8 +34,6 @@ def box_new(ctl, lo, hi, L, size, old, sc, slot, dx, dy, dz, cut):
         hi[d] = hi_d
         L[d] = hi_d - lo_d
         size[d] = (hi_d - lo_d) / old[6 + d]
-        if flag != 0 and size[d] < cut and old[6 + d] > 1.5:
-            ctl[REGRID] = 1
         sc[slot + 6 + d] = lo_d
         sc[slot + 9 + d] = hi_d
 
@@ -113,8 +112,6 @@ def box_assign(ctl, lo, hi, L, size, old, lo0, lo1, lo2, hi0, hi1, hi2, cut):
         hi[d] = hi_d
         L[d] = hi_d - lo_d
         size[d] = (hi_d - lo_d) / old[6 + d]
-        if size[d] < cut and old[6 + d] > 1.5:
-            ctl[REGRID] = 1
 
 
 # --- triclinic boxes (fix deform with tilts; see Backend.box_set) -----------------------------
@@ -267,13 +264,10 @@ def save_corners(ctl, gate, lo, h, hold):
         hold[3 * k + 2] = float(h[2]) * c + float(lo[2])
 
 
-def box_remap_tri(ctl, lo, hi, L, h, hinv, old, sc, slot, n0, n1, n2, c0, c1, c2):
+def box_remap_tri(lo, hi, L, h, hinv, old, sc, slot):
     """Backend.box_remap on the device: the box becomes lo, hi, (yz, xz, xy) = sc[slot:slot+9]
     (a barostat's scalars); ``old`` keeps the old lo and h_inv for the atoms' lamda round
-    trip; h_inv as Box.h_inv forms it. REGRID is raised when the lamda width the cell stencil
-    covers (n0..n2: cell size times reach, 0 where not periodic; grid.py) is less than the
-    cutoff's lamda reach (Box.lamda_cutoff of c0..c2, distance), as box_new does for an
-    orthogonal box."""
+    trip; h_inv as Box.h_inv forms it. The stencil follows at the next build (stencil_reach)."""
     if cuda.grid(1) != 0:
         return
     for d in range(3):
@@ -300,16 +294,43 @@ def box_remap_tri(ctl, lo, hi, L, h, hinv, old, sc, slot, n0, n1, n2, c0, c1, c2
     hinv[3] = -g3 / (g1 * g2)
     hinv[4] = (g3 * g5 - g1 * g4) / (g0 * g1 * g2)
     hinv[5] = -g5 / (g0 * g1)
-    # the lamda reach of the cutoff (Box.lamda_cutoff) against the cells' reach
-    i0 = 1.0 / g0
-    i1 = 1.0 / g1
-    i2 = 1.0 / g2
-    i3 = -g3 / (g1 * g2)
-    i4 = (g3 * g5 - g1 * g4) / (g0 * g1 * g2)
-    i5 = -g5 / (g0 * g1)
-    if n0 > 0.0 and math.sqrt(i0 * i0 + i5 * i5 + i4 * i4) * c0 > n0:
-        ctl[REGRID] = 1
-    if n1 > 0.0 and math.sqrt(i1 * i1 + i3 * i3) * c1 > n1:
-        ctl[REGRID] = 1
-    if n2 > 0.0 and abs(i2) * c2 > n2:
-        ctl[REGRID] = 1
+
+
+def stencil_reach(ctl, gate, geom, size, hinv, tri, cut):
+    """At a build of a changing box, the cell stencil's reach per periodic dimension from the
+    box as it is now (geometry record slots RX RY RZ; the cells and their count stay): a box
+    that shrank between host syncs gets a wider stencil instead of a new grid. ``cut``: the
+    list cutoff times grid.SAFETY; ``size`` the cell sizes (orthogonal; box_new keeps them),
+    ``hinv`` the box's h_inv (triclinic: cells of 1 / nc in lamda, the cutoff's lamda reach
+    as Box.lamda_cutoff). REGRID when a reach needs more image shifts than the codes hold."""
+    if ctl[gate] == 0 or cuda.grid(1) != 0:
+        return
+    smax = geom[R.SMAX]
+    for d in range(3):
+        if geom[R.PX + d] == 0:
+            continue
+        n = geom[R.NCX + d]
+        if tri != 0:
+            i0 = float(hinv[0])
+            i1 = float(hinv[1])
+            i2 = float(hinv[2])
+            i3 = float(hinv[3])
+            i4 = float(hinv[4])
+            i5 = float(hinv[5])
+            if d == 0:
+                w = math.sqrt(i0 * i0 + i5 * i5 + i4 * i4)
+            elif d == 1:
+                w = math.sqrt(i1 * i1 + i3 * i3)
+            else:
+                w = abs(i2)
+            r = int(math.ceil(cut * w * float(n)))
+        else:
+            r = int(math.ceil(cut / float(size[d])))
+        if r < 1:
+            r = 1
+        lo_s = -((-r) // n)
+        hi_s = (n - 1 + r) // n
+        if lo_s > smax or hi_s > smax:
+            ctl[REGRID] = 1
+            continue
+        geom[R.RX + d] = r

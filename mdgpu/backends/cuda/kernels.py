@@ -88,7 +88,8 @@ def _signatures(prec):
         "save_corners": [(*ctl, S1, S1, F1)],
         "remap_atoms_tri_dev": [(S2, I1, i64, i64, F1, S1, S1)],
         "group_shear": [(S2, I1, i64, i64, F1, i64, f64)],
-        "box_remap_tri": [(I1, S1, S1, S1, S1, S1, F1, F1, i64, *(f64,) * 6)],
+        "box_remap_tri": [(S1, S1, S1, S1, S1, F1, F1, i64)],
+        "stencil_reach": [(*ctl, L1, S1, S1, i64, f64)],
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
         "virial_copy": [(A2, arr(types.float64), i64)],
@@ -131,6 +132,7 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
         "box_assign_tri": box_change.box_assign_tri, "update_shifts_tri": box_change.update_shifts_tri,
         "save_corners": box_change.save_corners, "box_remap_tri": box_change.box_remap_tri,
+        "stencil_reach": box_change.stencil_reach,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
