@@ -1,7 +1,7 @@
 """cuda backend under the CUDA simulator (run by test_cuda_simulator.py): a barostat that
 shrinks a dilute box by a third, far past the 13% the cell grid made at set-up allows, is
 re-gridded by the host at its syncs (thermo steps) and matches the cpu backend; a shrink
-past the cutoff between two syncs is refused; npt on a triclinic box is refused on cuda."""
+between two syncs past what the grid's image codes hold (its one cell along z) is refused."""
 import os
 
 import numpy as np
@@ -49,12 +49,12 @@ def test_shrinking_box_regrids_and_matches_cpu(tmp_path):
 
 
 def test_too_fast_a_shrink_between_syncs_is_refused(tmp_path):
-    """The re-grid happens at host syncs only (no per-step read-back): with no thermo step in
-    between, the same compression passes the cutoff on the device and the run stops."""
+    """The re-grid happens at host syncs only (no per-step read-back); between them the device
+    widens the stencil, but z's single cell would need a second image shift: the run stops."""
     path = tmp_path / "in.gas"
     path.write_text(GAS.replace("thermo 2", "thermo 20"))
     with pytest.raises(mdgpu.MdgpuError) as err:
         mdgpu.Simulation.from_lammps(str(path), backend="cuda")
-    assert str(err.value).endswith("the box shrank by more than the cell grid allows between two host syncs "
-                                   "(13% in a length): print thermo more often or split the run")
+    assert str(err.value).endswith("the box shrank by more than the cell grid's image shifts allow between two "
+                                   "host syncs: print thermo more often or split the run")
 

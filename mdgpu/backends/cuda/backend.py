@@ -770,8 +770,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._enqueue_build(C.ALWAYS, NEVER)
         if self.box_change:
             if int(self._read_control()[REGRID]):
-                raise MdgpuError("the box shrank by more than the cell grid allows between two host syncs "
-                                 "(13% in a length): print thermo more often or split the run")
+                raise MdgpuError("the box shrank by more than the cell grid's image shifts allow between two host "
+                                 "syncs: print thermo more often or split the run")
             if self._built:  # the host's grid mirror takes the stencil the device widened
                 reach = self.geom.data.copy_to_host()[R.RX:R.RZ + 1]
                 self.grid.reach = np.array(reach, dtype=np.int64)
