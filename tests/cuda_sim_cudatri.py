@@ -57,6 +57,25 @@ unfix 1
 fix 1 all nph x 1.0 1.0 0.5 xy 0.0 0.2 0.5 xz 0.1 0.1 0.5 yz 0.0 0.0 0.5 flip no
 run 5
 """,
+    # flip no past one box length: the lamda cells (2 along x) stop reaching the cutoff and
+    # the host, which knows the box, makes a new grid at the box change
+    "deform_regrid": """
+units lj
+lattice fcc 0.2
+region box prism 0 2 0 2 0 2 0 0 0
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.0 87287 loop geom
+pair_style lj/cut 1.5
+pair_coeff 1 1 1.0 1.0 1.5
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve
+fix 2 all deform 1 xy final 8.0 flip no units box
+thermo_style custom step temp pe press pxy xy
+thermo 6
+run 6
+""",
     # a dilute gas compressed by 45% in a length with no host sync in between: its 2 cells a
     # side fall below the list cutoff, and the device widens the stencil at each build
     "npt_shrink": """
@@ -91,10 +110,17 @@ def test_cuda_equals_cpu(tmp_path, name):
     assert set(gpu.thermo) == set(cpu.thermo)
     for key in cpu.thermo:
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
-    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
     np.testing.assert_allclose(gpu.velocities, cpu.velocities, rtol=0, atol=1e-10)
-    np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
-                                  cpu.state.image[np.argsort(cpu.state.ids)])
+    if name == "deform_regrid":
+        # the re-grid rebuilds (and wraps) at the box change, the cpu at its next build: the
+        # same atoms, some a period apart
+        assert gpu.backend.regrids >= 1
+        unwrapped = [s.state.unwrapped()[np.argsort(s.state.ids)] for s in (gpu, cpu)]
+        np.testing.assert_allclose(unwrapped[0], unwrapped[1], rtol=0, atol=1e-10)
+    else:
+        np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
+        np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
+                                      cpu.state.image[np.argsort(cpu.state.ids)])
     if name == "npt_shrink":
         # the set-up grid's 2 cells a side are narrower than the 2.3 list cutoff by the only
         # later sync (step 10): the builds in between had to widen the stencil
@@ -102,5 +128,5 @@ def test_cuda_equals_cpu(tmp_path, name):
         return
     xy = cpu.thermo[{k.lower(): k for k in cpu.thermo}["xy"]]
     assert xy[-1] != xy[0]  # the box's shape changed
-    if name != "npt_tri":
+    if name in ("sllod", "deform_tilt"):
         assert (cpu.state.image[:, 1] != 0).any()  # atoms crossed the tilted y faces
