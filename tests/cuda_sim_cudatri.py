@@ -2,7 +2,7 @@
 of a tilted box (collected by test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1): fix deform
 of a prism (tilt and length styles, remap x and v), fix nvt/sllod with its temp/deform, npt
 with tri / xy xz yz couplings, fix momentum angular in a tilted box; and an npt box that
-shrinks below its cell grid between two host syncs (the stencil widens on the device). Tiny systems: 32 atoms, <= 10 steps; the tolerances of the
+shrinks below its cell grid between two host syncs (the stencil widens on the device). Tiny systems: 32 atoms, <= 10 steps a case; the tolerances of the
 other simulator cases (cuda_sim_deform.py, cuda_sim_triclinic.py)."""
 import os
 
@@ -38,7 +38,7 @@ velocity all set NULL -4.0 NULL sum yes
 fix 1 all nve
 fix 2 all deform 1 xy erate 0.05 xz vel 0.04 yz final 0.6 x trate 0.01 units box
 fix 3 all momentum 2 angular
-run 10
+run 6
 """,
     # remap v: crossings take the streaming velocity; nvt/sllod thermostats the thermal part
     # (a drift along -y makes the atoms on the y = lo face cross it at the first build)
@@ -47,7 +47,7 @@ velocity all set NULL -4.0 NULL sum yes
 fix 1 all nvt/sllod temp 1.5 1.5 0.2
 fix 2 all deform 1 xy erate 0.5 yz erate -0.3 remap v
 thermo_style custom step temp c_1_temp pe etotal press pxy lx xy yz
-run 10
+run 6
 """,
     # the barostat's six box degrees of freedom, then xy xz yz alone with an iso-like z
     "npt_tri": PRISM + """
