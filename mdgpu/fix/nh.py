@@ -16,8 +16,10 @@ The temperature and pressure are those of the computes LAMMPS's fix creates (``I
 temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
 includes the pair tail correction. Refusals are LAMMPS's. ``flip yes`` (LAMMPS's default): on
 a reneighbouring step a tilt beyond 0.6 of its length flips the box by one length
-(pre_exchange, Backend.box_flip). Not modelled: npt on a triclinic box on the cuda backend
-(refused); the triclinic remap runs on the host backends (Backend.box_remap, group_shear_v).
+(pre_exchange, Backend.box_flip). The triclinic remap is Backend.box_remap and group_shear_v
+on every backend, on cuda on the device; there the box and the scalars stay on the device,
+so the per-step tilt checks (which read them) run on host backends only, and a triclinic
+barostat that may flip (cuda has no box_flip) is refused at set-up: use flip no.
 """
 from __future__ import annotations
 
@@ -715,6 +717,11 @@ class FixNH(Fix):
                                     f"{sim.backend.name} backend yet")
         if not self._defined:
             self.at_definition(sim)
+        if sim.state.box.triclinic and self.can_flip and not has_box_flip(sim.backend) \
+                and not sim.backend.scalars([0.0]).on_host:
+            # the flip threshold is watched on the host box, which a device barostat leaves stale
+            raise NotSupportedError(f"fix {self.style} flip yes in a triclinic box is not supported on the "
+                                    f"{sim.backend.name} backend yet; use flip no")
         o, st, be = self.o, sim.state, sim.backend
         u, dt = sim.units, sim.dt
         box = st.box
@@ -834,7 +841,8 @@ class FixNH(Fix):
         if self.tri:
             be.scalar_program(nh_remap_tri, self.sc)
             be.box_remap(sim.state, self.dilate_bit, self.sc, BOXLO)
-            self._check_tilt(sim)
+            if self.sc.on_host:  # on cuda the scalars and the box stay on the device
+                self._check_tilt(sim)
             return
         be.scalar_program(nh_remap_factors, self.sc)
         be.box_dilate(sim.state, self.dilate_bit, self.sc, BOXF, tuple(bool(f) for f in self.o["p_flag"][:3]))
