@@ -7,6 +7,11 @@ import pytest
 import mdgpu
 from mdgpu.lammps_engine import new_lammps
 
+if os.environ.get("NUMBA_ENABLE_CUDASIM") == "1":
+    import sim_fast  # tests/sim_fast.py: the simulator's blocks without thread start-up and polling
+
+    sim_fast.install()
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INPUTS = os.path.join(ROOT, "inputs")
 TEST_INPUTS = os.path.join(ROOT, "tests", "inputs")
