@@ -1,7 +1,7 @@
 """cuda backend under the CUDA simulator (run by test_cuda_simulator.py): a barostat that
 shrinks a dilute box by a third, far past the 13% the cell grid made at set-up allows, is
 re-gridded by the host at its syncs (thermo steps) and matches the cpu backend; a shrink
-past the cutoff between two syncs is refused; npt on a triclinic box is refused on cuda."""
+between two syncs past what the grid's image codes hold (its one cell along z) is refused."""
 import os
 
 import numpy as np
@@ -11,7 +11,6 @@ if os.environ.get("NUMBA_ENABLE_CUDASIM") != "1":
     pytest.skip("needs NUMBA_ENABLE_CUDASIM=1", allow_module_level=True)
 
 import mdgpu  # noqa: E402
-from mdgpu.errors import NotSupportedError  # noqa: E402
 
 # 24 atoms at rho 0.15 in a box of 3 x 2 x 1 cells of the 2.3 list cutoff (each 1.3 times
 # it); P* 1 with Pdamp 0.1 compresses it by 31% in a length in 20 steps (at most 5% between
@@ -50,20 +49,12 @@ def test_shrinking_box_regrids_and_matches_cpu(tmp_path):
 
 
 def test_too_fast_a_shrink_between_syncs_is_refused(tmp_path):
-    """The re-grid happens at host syncs only (no per-step read-back): with no thermo step in
-    between, the same compression passes the cutoff on the device and the run stops."""
+    """The re-grid happens at host syncs only (no per-step read-back); between them the device
+    widens the stencil, but z's single cell would need a second image shift: the run stops."""
     path = tmp_path / "in.gas"
     path.write_text(GAS.replace("thermo 2", "thermo 20"))
     with pytest.raises(mdgpu.MdgpuError) as err:
         mdgpu.Simulation.from_lammps(str(path), backend="cuda")
-    assert str(err.value).endswith("the box shrank by more than the cell grid allows between two host syncs "
-                                   "(13% in a length): print thermo more often or split the run")
+    assert str(err.value).endswith("the box shrank by more than the cell grid's image shifts allow between two "
+                                   "host syncs: print thermo more often or split the run")
 
-
-def test_triclinic_npt_refused_on_cuda(tmp_path):
-    path = tmp_path / "in.tri"
-    path.write_text(GAS.replace("region box block 0 3 0 2 0 1", "region box prism 0 3 0 2 0 1 0.5 0 0")
-                    .replace("iso 1.0 1.0 0.1", "tri 1.0 1.0 0.1"))
-    with pytest.raises(NotSupportedError) as err:
-        mdgpu.Simulation.from_lammps(str(path), backend="cuda")
-    assert str(err.value).endswith("fix npt in a triclinic box is not supported on the cuda backend yet")

@@ -34,21 +34,23 @@ from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
 from .box_change import REGRID
 from .box_extent import face_codes
-from .grid import DeviceGrid
+from .grid import SAFETY as GRID_SAFETY, DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, DevCompDeviceOps, Fix14DeviceOps, program_kernel
 from .indent import IndentDeviceOps
 from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
 from .precision import BLOCK, PRECISION, blocks
+from . import records as R
 from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
 
 FORCE_PATHS = ("list", "cells")
-# A barostat's box: cells are made this much longer than the list cutoff, so the box may
-# shrink by up to 1 - 1/GROW between two host syncs (checked on the device, box_change.REGRID);
-# at a sync where half of that headroom is used up, or the box grew enough for another cell,
-# the host re-grids (``_regrid``).
+# A barostat's box: cells are made this much longer than the list cutoff; a box that shrinks
+# further between two host syncs gets a wider cell stencil on the device at its next build
+# (box_change.stencil_reach; REGRID only when the image codes cannot hold that stencil); at a
+# sync where half of the headroom is used up, or the box grew enough for another cell, the
+# host re-grids (``_regrid``).
 GROW = 1.15
 # auto: prepared launches (and graph segments) where the driver API is usable (a GPU; never
 # the simulator), else numba. The default stays numba until device_check has passed on a GPU
@@ -61,7 +63,7 @@ NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that mus
 class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, Backend):
     name = "cuda"
     decides_rebuild_on_device = True
-    remaps_velocity = False  # the device wrap does not apply fix deform remap v yet
+    remaps_velocity = True  # the wrap kernels apply fix deform remap v (cell_index.py)
 
     def __init__(self, precision="double", threads=None, sort="bucket_shared", force_path="list",
                  reorder_every=10, launch=None, check_read=False):
@@ -186,8 +188,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.box_change = box_change_host.checks_box(box)
         grow = GROW if self.box_change else 1.0
         self.regrids = 0
+        self._box = box  # fix deform's remap v group and rates are read from it at each build
         if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
-            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max),
+            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * grow),
                                        box.image_periodic, h=box.h)
             self.h = cuda.to_device(box.h.astype(S))
             self.hinv = cuda.to_device(box.h_inv.astype(S))
@@ -256,6 +259,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._rnd = None
         self.box_hold = cuda.to_device(np.concatenate([self._rel(box.lo), self._rel(box.hi)]).astype(S))
         self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
+        if self.triclinic:
+            self.tri_old = cuda.to_device(np.zeros(9))
+            self.corners_hold = cuda.to_device(box_change_host.corners(box).reshape(-1) - np.tile(self.origin, 8))
 
     @staticmethod
     def _host_mask(state):
@@ -278,12 +284,13 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.shrink:
             self._launch(k.shrink_wrap, 1, self.ctl, gate, self.x, n, self.lo, self.hi, self.L, self.pad,
                          self.min_lo, self.min_hi, self.faces)
+        vremap = self._vremap_args()
         if self.triclinic:
             self._launch(k.wrap_and_index_tri, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.h,
-                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of)
+                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
         else:
             self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
-                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of)
+                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
         self.cells.run(self.ctl, gate, self.cell_of)
         if self.reorder_every > 0:
             s = self.scratch
@@ -295,15 +302,46 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(k.save_positions, blocks(n), self.ctl, gate, self.x, n, self.xhold)
         if self.box_change:
             self._launch(k.save_box, 1, self.ctl, gate, self.lo, self.hi, self.box_hold)
+            if self.triclinic:
+                self._launch(k.save_corners, 1, self.ctl, gate, self.lo, self.h, self.corners_hold)
         self._built = True
+
+    def _vremap_args(self):
+        """(v, mask, group bit, h_rate x 6) for the wrap: fix deform remap v's velocity change
+        at a crossing (State.wrap), from the host box as it is when the build is enqueued."""
+        box = self._box
+        bit = int(getattr(box, "vremap_bit", 0) or 0) if box.changing else 0
+        rate = getattr(box, "h_rate", None) if bit else None
+        S = self.prec.store
+        rate = [S(0.0)] * 6 if rate is None else [S(r) for r in rate]
+        return (self.v, self.mask, bit, *rate)
+
+    def _enqueue_box_moved(self, half_skin):
+        """MOVED from scratch by LAMMPS's trigger for a changing box (corners when triclinic)."""
+        self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
+        if self.triclinic:
+            self._launch(self.k.box_moved_tri, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                         self.h, self.corners_hold, 2.0 * float(half_skin))
+        else:
+            self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
+                         self.hi, self.box_hold, 2.0 * float(half_skin))
 
     def _enqueue_list(self, gate):
         if self.force_path != "list":
             return
         c = self.cells
+        geom = self._geom_record()
+        self._enqueue_reach(gate, geom)
         self._launch(self.k.build_full_list, blocks(self.n), self.ctl, gate, self.x, self.types, self.cell_of,
-                     self._geom_record(), c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr,
-                     self.count)
+                     geom, c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr, self.count)
+
+    def _enqueue_reach(self, gate, geom):
+        """A changing box: the stencil reach in the device's geometry record follows the box
+        (box_change.stencil_reach), after any upload of the host's record."""
+        if self.box_change:
+            self._launch(self.k.stencil_reach, 1, self.ctl, gate, geom, self.size,
+                         self.hinv if self.triclinic else self.size, int(self.triclinic),
+                         float(self.cutneigh_max * GRID_SAFETY))
 
     def _read_control(self):
         return self.ctl.copy_to_host()
@@ -363,9 +401,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             if self.box_change:
                 # LAMMPS's trigger shrinks with the box motion since the last build: recheck
                 # here, after the fix's second remap (the fused check came before it)
-                self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
-                self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo,
-                             self.hi, self.box_hold, 2.0 * float(half_skin))
+                self._enqueue_box_moved(half_skin)
             h = self._read_control()
             if not h[C.FORCE_BUILD]:  # (a build request written into the block, as decide honours)
                 if not h[C.MOVED]:
@@ -383,9 +419,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         checks it. With check yes the host mirror of ago/builds cannot follow; it is reloaded
         from the device (``resync_schedule``) before the host schedules again."""
         if self.box_change and check:
-            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.MOVED:C.MOVED + 1], 0, 1)
-            self._launch(self.k.box_moved, blocks(self.n), self.ctl, self.x, self.n, self.xhold, self.lo, self.hi,
-                         self.box_hold, 2.0 * float(half_skin))
+            self._enqueue_box_moved(half_skin)
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         self._gated_ago += 1
         if check or (self._gated_ago >= delay and self._gated_ago % every == 0):
@@ -464,6 +498,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                          *self.coef, *cells, self.f, self.evatom)
         else:
             kern = k.pair_cells_ev if ev else k.pair_cells
+            self._enqueue_reach(C.ALWAYS, geom)
             self._launch(kern, blocks(n), self.ctl, self.x, self.types, geom, self.shifts, *self.coef, *cells,
                          self.f, self.evatom)
         if not ev:
@@ -508,15 +543,36 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(self.k.final_integrate, blocks(self.n), self.ctl, self.v, self.f, self.types, self.mass,
                      self.mask, int(bit), self.n, self.prec.store(dtf))
 
+    # --- a thermostat's step folded into the integrate passes (fix nvt; integrate.py) ---------
+    def scaled_initial_integrate(self, state, dtv, dtf, bit, sc, slot):
+        """group_scale_v(sc[slot]) then initial_integrate, in one launch."""
+        S = self.prec.store
+        self._launch(self.k.scaled_initial_integrate, blocks(self.n), self.ctl, self.x, self.v, self.f, self.types,
+                     self.mass, self.mask, int(bit), self.n, S(dtf), S(dtv), self.xhold,
+                     S(self.half_skin * self.half_skin), sc.data, int(slot))
+
+    def final_integrate_program(self, state, dtf, bit, sc, slot, program, a=0.0, b=0.0):
+        """final_integrate, group_reduce(mvv) into sc[slot], scalar_program(program, sc, a, b):
+        two launches (the sum's block partials come from the integrate pass)."""
+        nb = blocks(self.n)
+        part = getattr(self, "_mvv_partials", None)
+        if part is None or part.shape[1] < nb:
+            part = self._mvv_partials = cuda.device_array((1, nb), dtype=np.float64)
+        self._launch(self.k.final_integrate_mvv, nb, self.ctl, self.v, self.f, self.types, self.mass, self.mask,
+                     int(bit), self.n, self.prec.store(dtf), part)
+        kern = self._programs.get(("reduce", program))
+        if kern is None:
+            from .reduce import reduce_program_kernel
+            kern = self._programs[("reduce", program)] = cuda.jit(reduce_program_kernel(program))
+        self._launch(kern, 1, part, nb, sc.data, int(slot), float(a), float(b))
+
     # --- group primitives (all on the device; see groups.py) ----------------------------------
     def scalars(self, values, dtype=np.float64):
         return Values(cuda.to_device(np.array(values, dtype=dtype)), download=lambda d: d.copy_to_host())
 
     def group_reduce(self, state, bit, quantity, sc, slot, center=-1):
-        if self.triclinic and quantity in ("mx", "angmom", "inertia"):
-            raise NotSupportedError(f"group sums of unwrapped positions ({quantity}) in a triclinic box are not "
-                                    "supported on the cuda backend yet")
         q, width = QUANTITY[quantity]
+        unwrapped = quantity in ("mx", "angmom", "inertia")
         nb = min(REDUCE_BLOCKS, blocks(self.n))
         vec = self.f if quantity == "f" else self.v
         # single: positions are relative to the origin; a centre moves into that frame for the
@@ -524,8 +580,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         about = self._shifted and center >= 0 and quantity in ("angmom", "inertia")
         if about:
             self._shift_sc(sc, center, -1.0)
-        self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
-                     self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
+        if self.triclinic and unwrapped:  # the unmap through h (tri_groups.py)
+            self._launch(self.k.group_partial_tri, nb, q, width, self.x, vec, self.image, self.h, self.types,
+                         self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
+        else:
+            self._launch(self.k.group_partial, nb, q, width, self.x, vec, self.image, self.L, self.types,
+                         self.mass, self.mask, int(bit), self.n, sc.data, int(center), self.group_partials)
         self._launch(self.k.group_final, 1, self.group_partials, width, nb, 1.0, sc.data, int(slot))
         if about:
             self._shift_sc(sc, center, 1.0)
@@ -565,7 +625,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
 
     def box_set(self, state, bit, lo, hi, tilt):
         if self.triclinic:
-            raise NotSupportedError("fix deform of a triclinic box is not supported on the cuda backend yet")
+            self._box_set_tri(state, bit, lo, hi, tilt)
+            return
         g = self.grid
         lo = [float(v) for v in lo]
         hi = [float(v) for v in hi]
@@ -581,6 +642,103 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      int(g.ncodes))
         # the host box is the fix's (float64): the device copy follows it
         state.box.lo, state.box.hi = np.array(lo), np.array(hi)
+
+    def _box_set_tri(self, state, bit, lo, hi, tilt):
+        """box_set on a triclinic box: the new box is the fix's host data, so the old and new
+        lo, h, h_inv go to the device as launch arguments (no copy); the image shifts follow h
+        on the device. When the new tilt or lengths make the cells too narrow for the cutoff's
+        reach, the host (which knows the box) makes a new grid and the lists are rebuilt."""
+        box = state.box
+        old_lo, old_inv = self._rel(box.lo), box.h_inv
+        box.lo, box.hi = np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64)
+        box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+        new_lo, h, inv = self._rel(box.lo), box.h, box.h_inv
+        dlo, dhi = self._rel(box.lo), self._rel(box.hi)
+        self._launch(self.k.box_assign_tri, 1, self.lo, self.hi, self.L, self.h, self.hinv,
+                     *(float(v) for v in (*dlo, *dhi, box.yz, box.xz, box.xy, *inv)))
+        if bit:
+            self._launch(self.k.remap_atoms_tri, blocks(self.n), self.x, self.mask, int(bit), self.n,
+                         *(float(v) for v in (*old_lo, *old_inv, *new_lo, *h)))
+        g = self.grid
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        if self._built and not self._tri_grid_fits(box):
+            self._regrid_tri(box)
+            self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def box_remap(self, state, bit, sc, slot):
+        """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,
+        xy) = sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates; the image
+        shifts follow h; the stencil widens at the next build if the cells narrowed (stencil_reach)."""
+        g = self.grid
+        if self._shifted:  # the new bounds into the device frame, and back after
+            self._shift_sc(sc, slot, -1.0)
+            self._shift_sc(sc, slot + 3, -1.0)
+        self._launch(self.k.box_remap_tri, 1, self.lo, self.hi, self.L, self.h, self.hinv, self.tri_old, sc.data,
+                     int(slot))
+        if bit:
+            self._launch(self.k.remap_atoms_tri_dev, blocks(self.n), self.x, self.mask, int(bit), self.n,
+                         self.tri_old, self.lo, self.h)
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        if self._shifted:
+            self._shift_sc(sc, slot, 1.0)
+            self._shift_sc(sc, slot + 3, 1.0)
+
+    def group_shear_v(self, state, bit, sc, slot, dthalf):
+        self._launch(self.k.group_shear, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot),
+                     float(dthalf))
+
+    def _tri_grid_fits(self, box, margin=1.0) -> bool:
+        """The lamda cells still reach the list cutoff in every periodic dimension."""
+        g = self.grid
+        need = np.asarray(box.lamda_cutoff(self.cutneigh_max * margin), dtype=np.float64) * GRID_SAFETY
+        reach = g.size * g.reach
+        return not any(p and need[d] > reach[d] for d, p in enumerate(g.periodic))
+
+    def _regrid_tri(self, box):
+        """A new lamda cell grid for the triclinic box ``box`` (host values), with headroom."""
+        new = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * GROW), box.image_periodic,
+                         h=box.h)
+        if self.n >= new.max_atoms():
+            raise MdgpuError(f"{self.n} atoms exceed the {new.max_atoms()} a packed neighbour entry can address "
+                             "with this box's image shifts")
+        self.grid = new
+        S = self.prec.store
+        self.size.copy_to_device(new.size.astype(S))
+        tab = new.shift_table(S)
+        if tab.shape == self.shifts.shape:
+            self.shifts.copy_to_device(tab)
+        else:
+            self.shifts = cuda.to_device(tab)
+        if new.ncells != self.cells.ncells:
+            self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
+        self.regrids += 1
+
+    # --- the streaming velocity of fix deform (compute temp/deform, fix nvt/sllod) ------------
+    def _stream_args(self, box):
+        """lo (device frame), h_inv, h_rate, h_ratelo of the host box (fix deform keeps it
+        current on the host) as float64 launch arguments (streaming.py)."""
+        hr = getattr(box, "h_rate", None)
+        hl = getattr(box, "h_ratelo", None)
+        hr = np.zeros(6) if hr is None else hr
+        hl = np.zeros(3) if hl is None else hl
+        return tuple(float(v) for v in (*self._rel(box.lo), *box.h_inv, *hr, *hl))
+
+    def deform_thermal_into(self, state, bit, sc, slot, tensor=False):
+        """sc[slot] = sum m |v - b|^2 over group ``bit`` (b the streaming velocity), or with
+        ``tensor`` sc[slot:slot+6] = sum m u_a u_b (xx yy zz xy xz yz); on the device."""
+        nb = min(REDUCE_BLOCKS, blocks(self.n))
+        self._launch(self.k.deform_thermal_partial, nb, int(bool(tensor)), self.x, self.v, self.types, self.mass,
+                     self.mask, int(bit), self.n, *self._stream_args(state.box), self.group_partials)
+        self._launch(self.k.group_final, 1, self.group_partials, 6 if tensor else 1, nb, 1.0, sc.data, int(slot))
+
+    def sllod_scale_v(self, state, bit, sc, slot, dthalf, psllod, h2):
+        """fix nvt/sllod's velocity update with factor sc[slot] (FixNVTSllod::nh_v_temp);
+        ``h2``: h_rate h_inv (h order), host float64."""
+        self._launch(self.k.sllod_scale, blocks(self.n), self.x, self.v, self.mask, int(bit), self.n, sc.data,
+                     int(slot), float(dthalf), int(bool(psllod)), *self._stream_args(state.box),
+                     *(float(v) for v in h2))
 
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))
@@ -598,12 +756,14 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      int(bool(hi)), self.prec.store(coord - self.origin[dim]))
 
     def group_remove_rotation(self, state, bit, sc, slot):
-        if self.triclinic:
-            raise NotSupportedError("removing rotation in a triclinic box is not supported on the cuda backend yet")
         if self._shifted:
             self._shift_sc(sc, slot + 3, -1.0)
-        self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L, self.mask,
-                     int(bit), self.n, sc.data, int(slot))
+        if self.triclinic:
+            self._launch(self.k.remove_rotation_tri, blocks(self.n), self.x, self.v, self.image, self.h, self.mask,
+                         int(bit), self.n, sc.data, int(slot))
+        else:
+            self._launch(self.k.group_remove_rotation, blocks(self.n), self.x, self.v, self.image, self.L,
+                         self.mask, int(bit), self.n, sc.data, int(slot))
         if self._shifted:
             self._shift_sc(sc, slot + 3, 1.0)
 
@@ -623,23 +783,41 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._launch(self.k.group_add, blocks(self.n), self.f, self.mask, int(bit), self.n, self._fran_sum, 0)
 
     # --- host views -------------------------------------------------------------------------
-    def sync_to_host(self, state):
+    def sync_control(self, state):
+        """What an output step needs from the device besides the numbers it prints: list
+        growth, the box check and the host box (a barostat or shrink-wrap moves it); no
+        per-atom copy (``sync_to_host`` makes those)."""
         if self.n == 0:
             return
-        n = self.n
         if self._built and self._grow_if_overflowed(self._read_control()):
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
             self._enqueue_build(C.ALWAYS, NEVER)
         if self.box_change:
             if int(self._read_control()[REGRID]):
-                raise MdgpuError("the box shrank by more than the cell grid allows between two host syncs "
-                                 "(13% in a length): print thermo more often or split the run")
+                raise MdgpuError("the box shrank by more than the cell grid's image shifts allow between two host "
+                                 "syncs: print thermo more often or split the run")
+            if self._built:  # the host's grid mirror takes the stencil the device widened
+                reach = self.geom.data.copy_to_host()[R.RX:R.RZ + 1]
+                self.grid.reach = np.array(reach, dtype=np.int64)
         if self.shrink or self.box_change:
             state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
+        if self.box_change and self.triclinic:  # a barostat's tilts live on the device
+            h = self.h.copy_to_host().astype(np.float64)
+            state.box.yz, state.box.xz, state.box.xy = float(h[3]), float(h[4]), float(h[5])
+            # half the headroom used up: a new grid (and a full rebuild) now, on the host
+            if self._built and not self._tri_grid_fits(state.box, 1.0 + 0.5 * (GROW - 1.0)):
+                self._regrid_tri(state.box)
+                self._enqueue_build(C.ALWAYS, NEVER)
         if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def sync_to_host(self, state):
+        if self.n == 0:
+            return
+        self.sync_control(state)
+        n = self.n
         state.x = self._abs(np.ascontiguousarray(self.x.copy_to_host()[:, :n].T, dtype=np.float64))
         state.v = np.ascontiguousarray(self.v.copy_to_host()[:, :n].T, dtype=np.float64)
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
