@@ -141,11 +141,10 @@ class CPUBackend(HostGroupOps, Backend):
         grid = cells.Grid(lo, L, cut)
         cell_of = b.get("cell_of", (n + ng,), np.int64)
         cells.assign_cells(xb, self.src, self.img, lo, grid.size, grid.nc, grid.margin, grid.dims, cell_of)
-        cell_start, cell_atoms = cells.counting_sort(
-            cell_of, grid.ncells, b.get("cell_count", (grid.ncells + 1,), np.int64),
-            b.get("cell_fill", (grid.ncells,), np.int64), b.get("cell_atoms", (n + ng,), np.int32))
+        cell_start, cell_atoms, keys = cells.sort_cells(cell_of, grid, b)
         self._nbr, self._nbro, self._count, self.stride = neighbors.build_half_list(
-            self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b)
+            self.xall, self.types_all, self.owner, n, grid, cell_of, cell_start, cell_atoms, self.cutneighsq, self.stride, b,
+            keys)
         nchunk = max(1, self.nthreads)
         self.bounds = pair_kernels.balanced_bounds(self._count, nchunk)
         self.fbuf = b.get("fbuf", (nchunk, n, 3), self.acc_dtype)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.extending import register_jitable
 
 from ...errors import MdgpuError
 
@@ -102,3 +103,92 @@ def counting_sort(cell_of, ncells, counts, fill, cell_atoms):
             cell_atoms[fill[c]] = a
             fill[c] += 1
     return counts, cell_atoms
+
+
+# Sparse index (a dilute system): more than this many grid cells per atom (ghosts included)
+# and the dense counting sort's three passes over the grid (zero, prefix, copy: 0.6 ms per
+# build for the 4096-atom gas's 328509 cells) cost more than the whole rest of a build.
+# Below it the dense cell_start is kept: one lookup per stencil row beats a search in a row.
+SPARSE_RATIO = 8
+
+
+def use_sparse(ncells, m, nx):
+    """True where the build indexes rows of cells (row_sort) instead of every cell (``m``
+    atoms with ghosts, ``nx`` cells per row); the dense fill buffer (ncells) must hold
+    row_sort's scratch."""
+    return ncells > SPARSE_RATIO * max(m, 1) and ncells >= 2 * m + nx + 1
+
+
+register_jitable(use_sparse)
+
+
+@njit(cache=True)
+def row_sort(cell_of, nx, nrows, row_start, scratch, cell_atoms):
+    """The counting sort's cell order without touching every cell: a stable two-pass radix
+    sort on the flat cell key, first by the cell's x index (nx bins), then by its row
+    (y, z: nrows bins), so atoms end in ascending key and, within a cell, ascending index
+    (the dense sort's order, bit for bit). Work O(atoms + nx + nrows), not O(cells).
+    Buffers: row_start (>= nrows + 1) int64 gets each row's first sorted position;
+    scratch (>= 2 * len(cell_of) + nx + 1) int64: the sorted keys come back as its first
+    part; cell_atoms (>= len(cell_of)) int32. Returns (row_start, keys, cell_atoms) views;
+    atoms with cell -1 (beyond the margin) are left out, as the dense sort leaves them."""
+    n = cell_of.shape[0]
+    m = 0
+    for a in range(n):
+        if cell_of[a] >= 0:
+            m += 1
+    keys = scratch[:m]
+    tmp = scratch[m:2 * m]
+    xcount = scratch[2 * m:2 * m + nx + 1]
+    xcount[:] = 0
+    for a in range(n):
+        c = cell_of[a]
+        if c >= 0:
+            xcount[c % nx + 1] += 1
+    for x in range(nx):
+        xcount[x + 1] += xcount[x]
+    for a in range(n):  # pass 1: atoms (ascending index) by x index, into tmp
+        c = cell_of[a]
+        if c >= 0:
+            tmp[xcount[c % nx]] = a
+            xcount[c % nx] += 1
+    rs = row_start[:nrows + 1]
+    rs[:] = 0
+    for k in range(m):
+        rs[cell_of[tmp[k]] // nx + 1] += 1
+    for r in range(nrows):
+        rs[r + 1] += rs[r]
+    out = cell_atoms[:m]
+    for k in range(m):  # pass 2, stable: by row; rs[r] runs to the row's end
+        a = tmp[k]
+        r = cell_of[a] // nx
+        out[rs[r]] = a
+        keys[rs[r]] = cell_of[a]
+        rs[r] += 1
+    for r in range(nrows, 0, -1):  # back to each row's start
+        rs[r] = rs[r - 1]
+    rs[0] = 0
+    return rs, keys, out
+
+
+def sort_cells(cell_of, grid, bufs, sparse=None):
+    """The build's cell sort into ``bufs`` (CPUBackend.bufs): (start, cell_atoms, keys) with
+    keys None and start the dense cell_start, or (sparse, use_sparse) start the row start
+    of row_sort and keys its sorted cell keys. The dense buffers are sized for the grid in
+    both cases (the compiled segments' build takes either branch from the same buffers);
+    in the sparse case only their first atoms-sized part is touched. ``sparse`` True/False
+    overrides the rule (tests: both indexes on one system; True needs the scratch room)."""
+    m = len(cell_of)
+    counts = bufs.get("cell_count", (grid.ncells + 1,), np.int64)
+    fill = bufs.get("cell_fill", (grid.ncells,), np.int64)
+    cell_atoms = bufs.get("cell_atoms", (m,), np.int32)
+    if sparse is None:
+        sparse = use_sparse(grid.ncells, m, int(grid.dims[0]))
+    elif sparse and grid.ncells < 2 * m + int(grid.dims[0]) + 1:
+        fill = np.empty(2 * m + int(grid.dims[0]) + 1, dtype=np.int64)
+    if sparse:
+        start, keys, atoms = row_sort(cell_of, int(grid.dims[0]), int(grid.dims[1] * grid.dims[2]), counts, fill,
+                                      cell_atoms)
+        return start, atoms, keys
+    start, atoms = counting_sort(cell_of, grid.ncells, counts, fill, cell_atoms)
+    return start, atoms, None

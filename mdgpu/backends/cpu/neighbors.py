@@ -46,6 +46,50 @@ def _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, ro
 
 
 @njit(parallel=True, cache=True)
+def _scan_rows(xs, ts, os_, keys, cell_atoms, row_start, rank, cell_of, nlocal, row_lo, row_hi, reach_x, nx,
+               cutneighsq, stride, nbr, nbro, count):
+    """_scan on the sparse index (cells.row_sort): a stencil row's cells are found in its
+    grid row's run of the sorted keys, from the row's start while the key is below the
+    row's first cell, until it passes the last. Same candidates in the same order as the
+    dense lookup (the keys ascend), so the same list; the cost is the atoms of the grid
+    rows the stencil touches, not its cells (a dilute gas: about one atom per row)."""
+    for i in prange(nlocal):
+        c = cell_of[i]
+        k0 = rank[i]
+        xi = xs[k0, 0]
+        yi = xs[k0, 1]
+        zi = xs[k0, 2]
+        ti = ts[k0]
+        n = 0
+        base = i * stride
+        for r in range(-1, row_lo.shape[0]):
+            if r < 0:
+                first = c
+                last = c + reach_x
+                k = k0 + 1
+                k_stop = row_start[c // nx + 1]
+            else:
+                first = c + row_lo[r]
+                last = c + row_hi[r]
+                row = (first + reach_x) // nx  # first + reach_x: the cell above c, same x
+                k = row_start[row]
+                k_stop = row_start[row + 1]
+                while k < k_stop and keys[k] < first:
+                    k += 1
+            while k < k_stop and keys[k] <= last:
+                dx = xi - xs[k, 0]
+                dy = yi - xs[k, 1]
+                dz = zi - xs[k, 2]
+                if dx * dx + dy * dy + dz * dz <= cutneighsq[ti, ts[k]]:
+                    if n < stride:
+                        nbr[base + n] = cell_atoms[k]
+                        nbro[base + n] = os_[k]
+                    n += 1
+                k += 1
+        count[i] = n
+
+
+@njit(parallel=True, cache=True)
 def _gather(xall, types_all, owner, cell_atoms, xs, ts, os_, rank):
     for k in prange(cell_atoms.shape[0]):
         a = cell_atoms[k]
@@ -58,10 +102,12 @@ def _gather(xall, types_all, owner, cell_atoms, xs, ts, os_, rank):
 
 
 def build_half_list(xall, types_all, owner, nlocal, grid, cell_of, cell_start, cell_atoms, cutneighsq, stride,
-                    bufs):
+                    bufs, keys=None):
     """Returns (nbr, nbro, count, stride): neighbour indices into the local+ghost arrays and
     the same neighbours as owner (local) indices, where the force kernel adds the reaction.
-    The stride grows until every row fits. ``bufs`` reuses arrays between builds."""
+    The stride grows until every row fits. ``bufs`` reuses arrays between builds.
+    ``keys`` given (the sorted cell keys of cells.row_sort): ``cell_start`` is its row start
+    and the sparse scan runs; the list is the same either way."""
     xs = bufs.get("xs", (len(cell_atoms), 3), np.float64)
     ts = bufs.get("ts", (len(cell_atoms),), np.int32)
     os_ = bufs.get("os", (len(cell_atoms),), np.int32)
@@ -73,8 +119,12 @@ def build_half_list(xall, types_all, owner, nlocal, grid, cell_of, cell_start, c
     while True:
         nbr = bufs.get("nbr", (max(1, nlocal * stride),), np.int32)
         nbro = bufs.get("nbro", (max(1, nlocal * stride),), np.int32)
-        _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi, int(grid.reach[0]),
-              cutneighsq, stride, nbr, nbro, count)
+        if keys is None:
+            _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi, int(grid.reach[0]),
+                  cutneighsq, stride, nbr, nbro, count)
+        else:
+            _scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi,
+                       int(grid.reach[0]), int(grid.dims[0]), cutneighsq, stride, nbr, nbro, count)
         need = int(count.max()) if nlocal else 0
         if need <= stride:
             return nbr, nbro, count, stride

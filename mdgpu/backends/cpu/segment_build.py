@@ -135,8 +135,11 @@ def make_build(copy, parallel):
     upd = copy(ghosts.update_positions, parallel=P)
     assign = copy(cells.assign_cells, parallel=P)
     csort = copy(cells.counting_sort)
+    rsort = copy(cells.row_sort)
     gather = copy(neighbors._gather, parallel=P)
     scan = copy(neighbors._scan, parallel=P)
+    scan_rows = copy(neighbors._scan_rows, parallel=P)
+    use_sparse = cells.use_sparse
 
     @register_jitable
     def build(x, image, types, xhold, limit_sq, box_lo, box_hi, L, periodic, image_periodic, cut, layers,
@@ -172,7 +175,15 @@ def make_build(copy, parallel):
             owner[n + g] = src[g]
         cell_of = cell_of_f[:m]
         assign(x, src, img, g_lo, g_size, g_nc, g_margin, g_dims, cell_of)
-        cell_start, cell_atoms = csort(cell_of, ncells, counts_b, fill_b, cell_atoms_f[:m])
+        # the dense or the sparse index by the rule CPUBackend.build_neighbors applies
+        # (cells.sort_cells), so the same branch and the same list as the Python build
+        sparse = use_sparse(ncells, m, g_dims[0])
+        if sparse:
+            cell_start, keys, cell_atoms = rsort(cell_of, g_dims[0], g_dims[1] * g_dims[2], counts_b, fill_b,
+                                                 cell_atoms_f[:m])
+        else:
+            cell_start, cell_atoms = csort(cell_of, ncells, counts_b, fill_b, cell_atoms_f[:m])
+            keys = fill_b[:0]
         k = cell_atoms.shape[0]
         if 3 * k > xs_f.shape[0] or k > ts_f.shape[0] or k > os_f.shape[0]:
             return OVERFLOW
@@ -182,8 +193,12 @@ def make_build(copy, parallel):
         rank = rank_f[:m]
         rank[:] = -1
         gather(xall, types_all, owner, cell_atoms, xs, ts, os_, rank)
-        scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, n, row_lo, row_hi, reach_x, cutneighsq,
-             stride, nbr, nbro, count)
+        if sparse:
+            scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, n, row_lo, row_hi, reach_x,
+                      g_dims[0], cutneighsq, stride, nbr, nbro, count)
+        else:
+            scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, n, row_lo, row_hi, reach_x, cutneighsq,
+                 stride, nbr, nbro, count)
         for i in range(n):
             if count[i] > stride:
                 return OVERFLOW
