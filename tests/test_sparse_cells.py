@@ -22,7 +22,7 @@ def test_row_sort_is_the_counting_sort():
         rs, keys, ratoms = cells.row_sort(cell_of, nx, ny * nz, np.empty(ny * nz + 1, np.int64),
                                           np.empty(2 * m + nx + 1, np.int64), np.empty(max(m, 1), np.int32))
         np.testing.assert_array_equal(ratoms, atoms)
-        np.testing.assert_array_equal(keys, cell_of[atoms])
+        np.testing.assert_array_equal(keys, cell_of[atoms] % nx)  # the sorted atoms' x cells
         np.testing.assert_array_equal(rs, start[::nx])  # each row's first sorted position
 
 

@@ -110,13 +110,15 @@ def counting_sort(cell_of, ncells, counts, fill, cell_atoms):
 # build for the 4096-atom gas's 328509 cells) cost more than the whole rest of a build.
 # Below it the dense cell_start is kept: one lookup per stencil row beats a search in a row.
 SPARSE_RATIO = 8
+ROW_ATOMS = 4
 
 
 def use_sparse(ncells, m, nx):
     """True where the build indexes rows of cells (row_sort) instead of every cell (``m``
-    atoms with ghosts, ``nx`` cells per row); the dense fill buffer (ncells) must hold
-    row_sort's scratch."""
-    return ncells > SPARSE_RATIO * max(m, 1) and ncells >= 2 * m + nx + 1
+    atoms with ghosts, ``nx`` cells per row): many cells per atom, and few atoms per row
+    (at most ROW_ATOMS on average: the sparse scan filters every atom of the stencil's
+    rows); the dense fill buffer (ncells) must hold row_sort's scratch."""
+    return ncells > SPARSE_RATIO * max(m, 1) and m * nx <= ROW_ATOMS * ncells and ncells >= 2 * m + nx + 1
 
 
 register_jitable(use_sparse)
@@ -129,15 +131,16 @@ def row_sort(cell_of, nx, nrows, row_start, scratch, cell_atoms):
     (y, z: nrows bins), so atoms end in ascending key and, within a cell, ascending index
     (the dense sort's order, bit for bit). Work O(atoms + nx + nrows), not O(cells).
     Buffers: row_start (>= nrows + 1) int64 gets each row's first sorted position;
-    scratch (>= 2 * len(cell_of) + nx + 1) int64: the sorted keys come back as its first
-    part; cell_atoms (>= len(cell_of)) int32. Returns (row_start, keys, cell_atoms) views;
+    scratch (>= 2 * len(cell_of) + nx + 1) int64: the sorted atoms' x cells (key % nx)
+    come back as its first part; cell_atoms (>= len(cell_of)) int32. Returns (row_start,
+    x cells, cell_atoms) views;
     atoms with cell -1 (beyond the margin) are left out, as the dense sort leaves them."""
     n = cell_of.shape[0]
     m = 0
     for a in range(n):
         if cell_of[a] >= 0:
             m += 1
-    keys = scratch[:m]
+    kx = scratch[:m]
     tmp = scratch[m:2 * m]
     xcount = scratch[2 * m:2 * m + nx + 1]
     xcount[:] = 0
@@ -163,18 +166,18 @@ def row_sort(cell_of, nx, nrows, row_start, scratch, cell_atoms):
         a = tmp[k]
         r = cell_of[a] // nx
         out[rs[r]] = a
-        keys[rs[r]] = cell_of[a]
+        kx[rs[r]] = cell_of[a] - r * nx
         rs[r] += 1
     for r in range(nrows, 0, -1):  # back to each row's start
         rs[r] = rs[r - 1]
     rs[0] = 0
-    return rs, keys, out
+    return rs, kx, out
 
 
 def sort_cells(cell_of, grid, bufs, sparse=None):
     """The build's cell sort into ``bufs`` (CPUBackend.bufs): (start, cell_atoms, keys) with
     keys None and start the dense cell_start, or (sparse, use_sparse) start the row start
-    of row_sort and keys its sorted cell keys. The dense buffers are sized for the grid in
+    of row_sort and keys its sorted atoms' x cells. The dense buffers are sized for the grid in
     both cases (the compiled segments' build takes either branch from the same buffers);
     in the sparse case only their first atoms-sized part is touched. ``sparse`` True/False
     overrides the rule (tests: both indexes on one system; True needs the scratch room)."""

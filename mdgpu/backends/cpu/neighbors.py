@@ -46,13 +46,31 @@ def _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, ro
 
 
 @njit(parallel=True, cache=True)
-def _scan_rows(xs, ts, os_, keys, cell_atoms, row_start, rank, cell_of, nlocal, row_lo, row_hi, reach_x, nx,
-               cutneighsq, stride, nbr, nbro, count):
-    """_scan on the sparse index (cells.row_sort): a stencil row's cells are found in its
-    grid row's run of the sorted keys, from the row's start while the key is below the
-    row's first cell, until it passes the last. Same candidates in the same order as the
-    dense lookup (the keys ascend), so the same list; the cost is the atoms of the grid
-    rows the stencil touches, not its cells (a dilute gas: about one atom per row)."""
+def _scan_rows(xs, ts, os_, kx, cell_atoms, row_start, rank, cell_of, nlocal, row_lo, reach_x, nx, cutneighsq,
+               stride, nbr, nbro, count):
+    """_scan on the sparse index (cells.row_sort; ``kx`` each sorted atom's x cell). The
+    stencil's rows are runs of consecutive grid rows (in 3-D: dz = 0 rows dy >= 0, then
+    one run of 2 reach_y + 1 rows per dz > 0), and the sorted atoms of a run of rows are
+    contiguous, in the dense scan's order (row, then cell, then index); a candidate is kept
+    where its x cell is within reach_x of i's, as the dense rows' cells are. Same
+    candidates in the same order, so the same list; per atom a few contiguous loops over
+    the atoms of the stencil's rows, with no search and no pass over empty cells."""
+    # runs of consecutive row offsets (relative to i's row; the own row, offset 0, first):
+    # run j covers offsets run_a[j] .. run_b[j]
+    nr = row_lo.shape[0]
+    run_a = np.empty(nr + 1, dtype=np.int64)
+    run_b = np.empty(nr + 1, dtype=np.int64)
+    run_a[0] = 0
+    run_b[0] = 0
+    nrun = 1
+    for r in range(nr):
+        d = (row_lo[r] + reach_x) // nx
+        if d == run_b[nrun - 1] + 1:
+            run_b[nrun - 1] = d
+        else:
+            run_a[nrun] = d
+            run_b[nrun] = d
+            nrun += 1
     for i in prange(nlocal):
         c = cell_of[i]
         k0 = rank[i]
@@ -60,23 +78,17 @@ def _scan_rows(xs, ts, os_, keys, cell_atoms, row_start, rank, cell_of, nlocal, 
         yi = xs[k0, 1]
         zi = xs[k0, 2]
         ti = ts[k0]
+        crow = c // nx
+        cx = c - crow * nx
         n = 0
         base = i * stride
-        for r in range(-1, row_lo.shape[0]):
-            if r < 0:
-                first = c
-                last = c + reach_x
-                k = k0 + 1
-                k_stop = row_start[c // nx + 1]
-            else:
-                first = c + row_lo[r]
-                last = c + row_hi[r]
-                row = (first + reach_x) // nx  # first + reach_x: the cell above c, same x
-                k = row_start[row]
-                k_stop = row_start[row + 1]
-                while k < k_stop and keys[k] < first:
-                    k += 1
-            while k < k_stop and keys[k] <= last:
+        for j in range(nrun):
+            # the own run starts after i: the rest of i's row has x cell >= cx (sorted)
+            k_begin = k0 + 1 if j == 0 else row_start[crow + run_a[j]]
+            k_end = row_start[crow + run_b[j] + 1]
+            for k in range(k_begin, k_end):
+                if abs(kx[k] - cx) > reach_x:
+                    continue
                 dx = xi - xs[k, 0]
                 dy = yi - xs[k, 1]
                 dz = zi - xs[k, 2]
@@ -85,7 +97,6 @@ def _scan_rows(xs, ts, os_, keys, cell_atoms, row_start, rank, cell_of, nlocal, 
                         nbr[base + n] = cell_atoms[k]
                         nbro[base + n] = os_[k]
                     n += 1
-                k += 1
         count[i] = n
 
 
@@ -106,8 +117,8 @@ def build_half_list(xall, types_all, owner, nlocal, grid, cell_of, cell_start, c
     """Returns (nbr, nbro, count, stride): neighbour indices into the local+ghost arrays and
     the same neighbours as owner (local) indices, where the force kernel adds the reaction.
     The stride grows until every row fits. ``bufs`` reuses arrays between builds.
-    ``keys`` given (the sorted cell keys of cells.row_sort): ``cell_start`` is its row start
-    and the sparse scan runs; the list is the same either way."""
+    ``keys`` given (the sorted atoms' x cells of cells.row_sort): ``cell_start`` is its row
+    start and the sparse scan runs; the list is the same either way."""
     xs = bufs.get("xs", (len(cell_atoms), 3), np.float64)
     ts = bufs.get("ts", (len(cell_atoms),), np.int32)
     os_ = bufs.get("os", (len(cell_atoms),), np.int32)
@@ -123,8 +134,8 @@ def build_half_list(xall, types_all, owner, nlocal, grid, cell_of, cell_start, c
             _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi, int(grid.reach[0]),
                   cutneighsq, stride, nbr, nbro, count)
         else:
-            _scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi,
-                       int(grid.reach[0]), int(grid.dims[0]), cutneighsq, stride, nbr, nbro, count)
+            _scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, int(grid.reach[0]),
+                       int(grid.dims[0]), cutneighsq, stride, nbr, nbro, count)
         need = int(count.max()) if nlocal else 0
         if need <= stride:
             return nbr, nbro, count, stride

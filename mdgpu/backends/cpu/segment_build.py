@@ -194,8 +194,8 @@ def make_build(copy, parallel):
         rank[:] = -1
         gather(xall, types_all, owner, cell_atoms, xs, ts, os_, rank)
         if sparse:
-            scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, n, row_lo, row_hi, reach_x,
-                      g_dims[0], cutneighsq, stride, nbr, nbro, count)
+            scan_rows(xs, ts, os_, keys, cell_atoms, cell_start, rank, cell_of, n, row_lo, reach_x, g_dims[0],
+                      cutneighsq, stride, nbr, nbro, count)
         else:
             scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, n, row_lo, row_hi, reach_x, cutneighsq,
                  stride, nbr, nbro, count)
