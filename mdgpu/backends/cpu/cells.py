@@ -5,7 +5,9 @@ margin of ``M`` cells on each side for ghosts. A local atom's cell comes from it
 a ghost's cell is its owner's cell shifted by img * nc, in integers, so the grid maps onto
 itself exactly under a periodic shift. That exactness is what lets the neighbour build scan
 only half of the stencil. Outputs: ``cell_start`` (ncells + 1), ``cell_atoms`` (atoms in
-cell order, ascending within a cell), per-atom flat cell index ``cell_of``.
+cell order, ascending within a cell), per-atom flat cell index ``cell_of``. A dilute system
+(use_sparse) is sorted by row_sort instead, into the same cell order without a pass over
+the grid, and indexed by grid row (y, z) rather than by cell (neighbors._scan_rows).
 """
 import math
 
