@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import MdgpuError
 from ..styles import compute_style
+from ._peratom_refs import atom_variable, check_column, check_refs_exist, find_fix, peratom_source
 from .base import NOTHING, Compute
 
 MODES = ("sum", "sumsq", "sumabs", "min", "max", "ave", "avesq", "aveabs")
@@ -36,10 +37,6 @@ def expand_wildcard(kind, rid, spec, ncols):
     a = int(lo) if lo else 1
     b = int(hi) if hi else ncols
     return [f"{kind}_{rid}[{k}]" for k in range(max(a, 1), min(b, ncols) + 1)]
-
-
-def _fix(sim, fid):
-    return next((f for f in sim.fixes if f.id == fid), None)
 
 
 class ComputeReduceBase(Compute):
@@ -105,30 +102,11 @@ class ComputeReduceBase(Compute):
             raise MdgpuError(f"Unknown compute {name} keyword: {word}")
         kind, rid, spec = m.group(1), m.group(2), m.group(3)
         if kind == "v":
-            vs = getattr(sim, "variables", None)
-            if vs is None or not vs.exists(rid):
-                raise MdgpuError(f"Variable name {rid} for compute {name} does not exist")
-            if not vs.is_atom_style(rid):
-                raise MdgpuError(f"Compute {name} variable {rid} is not atom-style variable")
+            atom_variable(sim, rid, f"compute {name}")
             if spec is not None:
                 raise MdgpuError(f"Illegal compute {name} command")
             return [("v", rid, 0)]
-        if kind == "c":
-            comp = getattr(sim, "computes", {}).get(rid)
-            if comp is None:
-                raise MdgpuError(f"Compute ID {rid} for compute {name} does not exist")
-            if not comp.peratom_flag:
-                raise MdgpuError(f"Compute {name} compute {rid} does not calculate per-atom values")
-            ncols = comp.size_peratom_cols
-            what = f"Compute {name} compute {rid}"
-        else:
-            fix = _fix(sim, rid)
-            if fix is None:
-                raise MdgpuError(f"Fix ID {rid} for compute {name} does not exist")
-            if not getattr(fix, "peratom_flag", False):
-                raise MdgpuError(f"Compute {name} fix {rid} does not calculate per-atom values")
-            ncols = getattr(fix, "size_peratom_cols", 0)
-            what = f"Compute {name} fix {rid}"
+        _, ncols, what = peratom_source(sim, kind, rid, f"compute {name}")
         if spec is not None and "*" in spec:
             if ncols == 0:
                 raise MdgpuError(f"Illegal compute {name} argument: {word}")
@@ -140,12 +118,7 @@ class ComputeReduceBase(Compute):
                 col = int(spec)
             except ValueError:
                 raise MdgpuError(f"Illegal compute {name} command") from None
-        if col == 0 and ncols:
-            raise MdgpuError(f"{what} does not calculate a per-atom vector")
-        if col and not ncols:
-            raise MdgpuError(f"{what} does not calculate a per-atom array")
-        if col > ncols:
-            raise MdgpuError(f"{what} array is accessed out-of-range")
+        check_column(what, col, ncols)
         return [(kind, rid, col)]
 
     @property
@@ -161,13 +134,7 @@ class ComputeReduceBase(Compute):
     def init(self, sim):
         self._sim_computes = sim.computes
         self._variables = getattr(sim, "variables", None)
-        for kind, rid, _ in self.inputs:
-            if kind == "c" and rid not in sim.computes:
-                raise MdgpuError(f"Compute ID {rid} for compute {self.style_name} does not exist")
-            if kind == "f" and _fix(sim, rid) is None:
-                raise MdgpuError(f"Fix ID {rid} for compute {self.style_name} does not exist")
-            if kind == "v" and (self._variables is None or not self._variables.exists(rid)):
-                raise MdgpuError(f"Variable name {rid} for compute {self.style_name} does not exist")
+        check_refs_exist(sim, ((kind, rid) for kind, rid, _ in self.inputs), f"compute {self.style_name}")
 
     def _values(self, sim, inp):
         kind, rid, col = inp
@@ -180,7 +147,7 @@ class ComputeReduceBase(Compute):
         elif kind == "v":
             vals = sim.variables.evaluate_atom(rid)
         else:  # fixes name it peratom (ave/atom, store/state) or compute_peratom
-            fix = _fix(sim, rid)
+            fix = find_fix(sim, rid)
             vals = fix.peratom(sim) if hasattr(fix, "peratom") else fix.compute_peratom(sim)
         vals = np.asarray(vals, dtype=np.float64)
         return vals[:, col - 1] if col else vals

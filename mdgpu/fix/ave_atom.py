@@ -10,14 +10,15 @@ to the host on sampling steps only.
 """
 from __future__ import annotations
 
-import numpy as np
 
 from ..compute._peratom import lookup_by_id
+from ..compute._peratom_refs import (atom_variable, check_column, id_table, peratom_source,
+                                     peratom_values, refs_demand)
 from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._values import VALUE_RE, find_fix, next_valid
-from .ave_time import lammps_int
+from ._sampling import SamplingWindow, check_window, lammps_int
+from ._values import VALUE_RE
 from .base import Fix
 
 ATTRIBUTES = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0), "vy": ("v", 1),
@@ -25,7 +26,7 @@ ATTRIBUTES = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0), "vy":
 
 
 @fix_style("ave/atom")
-class FixAveAtom(Fix):
+class FixAveAtom(SamplingWindow, Fix):
     style = "ave/atom"
     peratom_flag = True
 
@@ -51,14 +52,7 @@ class FixAveAtom(Fix):
                 if "*" in (m.group(3) or ""):
                     raise NotSupportedError(f"wildcard {w} in fix ave/atom is not supported by mdgpu")
             words.append(w)
-        if nevery <= 0:
-            raise MdgpuError(f"Illegal fix ave/atom nevery value: {nevery}")
-        if nrepeat <= 0:
-            raise MdgpuError(f"Illegal fix ave/atom nrepeat value: {nrepeat}")
-        if nfreq <= 0:
-            raise MdgpuError(f"Illegal fix ave/atom nfreq value: {nfreq}")
-        if nfreq % nevery or nrepeat * nevery > nfreq:
-            raise MdgpuError("Inconsistent fix ave/atom nevery/nrepeat/nfreq values")
+        check_window("ave/atom", nevery, nrepeat, nfreq)
         return cls(fix_id, group, bit, nevery, nrepeat, nfreq, words)
 
     def _refs(self):
@@ -71,73 +65,30 @@ class FixAveAtom(Fix):
 
     def at_definition(self, sim, lattice_scale=None):
         for _, kind, rid, idx in self._refs():
-            if kind == "c":
-                comp = sim.computes.get(rid)
-                if comp is None:
-                    raise MdgpuError(f"Compute ID {rid} for fix ave/atom does not exist")
-                if not comp.peratom_flag:
-                    raise MdgpuError(f"Fix ave/atom compute {rid} does not calculate per-atom values")
-                if idx == 0 and comp.size_peratom_cols:
-                    raise MdgpuError(f"Fix ave/atom compute {rid} does not calculate a per-atom vector")
-                if idx and not comp.size_peratom_cols:
-                    raise MdgpuError(f"Fix ave/atom compute {rid} does not calculate a per-atom array")
-                if idx > comp.size_peratom_cols:
-                    raise MdgpuError(f"Fix ave/atom compute {rid} array is accessed out-of-range")
-            elif kind == "f":
-                fix = find_fix(sim, rid)
-                if fix is None:
-                    raise MdgpuError(f"Fix ID {rid} for fix ave/atom does not exist")
-                if not getattr(fix, "peratom_flag", False):
-                    raise MdgpuError(f"Fix ave/atom fix {rid} does not calculate per-atom values")
-                cols = getattr(fix, "size_peratom_cols", 0)
-                if idx == 0 and cols:
-                    raise MdgpuError(f"Fix ave/atom fix {rid} does not calculate a per-atom vector")
-                if idx and not cols:
-                    raise MdgpuError(f"Fix ave/atom fix {rid} does not calculate a per-atom array")
-                if idx > cols:
-                    raise MdgpuError(f"Fix ave/atom fix {rid} array is accessed out-of-range")
-                if self.nevery % getattr(fix, "peratom_freq", 1):
+            if kind in ("c", "f"):
+                src, cols, prefix = peratom_source(sim, kind, rid, "fix ave/atom")
+                check_column(prefix, idx, cols)
+                if kind == "f" and self.nevery % getattr(src, "peratom_freq", 1):
                     raise MdgpuError(f"Fix {rid} for fix ave/atom not computed at compatible time")
             elif kind == "v":
-                vs = sim.variables
-                if vs is None or not vs.exists(rid):
-                    raise MdgpuError(f"Variable name {rid} for fix ave/atom does not exist")
-                if not vs.is_atom_style(rid):
-                    raise MdgpuError(f"Fix ave/atom variable {rid} is not atom-style variable")
-        st = sim.state
-        self.table = np.zeros((int(st.ids.max()) + 1 if st.natoms else 1, len(self.words)))
+                atom_variable(sim, rid, "fix ave/atom")
+        self.table = id_table(sim.state, len(self.words))
         self.nvalid = self._next_valid(sim.step)
 
-    def _next_valid(self, step):
-        return next_valid(step, self.nevery, self.nrepeat, self.nfreq)
-
     def setup(self, sim):
-        if self.nvalid < sim.step:
-            self.irepeat = 0
-            self.nvalid = self._next_valid(sim.step)
+        self._catch_up(sim)
         self.end_of_step(sim)
 
     def demand_at(self, sim, step):
         if step != self.nvalid:
             return NOTHING
-        d = NOTHING
-        for _, kind, rid, _ in self._refs():
-            if kind == "c" and rid in sim.computes:
-                d = d | sim.computes[rid].demand
-            elif kind == "v" and sim.variables is not None:
-                d = d | sim.variables.demand(rid)
-        return d
+        return refs_demand(sim, ((kind, rid) for _, kind, rid, _ in self._refs()))
 
     def _sample(self, sim, word, kind, rid, idx):
-        st = sim.state
         if kind is None:
             arr, dim = ATTRIBUTES[word]
-            return getattr(st, arr)[:, dim]
-        if kind == "v":
-            return np.asarray(sim.variables.evaluate_atom(rid), dtype=float)
-        src = sim.computes[rid] if kind == "c" else find_fix(sim, rid)
-        vals = np.asarray(src.peratom(sim), dtype=float)
-        return vals[:, idx - 1] if idx else vals
+            return getattr(sim.state, arr)[:, dim]
+        return peratom_values(sim, kind, rid, idx)
 
     def end_of_step(self, sim):
         if sim.step != self.nvalid:
@@ -147,18 +98,12 @@ class FixAveAtom(Fix):
         sel = st.in_group(self.bit)
         if self.irepeat == 0:
             self.table[:] = 0.0
-        need = int(st.ids.max()) + 1 if st.natoms else 1
-        if need > len(self.table):
-            self.table = np.vstack([self.table, np.zeros((need - len(self.table), len(self.words)))])
+        self.table = id_table(st, len(self.words), self.table)
         ids = st.ids[sel]
         for j, (word, kind, rid, idx) in enumerate(self._refs()):
             self.table[ids, j] += self._sample(sim, word, kind, rid, idx)[sel]
-        self.irepeat += 1
-        if self.irepeat < self.nrepeat:
-            self.nvalid += self.nevery
+        if not self._window_done(sim.step):
             return
-        self.irepeat = 0
-        self.nvalid = sim.step + self.nfreq - (self.nrepeat - 1) * self.nevery
         self.table /= self.nrepeat
 
     def peratom(self, sim):

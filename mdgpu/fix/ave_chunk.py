@@ -18,31 +18,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..compute._peratom_refs import atom_variable, check_column, peratom_source, refs_demand
 from ..compute.base import NOTHING
 from ..compute.chunk_atom import find_chunk
 from ..errors import MdgpuError, NotSupportedError
 from ..parse import integer, number
 from ..styles import fix_style
-from ._values import next_valid
+from ._sampling import OutputFile, SamplingWindow, c_format, shortest
 from .base import Fix
 
 ATTRS = {"vx": ("v", 0), "vy": ("v", 1), "vz": ("v", 2), "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
 KINDS = ("density/number", "density/mass", "mass", "temp")
 
 
-def cfmt(fmt, value):
-    """C printf of one number (%g and friends: Python's % operator follows C here)."""
-    return fmt % value
-
-
-def shortest(value):
-    """A double as LAMMPS's fmt "{}" prints it: the shortest round-trip digits, no ".0"."""
-    text = repr(float(value))
-    return text[:-2] if text.endswith(".0") else text
-
-
 @fix_style("ave/chunk")
-class FixAveChunk(Fix):
+class FixAveChunk(SamplingWindow, OutputFile, Fix):
     def __init__(self, fix_id, group, bit, nevery, nrepeat, nfreq, chunk_id, values, opts):
         super().__init__(fix_id, group, bit)
         self.nevery, self.nrepeat, self.nfreq = nevery, nrepeat, nfreq
@@ -159,32 +149,22 @@ class FixAveChunk(Fix):
         for word, kind, arg in self.values:
             if kind == "compute":
                 name, index = arg
-                comp = sim.computes.get(name)
-                if comp is None:
-                    raise MdgpuError(f"Compute ID {name} for fix ave/chunk does not exist")
-                if not comp.peratom_flag:
-                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate per-atom values")
-                cols = comp.size_peratom_cols
+                _, cols, prefix = peratom_source(sim, "c", name, "fix ave/chunk")
                 if index == "*":
                     if cols == 0:
-                        raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom array")
+                        raise MdgpuError(f"{prefix} does not calculate a per-atom array")
                     expanded += [(f"c_{name}[{i}]", kind, (name, i)) for i in range(1, cols + 1)]
                     continue
-                if index == 0 and cols != 0:
-                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom vector")
-                if index and cols == 0:
-                    raise MdgpuError(f"Fix ave/chunk compute {name} does not calculate a per-atom array")
-                if index and index > cols:
-                    raise MdgpuError(f"Fix ave/chunk compute {name} array is accessed out-of-range")
+                check_column(prefix, index, cols)
             elif kind == "variable":
-                _atom_variable(sim, arg)
+                atom_variable(sim, arg, "fix ave/chunk")
             expanded.append((word, kind, arg))
         self.values = expanded
         if self.nrepeat > 1 or self.ave in ("running", "window"):
             self.chunk.lockcount += 1
         if self.path is not None:
             self._open_file()
-        self.nvalid = self._nextvalid(sim.step)
+        self.nvalid = self._next_valid(sim.step)
 
     def _open_file(self):
         try:
@@ -204,22 +184,13 @@ class FixAveChunk(Fix):
         fp.flush()
         self._filepos = fp.tell()
 
-    def _nextvalid(self, step):
-        return next_valid(step, self.nevery, self.nrepeat, self.nfreq)
-
     # --- the run ------------------------------------------------------------------------
     def demand_at(self, sim, step):
         """The force evaluation's extra products on sampling steps: those of c_ computes."""
-        d = NOTHING
-        if self.nvalid is not None and step == self.nvalid:
-            for _, kind, arg in self.values:
-                if kind == "compute":
-                    comp = sim.computes.get(arg[0])
-                    if comp is not None:
-                        d = d | comp.demand
-                elif kind == "variable" and sim.variables is not None:
-                    d = d | sim.variables.demand(arg)
-        return d
+        if self.nvalid is None or step != self.nvalid:
+            return NOTHING
+        return refs_demand(sim, [("c", arg[0]) if kind == "compute" else ("v", arg)
+                                 for _, kind, arg in self.values if kind in ("compute", "variable")])
 
     def setup(self, sim):
         if self.chunk is None:
@@ -229,10 +200,8 @@ class FixAveChunk(Fix):
             if kind == "compute" and arg[0] not in sim.computes:
                 raise MdgpuError(f"Compute ID {arg[0]} for fix ave/chunk does not exist")
             if kind == "variable":
-                _atom_variable(sim, arg)
-        if self.nvalid < sim.step:
-            self.irepeat = 0
-            self.nvalid = self._nextvalid(sim.step)
+                atom_variable(sim, arg, "fix ave/chunk")
+        self._catch_up(sim)
         self.end_of_step(sim)
 
     def end_of_step(self, sim):
@@ -308,12 +277,8 @@ class FixAveChunk(Fix):
                         else:
                             self.values_many[m, j] += values_one[m, j] / c
                 self.count_sum[m] += c
-        self.irepeat += 1
-        if self.irepeat < self.nrepeat:
-            self.nvalid += self.nevery
+        if not self._window_done(step):
             return
-        self.irepeat = 0
-        self.nvalid = step + self.nfreq - (self.nrepeat - 1) * self.nevery
         if self.nrepeat > 1 and self.ave == "one":
             chunk.unlock(self)
         repeat = float(self.nrepeat)
@@ -395,9 +360,9 @@ class FixAveChunk(Fix):
             else:
                 row = m
             for c in range(chunk.ncoord):
-                head += " " + cfmt("%g", coord[row, c])
-            head += " " + cfmt("%g", ct[m] / norm)
-            lines.append(head + "".join(cfmt(self.format, v / norm) for v in self.values_total[m]) + "\n")
+                head += " " + c_format("%g", coord[row, c])
+            head += " " + c_format("%g", ct[m] / norm)
+            lines.append(head + "".join(c_format(self.format, v / norm) for v in self.values_total[m]) + "\n")
         fp.write("".join(lines))
         fp.flush()
         if self.overwrite:
@@ -419,17 +384,3 @@ class FixAveChunk(Fix):
         cols.append((self.count_total[:n] / self.normcount)[:, None])
         cols.append(self.values_total[:n] / self.normcount)
         return np.hstack(cols)
-
-    def close(self):
-        if self.fp is not None:
-            self.fp.close()
-            self.fp = None
-
-
-def _atom_variable(sim, name):
-    """LAMMPS's checks of a v_name value: the variable exists and is atom-style."""
-    vs = getattr(sim, "variables", None)
-    if vs is None or not vs.exists(name):
-        raise MdgpuError(f"Variable name {name} for fix ave/chunk does not exist")
-    if not vs.is_atom_style(name):
-        raise MdgpuError(f"Fix ave/chunk variable {name} is not atom-style variable")

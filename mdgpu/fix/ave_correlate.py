@@ -12,8 +12,8 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
+from ._sampling import OutputFile, c_format, check_window, lammps_float, lammps_int, values_demand
 from ._values import parse_values, sync_for
-from .ave_time import c_format, lammps_int
 from .base import Fix
 
 TYPES = ("auto", "upper", "lower", "auto/upper", "auto/lower", "full")
@@ -35,7 +35,7 @@ def pairs(kind, n):
 
 
 @fix_style("ave/correlate")
-class FixAveCorrelate(Fix):
+class FixAveCorrelate(OutputFile, Fix):
     style = "ave/correlate"
     array_flag = True
     extarray = False
@@ -87,11 +87,7 @@ class FixAveCorrelate(Fix):
             elif key == "start":
                 opts["start"] = lammps_int(arg)
             elif key == "prefactor":
-                try:
-                    opts["prefactor"] = float(arg)
-                except ValueError:
-                    raise MdgpuError(f"Expected floating point parameter instead of '{arg}' in input "
-                                     "script or data file") from None
+                opts["prefactor"] = lammps_float(arg)
             elif key == "file":
                 opts["file"] = arg
             else:
@@ -99,14 +95,7 @@ class FixAveCorrelate(Fix):
             k += 2
         if not values:
             raise MdgpuError("No values from computes, fixes, or variables used in fix ave/correlate command")
-        if nevery <= 0:
-            raise MdgpuError(f"Illegal fix ave/correlate nevery value: {nevery}")
-        if nrepeat <= 0:
-            raise MdgpuError(f"Illegal fix ave/correlate nrepeat value: {nrepeat}")
-        if nfreq <= 0:
-            raise MdgpuError(f"Illegal fix ave/correlate nfreq value: {nfreq}")
-        if nfreq % nevery or nrepeat * nevery > nfreq:
-            raise MdgpuError("Inconsistent fix ave/correlate nevery/nrepeat/nfreq values")
+        check_window("ave/correlate", nevery, nrepeat, nfreq)
         if opts["overwrite"] and opts["ave"] != "running":
             raise MdgpuError("Fix ave/correlate overwrite keyword requires ave running setting")
         return cls(fix_id, group, bit, nevery, nrepeat, nfreq, values, opts, tuple(titles))
@@ -117,22 +106,15 @@ class FixAveCorrelate(Fix):
         self.nvalid = self._next_valid(sim.step)
         if self.file is None:
             return
-        try:
-            self.fp = open(self.file, "w")
-        except OSError as exc:
-            raise MdgpuError(f"Cannot open fix ave/correlate file {self.file}: {exc.strerror}") from None
-        t1, t2, t3 = self.titles
         # LAMMPS's header names fewer pairs than it computes for lower (j < i-1) and
         # auto/lower (j < i); the columns are all there. Written as LAMMPS writes it.
         n = len(self.values)
         named = {"lower": [(i, j) for i in range(n) for j in range(i - 1)],
                  "auto/lower": pairs("lower", n)}.get(self.type, self.pairs)
         names = "".join(f" {self.values[i].word}*{self.values[j].word}" for i, j in named)
-        self.fp.write((t1 if t1 is not None else f"# Time-correlated data for fix {self.id}") + "\n")
-        self.fp.write((t2 if t2 is not None else "# Timestep Number-of-time-windows") + "\n")
-        self.fp.write((t3 if t3 is not None else "# Index TimeDelta Ncount" + names) + "\n")
-        self.fp.flush()
-        self.filepos = self.fp.tell()
+        self._open_output("ave/correlate", self.file, False, self.titles,
+                          [f"# Time-correlated data for fix {self.id}", "# Timestep Number-of-time-windows",
+                           "# Index TimeDelta Ncount" + names])
 
     def _next_valid(self, step):
         """This step if a multiple of Nevery, else the next one; not before ``start``."""
@@ -148,12 +130,7 @@ class FixAveCorrelate(Fix):
         self.end_of_step(sim)
 
     def demand_at(self, sim, step):
-        if step != self.nvalid:
-            return NOTHING
-        d = NOTHING
-        for v in self.values:
-            d = d | v.demand(sim)
-        return d
+        return values_demand(sim, self.values) if step == self.nvalid else NOTHING
 
     def _accumulate(self):
         """Correlations the latest sample completes: lag k pairs V_i k samples ago with V_j now."""
@@ -191,9 +168,7 @@ class FixAveCorrelate(Fix):
 
     def _write(self, step):
         fp = self.fp
-        if self.overwrite:
-            fp.seek(self.filepos)
-            fp.truncate()
+        self._rewind()
         lines = [f"{step} {self.nrepeat}"]
         for k in range(self.nrepeat):
             c = int(self.count[k])
@@ -211,8 +186,3 @@ class FixAveCorrelate(Fix):
         if j == 1:
             return float(self.save_count[i])
         return float(self.save_corr[i, j - 2]) if self.save_count[i] else 0.0
-
-    def close(self):
-        if self.fp is not None:
-            self.fp.close()
-            self.fp = None

@@ -14,9 +14,10 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._values import VALUE_RE, find_fix, next_valid, sync_for, Value
+from ._sampling import (OutputFile, SamplingWindow, c_format, check_window, lammps_float, lammps_int,
+                        shortest, values_demand)
+from ._values import VALUE_RE, sync_for, Value
 from .ave_atom import ATTRIBUTES
-from .ave_time import c_format, lammps_int
 from .base import Fix
 
 BIG = 1.0e20
@@ -24,22 +25,8 @@ KEYWORDS = ("file", "append", "kind", "ave", "start", "mode", "beyond", "overwri
             "title2", "title3")
 
 
-def lammps_float(word):
-    try:
-        return float(word)
-    except ValueError:
-        raise MdgpuError(f"Expected floating point parameter instead of '{word}' in input script "
-                         "or data file") from None
-
-
-def shortest(x: float) -> str:
-    """A double as LAMMPS's fmt "{}" prints it: the shortest round-trip digits, no ".0"."""
-    s = repr(float(x))
-    return s[:-2] if s.endswith(".0") else s
-
-
 @fix_style("ave/histo")
-class FixAveHisto(Fix):
+class FixAveHisto(SamplingWindow, OutputFile, Fix):
     style = "ave/histo"
     vector_flag = True
     size_vector = 4
@@ -129,14 +116,7 @@ class FixAveHisto(Fix):
             else:
                 titles[int(key[-1]) - 1] = arg
             k += 2
-        if nevery <= 0:
-            raise MdgpuError(f"Illegal fix ave/histo nevery value: {nevery}")
-        if nrepeat <= 0:
-            raise MdgpuError(f"Illegal fix ave/histo nrepeat value: {nrepeat}")
-        if nfreq <= 0:
-            raise MdgpuError(f"Illegal fix ave/histo nfreq value: {nfreq}")
-        if nfreq % nevery or nrepeat * nevery > nfreq:
-            raise MdgpuError("Inconsistent fix ave/histo nevery/nrepeat/nfreq values")
+        check_window("ave/histo", nevery, nrepeat, nfreq)
         if opts["overwrite"] and opts["ave"] != "running":
             raise MdgpuError("Fix ave/histo overwrite keyword requires ave running setting")
         # LAMMPS checks neither lo < hi nor Nbin; an empty histogram cannot be binned here.
@@ -158,7 +138,7 @@ class FixAveHisto(Fix):
                 val.check(sim, "ave/histo", self.nevery, "scalar")
                 self.inputs.append(("scalar", w, val))
                 continue
-            src = self._source_of(sim, val)
+            src = val._source(sim, "ave/histo")
             if val.kind == "v":
                 if sim.variables.style(val.id) != "vector":
                     raise MdgpuError(f"fix ave/histo variable {val.id} is not vector-style variable")
@@ -177,52 +157,21 @@ class FixAveHisto(Fix):
         if self.file is not None:
             self._open_file()
 
-    def _source_of(self, sim, val):
-        if val.kind == "c":
-            comp = sim.computes.get(val.id)
-            if comp is None:
-                raise MdgpuError(f"Compute ID {val.id} for fix ave/histo does not exist")
-            return comp
-        if val.kind == "f":
-            fix = find_fix(sim, val.id)
-            if fix is None:
-                raise MdgpuError(f"Fix ID {val.id} for fix ave/histo does not exist")
-            return fix
-        if sim.variables is None or not sim.variables.exists(val.id):
-            raise MdgpuError(f"Variable name {val.id} for fix ave/histo does not exist")
-        return sim.variables
-
     def _open_file(self):
-        try:
-            self.fp = open(self.file, "a" if self.append else "w")
-        except OSError as exc:
-            raise MdgpuError(f"Cannot open fix ave/histo file {self.file}: {exc.strerror}") from None
-        t1, t2, t3 = self.titles
-        self.fp.write((t1 if t1 is not None else f"# Histogrammed data for fix {self.id}") + "\n")
-        self.fp.write((t2 if t2 is not None else
-                       "# TimeStep Number-of-bins Total-counts Missing-counts Min-value Max-value") + "\n")
-        self.fp.write((t3 if t3 is not None else "# Bin Coord Count Count/Total") + "\n")
-        self.fp.flush()
-        self.filepos = self.fp.tell()
-
-    def _next_valid(self, step):
-        return next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)
+        self._open_output("ave/histo", self.file, self.append, self.titles,
+                          [f"# Histogrammed data for fix {self.id}",
+                           "# TimeStep Number-of-bins Total-counts Missing-counts Min-value Max-value",
+                           "# Bin Coord Count Count/Total"])
 
     # --- run hooks ---------------------------------------------------------------------------
     def setup(self, sim):
-        if self.nvalid < sim.step:
-            self.irepeat = 0
-            self.nvalid = self._next_valid(sim.step)
+        self._catch_up(sim)
         self.end_of_step(sim)
 
     def demand_at(self, sim, step):
         if step != self.nvalid:
             return NOTHING
-        d = NOTHING
-        for _, _, val in self.inputs:
-            if val is not None:
-                d = d | val.demand(sim)
-        return d
+        return values_demand(sim, [val for _, _, val in self.inputs if val is not None])
 
     def _bin(self, values):
         """LAMMPS's bin_one over many values: min/max of all, missing beyond lo/hi when ignored."""
@@ -267,15 +216,11 @@ class FixAveHisto(Fix):
                 arr, dim = ATTRIBUTES[word]
                 self._bin(getattr(st, arr)[sel, dim])
             else:
-                src = self._source_of(sim, val)
+                src = val._source(sim, "ave/histo")
                 vals = np.asarray(src.peratom(sim), dtype=float)
                 self._bin((vals[:, val.index - 1] if val.index else vals)[sel])
-        self.irepeat += 1
-        if self.irepeat < self.nrepeat:
-            self.nvalid += self.nevery
+        if not self._window_done(step):
             return
-        self.irepeat = 0
-        self.nvalid = step + self.nfreq - (self.nrepeat - 1) * self.nevery
         if self.ave == "one":
             self.stats_total, self.bin_total = self.stats.copy(), self.bins.copy()
         elif self.ave == "running":
@@ -294,9 +239,7 @@ class FixAveHisto(Fix):
 
     def _write(self, step):
         fp = self.fp
-        if self.overwrite:
-            fp.seek(self.filepos)
-            fp.truncate()
+        self._rewind()
         t = self.stats_total
         lines = [f"{step} {self.nbins} " + " ".join(shortest(x) for x in t)]
         for i in range(self.nbins):
@@ -319,8 +262,3 @@ class FixAveHisto(Fix):
         if j == 1:
             return float(self.bin_total[i])
         return float(self.bin_total[i] / self.stats_total[0]) if self.stats_total[0] != 0.0 else 0.0
-
-    def close(self):
-        if self.fp is not None:
-            self.fp.close()
-            self.fp = None

@@ -17,27 +17,16 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
-from ._values import find_fix, next_valid, parse_values, sync_for
+from ._sampling import OutputFile, SamplingWindow, c_format, check_window, lammps_int, values_demand
+from ._values import parse_values, sync_for
 from .base import Fix
 
 KEYWORDS = ("colname", "file", "append", "ave", "start", "off", "mode", "overwrite", "format",
             "title1", "title2", "title3")
 
 
-def lammps_int(word):
-    try:
-        return int(word)
-    except ValueError:
-        raise MdgpuError(f"Expected integer parameter instead of '{word}' in input script or data file") from None
-
-
-def c_format(fmt, value):
-    """One value with a C format (``%g`` and friends; Python's % has C's semantics)."""
-    return fmt % value
-
-
 @fix_style("ave/time")
-class FixAveTime(Fix):
+class FixAveTime(SamplingWindow, OutputFile, Fix):
     style = "ave/time"
     # f_ID reads the stored averages (its samples copy what they need: _values.sync_for)
     reads_host_state = False
@@ -117,14 +106,7 @@ class FixAveTime(Fix):
         for col in opts["off"]:
             if col <= 0 or col > len(values):
                 raise MdgpuError(f"Invalid fix ave/time off column: {col}")
-        if nevery <= 0:
-            raise MdgpuError(f"Illegal fix ave/time nevery value: {nevery}")
-        if nrepeat <= 0:
-            raise MdgpuError(f"Illegal fix ave/time nrepeat value: {nrepeat}")
-        if nfreq <= 0:
-            raise MdgpuError(f"Illegal fix ave/time nfreq value: {nfreq}")
-        if nfreq % nevery or nrepeat * nevery > nfreq:
-            raise MdgpuError("Inconsistent fix ave/time nevery/nrepeat/nfreq values")
+        check_window("ave/time", nevery, nrepeat, nfreq)
         if opts["overwrite"] and opts["ave"] != "running":
             raise MdgpuError("Fix ave/time overwrite keyword requires ave running setting")
         return cls(fix_id, group, bit, nevery, nrepeat, nfreq, values, ave=opts["ave"],
@@ -186,24 +168,13 @@ class FixAveTime(Fix):
             self.window = np.zeros((self.nwindow, self.nrows, nv)) if self.ave == "window" else None
 
     def _open_file(self):
-        try:
-            self.fp = open(self.file, "a" if self.append else "w")
-        except OSError as exc:
-            raise MdgpuError(f"Cannot open fix ave/time file {self.file}: {exc.strerror}") from None
-        t1, t2, t3 = self.titles
         names = "".join(" " + v.word for v in self.values)
-        lines = [t1 if t1 is not None else f"# Time-averaged data for fix {self.id}"]
+        head = [f"# Time-averaged data for fix {self.id}"]
         if self.mode == "scalar":
-            lines.append(t2 if t2 is not None else "# TimeStep" + names)
+            head.append("# TimeStep" + names)
         else:
-            lines.append(t2 if t2 is not None else "# TimeStep Number-of-rows")
-            lines.append(t3 if t3 is not None else "# Row" + names)
-        self.fp.write("\n".join(lines) + "\n")
-        self.fp.flush()
-        self.filepos = self.fp.tell()
-
-    def _next_valid(self, step):
-        return next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)
+            head += ["# TimeStep Number-of-rows", "# Row" + names]
+        self._open_output("ave/time", self.file, self.append, self.titles, head)
 
     # --- run hooks ------------------------------------------------------------------------
     def setup(self, sim):
@@ -212,18 +183,11 @@ class FixAveTime(Fix):
         if self.mode == "vector" and self.nrows is None:
             sync_for(sim, self.values)
             self._allocate(sim)
-        if self.nvalid < sim.step:  # the step moved without this fix (reset_timestep, minimize)
-            self.irepeat = 0
-            self.nvalid = self._next_valid(sim.step)
+        self._catch_up(sim)
         self.end_of_step(sim)
 
     def demand_at(self, sim, step):
-        if step != self.nvalid:
-            return NOTHING
-        d = NOTHING
-        for v in self.values:
-            d = d | v.demand(sim)
-        return d
+        return values_demand(sim, self.values) if step == self.nvalid else NOTHING
 
     def end_of_step(self, sim):
         step = sim.step
@@ -244,12 +208,8 @@ class FixAveTime(Fix):
                 self.accum[..., j] = sample[..., j]
             else:
                 self.accum[..., j] += sample[..., j]
-        self.irepeat += 1
-        if self.irepeat < self.nrepeat:
-            self.nvalid += self.nevery
+        if not self._window_done(step):
             return
-        self.irepeat = 0
-        self.nvalid = step + self.nfreq - (self.nrepeat - 1) * self.nevery
         mean = self.accum.copy()
         for j in range(len(self.values)):
             if j not in self.offcol:
@@ -277,9 +237,7 @@ class FixAveTime(Fix):
 
     def _write(self, step):
         fp = self.fp
-        if self.overwrite:
-            fp.seek(self.filepos)
-            fp.truncate()
+        self._rewind()
         out = self.total / self.norm if self.norm else self.total
         if self.mode == "scalar":
             fp.write(str(step) + "".join(c_format(self.format, x) for x in out) + "\n")
@@ -310,8 +268,3 @@ class FixAveTime(Fix):
         if self.nrows is None or i >= self.global_rows:
             return 0.0
         return float(self.total[i, j] / self.norm) if self.norm else 0.0
-
-    def close(self):
-        if self.fp is not None:
-            self.fp.close()
-            self.fp = None

@@ -16,11 +16,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..compute._peratom import lookup_by_id
+from ..compute._peratom_refs import (atom_variable, check_column, check_refs_exist, id_table,
+                                     peratom_source, peratom_values, refs_demand)
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..parse import integer
 from ..styles import fix_style
-from ._values import VALUE_RE, find_fix
+from ._values import VALUE_RE
 from .base import Fix
 
 ATTRIBUTES = ("id", "type", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu", "xsu", "ysu",
@@ -111,30 +113,12 @@ class FixStoreState(Fix):
     def at_definition(self, sim, lattice_scale=None):
         expanded = []
         for word, kind, rid, idx in self.inputs:
-            if kind == "c":
-                comp = sim.computes.get(rid)
-                if comp is None:
-                    raise MdgpuError(f"Compute ID {rid} for fix store/state does not exist")
-                if not comp.peratom_flag:
-                    raise MdgpuError(f"Fix store/state compute {rid} does not calculate per-atom values")
-                cols = comp.size_peratom_cols
-                what = f"Fix store/state compute {rid}"
-            elif kind == "f":
-                fix = find_fix(sim, rid)
-                if fix is None:
-                    raise MdgpuError(f"Fix ID {rid} for fix store/state does not exist")
-                if not getattr(fix, "peratom_flag", False):
-                    raise MdgpuError(f"Fix store/state fix {rid} does not calculate per-atom values")
-                cols = getattr(fix, "size_peratom_cols", 0)
-                what = f"Fix store/state fix {rid}"
-                if self.store_every % (getattr(fix, "peratom_freq", 1) or 1):
+            if kind in ("c", "f"):
+                src, cols, what = peratom_source(sim, kind, rid, "fix store/state")
+                if kind == "f" and self.store_every % (getattr(src, "peratom_freq", 1) or 1):
                     raise MdgpuError(f"Fix {rid} for fix store/state not computed at compatible time")
             elif kind == "v":
-                vs = sim.variables
-                if vs is None or not vs.exists(rid):
-                    raise MdgpuError(f"Variable name {rid} for fix store/state does not exist")
-                if not vs.is_atom_style(rid):
-                    raise MdgpuError(f"Fix store/state variable {rid} is not atom-style variable")
+                atom_variable(sim, rid, "fix store/state")
                 if idx:
                     raise MdgpuError(f"Illegal fix store/state command: {word}")
                 expanded.append((word, kind, rid, 0))
@@ -147,17 +131,11 @@ class FixStoreState(Fix):
                     raise MdgpuError(f"{what} does not calculate a per-atom array")
                 expanded += [(f"{kind}_{rid}[{i}]", kind, rid, i) for i in range(1, cols + 1)]
                 continue
-            if idx == 0 and cols:
-                raise MdgpuError(f"{what} does not calculate per-atom vector")
-            if idx and not cols:
-                raise MdgpuError(f"{what} does not calculate per-atom array")
-            if idx and idx > cols:
-                raise MdgpuError(f"{what} array is accessed out-of-range")
+            check_column(what, idx, cols, article="")
             expanded.append((word, kind, rid, idx))
         self.inputs = expanded
         self.size_peratom_cols = 0 if len(expanded) == 1 else len(expanded)
-        st = sim.state
-        self.table = np.zeros((int(st.ids.max()) + 1 if st.natoms else 1, len(expanded)))
+        self.table = id_table(sim.state, len(expanded))
         self._store(sim, attributes=True, references=False)
 
     # --- the run --------------------------------------------------------------------------
@@ -169,22 +147,10 @@ class FixStoreState(Fix):
         due = self.first or (self.store_every and step % self.store_every == 0)
         if not due or not self._has_references():
             return NOTHING
-        d = NOTHING
-        for _, kind, rid, _ in self.inputs:
-            if kind == "c" and rid in sim.computes:
-                d = d | sim.computes[rid].demand
-            elif kind == "v" and sim.variables is not None:
-                d = d | sim.variables.demand(rid)
-        return d
+        return refs_demand(sim, ((kind, rid) for _, kind, rid, _ in self.inputs))
 
     def setup(self, sim):
-        for _, kind, rid, _ in self.inputs:  # LAMMPS's init: the references still exist
-            if kind == "c" and rid not in sim.computes:
-                raise MdgpuError(f"Compute ID {rid} for fix store/state does not exist")
-            if kind == "f" and find_fix(sim, rid) is None:
-                raise MdgpuError(f"Fix ID {rid} for fix store/state does not exist")
-            if kind == "v" and (sim.variables is None or not sim.variables.exists(rid)):
-                raise MdgpuError(f"Variable name {rid} for fix store/state does not exist")
+        check_refs_exist(sim, ((kind, rid) for _, kind, rid, _ in self.inputs), "fix store/state")
         if self.first:
             self._store(sim, attributes=False, references=True)
             self.first = False
@@ -196,22 +162,13 @@ class FixStoreState(Fix):
     def _store(self, sim, attributes, references):
         st = sim.state
         sim.backend.sync_to_host(st)
-        need = int(st.ids.max()) + 1 if st.natoms else 1
-        if need > len(self.table):
-            self.table = np.vstack([self.table, np.zeros((need - len(self.table), len(self.inputs)))])
+        self.table = id_table(st, len(self.inputs), self.table)
         sel = st.in_group(self.bit)
         cm = self._com(sim, st, sel) if self.com else None
         for j, (word, kind, rid, idx) in enumerate(self.inputs):
             if kind is None and not attributes or kind is not None and not references:
                 continue
-            if kind is None:
-                vals = attribute(sim, st, word, cm)
-            elif kind == "v":
-                vals = np.asarray(sim.variables.evaluate_atom(rid), dtype=np.float64)
-            else:
-                src = sim.computes[rid] if kind == "c" else find_fix(sim, rid)
-                vals = np.asarray(src.peratom(sim), dtype=np.float64)
-                vals = vals[:, idx - 1] if idx else vals
+            vals = attribute(sim, st, word, cm) if kind is None else peratom_values(sim, kind, rid, idx)
             col = np.zeros(len(self.table))
             col[st.ids[sel]] = vals[sel]
             self.table[:, j] = col

@@ -10,6 +10,7 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
+from ._sampling import lammps_int, values_demand
 from ._values import parse_values, sync_for
 from .base import Fix
 
@@ -42,10 +43,7 @@ class FixVector(Fix):
     def from_args(cls, fix_id, group, bit, args):
         if len(args) < 2:
             raise MdgpuError("Illegal fix vector command: missing argument(s)")
-        try:
-            nevery = int(args[0])
-        except ValueError:
-            raise MdgpuError(f"Expected integer parameter instead of '{args[0]}' in input script or data file") from None
+        nevery = lammps_int(args[0])
         if nevery <= 0:
             raise MdgpuError(f"Invalid fix vector every argument: {nevery}")
         values, k = parse_values(args, 1, "vector")
@@ -68,12 +66,7 @@ class FixVector(Fix):
         self.end_of_step(sim)
 
     def demand_at(self, sim, step):
-        if step != self.nextstep:
-            return NOTHING
-        d = NOTHING
-        for v in self.values:
-            d = d | v.demand(sim)
-        return d
+        return values_demand(sim, self.values) if step == self.nextstep else NOTHING
 
     def end_of_step(self, sim):
         if sim.step != self.nextstep:
