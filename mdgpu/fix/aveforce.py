@@ -7,17 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import parse
 from ..backends.base import Values
-from ..errors import MdgpuError
 from ..styles import fix_style
-from ._force_args import components, refuse_region
-from .base import Fix
+from ._nullable_force import NullableForceFix
 
 # Scalar layout: force sum, atom count, added value, component flag, resulting force.
 FSUM, COUNT, VALUE, FLAG, FAVE = 0, 3, 4, 7, 10
 SIZE = 13
-USAGE = "fix ID GROUP aveforce fx fy fz [region ID]"
 
 
 def aveforce_program(s, a, b):
@@ -29,30 +25,12 @@ def aveforce_program(s, a, b):
 
 
 @fix_style("aveforce")
-class FixAveForce(Fix):
-    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
+class FixAveForce(NullableForceFix):
     programs = (aveforce_program,)
 
     def __init__(self, fix_id, group, bit, force):
-        super().__init__(fix_id, group, bit)
-        self.force = list(force)
+        super().__init__(fix_id, group, bit, force)
         self.sc = Values(np.zeros(SIZE))
-
-    @classmethod
-    def from_args(cls, fix_id, group, bit, args):
-        parse.check_args(args, 3, USAGE)
-        force = components("aveforce", args, allow_null=True)
-        k = 3
-        while k < len(args):
-            if args[k] == "region":
-                if k + 2 > len(args):
-                    raise MdgpuError(f"missing value for keyword region (usage: {USAGE})")
-                refuse_region("aveforce", "region")
-            raise MdgpuError(f"unknown keyword {args[k]} (usage: {USAGE})")
-        return cls(fix_id, group, bit, force)
-
-    size_vector = 3
-    extvector = True
 
     def setup(self, sim):
         s = np.zeros(SIZE)

@@ -6,39 +6,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import parse
-from ..errors import MdgpuError
 from ..styles import fix_style
-from ._force_args import components, refuse_region
-from .base import Fix
+from ._nullable_force import NullableForceFix
 
-USAGE = "fix ID GROUP setforce fx fy fz [region ID]"
 
 
 @fix_style("setforce")
-class FixSetForce(Fix):
-    in_minimize = True  # LAMMPS's min_setup/min_post_force: it acts during minimize too
-
-    def __init__(self, fix_id, group, bit, force):
-        super().__init__(fix_id, group, bit)
-        self.force = list(force)
-
-    @classmethod
-    def from_args(cls, fix_id, group, bit, args):
-        parse.check_args(args, 3, USAGE)
-        force = components("setforce", args, allow_null=True)
-        k = 3
-        while k < len(args):
-            if args[k] == "region":
-                if k + 2 > len(args):
-                    raise MdgpuError(f"missing value for keyword region (usage: {USAGE})")
-                refuse_region("setforce", "region")
-            raise MdgpuError(f"unknown keyword {args[k]} (usage: {USAGE})")
-        return cls(fix_id, group, bit, force)
-
-    size_vector = 3
-    extvector = True
-
+class FixSetForce(NullableForceFix):
     def setup(self, sim):
         self.sc = sim.backend.scalars(np.zeros(3))
         self.post_force(sim)
