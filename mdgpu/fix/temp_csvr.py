@@ -22,8 +22,7 @@ from ..backends.base import Values
 from ..errors import MdgpuError
 from ..random_mars import STATE_SIZE, RanMars, mars_gaussian, mars_uniform
 from ..styles import fix_style
-from .base import Fix, group_dof, ramp_target
-from .temp_berendsen import thermostat_args
+from ._rescale_thermostat import RescaleThermostat, thermostat_args
 
 # Scalar layout: the RanMars state at 0..100 (its own layout), the gaussian's pending second
 # deviate, then constants and the per-step values.
@@ -104,15 +103,14 @@ csvr_step.device_calls = (mars_uniform, mars_gaussian, csvr_gamdev, csvr_sumnois
 
 
 @fix_style("temp/csvr")
-class FixTempCSVR(Fix):
+class FixTempCSVR(RescaleThermostat):
     programs = (csvr_step,)
+    slots = (TFACTOR, DOF, BOLTZ, DT_OVER_TAU, MVV, FACTOR, ENERGY)
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, seed):
-        super().__init__(fix_id, group, bit)
-        self.t_start, self.t_stop, self.t_period = t_start, t_stop, t_period
         s = np.zeros(SIZE)
-        s[:STATE_SIZE] = RanMars(seed).vec
-        self.sc = Values(s)  # generator and energy persist across runs
+        s[:STATE_SIZE] = RanMars(seed).vec  # the generator persists across runs
+        super().__init__(fix_id, group, bit, t_start, t_stop, t_period, Values(s))
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
@@ -121,23 +119,6 @@ class FixTempCSVR(Fix):
         if seed <= 0:
             raise MdgpuError("Illegal fix temp/csvr random seed: must be a positive integer")
         return cls(fix_id, group, bit, t0, t1, damp, seed)
-
-    def setup(self, sim):
-        _, self.dof, tfactor = group_dof(sim, self.bit)
-        s = np.array(self.sc.values(), dtype=np.float64)
-        s[[TFACTOR, DOF, BOLTZ, DT_OVER_TAU]] = (tfactor, self.dof, sim.units.boltz, sim.dt / self.t_period)
-        self.sc = sim.backend.scalars(s)
-
-    def end_of_step(self, sim):
-        if self.dof < 1:
-            return
-        be = sim.backend
-        be.group_reduce(sim.state, self.bit, "mvv", self.sc, MVV)
-        be.scalar_program(csvr_step, self.sc, ramp_target(sim, self.t_start, self.t_stop))
-        be.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
-
-    def ecouple(self):
-        return float(self.sc.values()[ENERGY])
 
     def compute_scalar(self, sim=None):
         """LAMMPS's f_ID: the cumulative energy exchanged with the bath (energy units)."""
