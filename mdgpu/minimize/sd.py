@@ -2,29 +2,19 @@
 (LAMMPS's MinSD)."""
 from __future__ import annotations
 
-from .base import ETOL, FTOL, MAXEVAL, MAXITER, min_style
-from .linesearch import LineSearchMin
+from ._descent import DescentMin
+from .base import min_style
 
 
 @min_style("sd")
-class MinSD(LineSearchMin):
+class MinSD(DescentMin):
 
-    def iterate(self, maxiter):
+    def first_direction(self):
         self.h = self.sim.state.f.copy()
         self.hextra = self.fextra.copy()
-        for _ in range(maxiter):
-            self.next_iteration()
-            self.eprevious = self.ecurrent
-            fail = self.linemin(self.ecurrent)
-            if fail:
-                return fail
-            if self.neval >= self.maxeval:
-                return MAXEVAL
-            if self.energy_converged():
-                return ETOL
-            if self.force_converged():
-                return FTOL
-            self.h = self.sim.state.f.copy()
-            self.hextra = self.fextra.copy()
-            self.output()
-        return MAXITER
+
+    def next_direction(self):
+        if self.force_converged():
+            return True
+        self.first_direction()
+        return False
