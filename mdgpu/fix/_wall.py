@@ -22,9 +22,8 @@ from ..errors import MdgpuError, NotSupportedError
 from numba import njit
 
 from ..wallmath import wall_coefficients, wall_terms
+from ._wall_faces import FACES, new_face, wall_coords
 from .base import Fix
-
-FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
 
 
 BAROSTATS = ("npt", "nph", "press/berendsen", "box/relax")
@@ -80,9 +79,7 @@ class FixWallBase(Fix):
             if word in FACES:
                 if k + 5 > len(args):
                     raise MdgpuError(f"missing values for wall {word} (usage: {usage})")
-                face = FACES.index(word)
-                if any(w[0] == face for w in walls):
-                    raise MdgpuError("Wall defined twice in fix wall command")
+                face = new_face(word, walls, "fix wall")
                 for a in args[k + 1:k + 5]:
                     if a.startswith("v_"):
                         raise NotSupportedError(f"fix {cls.style} with a variable ({a}) is not supported by mdgpu")
@@ -125,14 +122,7 @@ class FixWallBase(Fix):
             for face, *_ in self.walls:
                 if box.periodic[face // 2]:
                     raise MdgpuError("Cannot use fix wall in periodic dimension")
-        coords = []
-        for face, value, *_ in self.walls:
-            dim, hi = divmod(face, 2)
-            if value is None:
-                coords.append(float(box.hi[dim] if hi else box.lo[dim]))
-            else:
-                coords.append(value * float(spacing[dim]) if self.lattice_units else value)
-        self.coords = coords
+        self.coords = wall_coords(box, self.walls, spacing, self.lattice_units)
 
     def setup(self, sim):
         refuse_virial_with_barostat(self, sim)

@@ -11,9 +11,9 @@ from __future__ import annotations
 from .. import parse
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
+from ._wall_faces import FACES, new_face, wall_coords
 from .base import Fix
 
-FACES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
 USAGE = "fix ID GROUP wall/reflect face EDGE|coord ... [units lattice|box]"
 
 
@@ -35,9 +35,7 @@ class FixWallReflect(Fix):
             if word in FACES:
                 if k + 2 > len(args):
                     raise MdgpuError(f"missing value for wall {word} (usage: {USAGE})")
-                face = FACES.index(word)
-                if any(w[0] == face for w in walls):
-                    raise MdgpuError("Wall defined twice in fix wall/reflect command")
+                face = new_face(word, walls, "fix wall/reflect")
                 arg = args[k + 1]
                 if arg.startswith("v_"):
                     raise NotSupportedError(f"fix wall/reflect with a variable wall ({arg}) is not supported by mdgpu")
@@ -57,17 +55,12 @@ class FixWallReflect(Fix):
         """LAMMPS's checks and scaling when the fix is defined: EDGE is the box face now,
         constant walls are scaled by the lattice spacing (``units lattice``)."""
         box = sim.state.box
-        coords = []
-        for face, value in self.walls:
-            dim, hi = divmod(face, 2)
+        for face, _ in self.walls:
+            dim = face // 2
             # (in 2-D z is periodic, so this also refuses z walls there, as LAMMPS)
             if box.periodic[dim]:
                 raise MdgpuError(f"Cannot use fix wall/reflect in periodic dimension {'xyz'[dim]}")
-            if value is None:
-                coords.append(float(box.hi[dim] if hi else box.lo[dim]))
-            else:
-                coords.append(value * float(spacing[dim]) if self.lattice_units else value)
-        self.coords = coords
+        self.coords = wall_coords(box, self.walls, spacing, self.lattice_units)
 
     def setup(self, sim):
         if sim.state.box.triclinic:
