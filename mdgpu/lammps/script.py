@@ -343,23 +343,8 @@ def run_script(path, variables=None, backend="auto", precision="double", threads
     # The log opens before the script runs: it must not be a file the script will read; nor
     # may any output the script opens before reading a file it names literally.
     reads = [os.path.abspath(path), *files_read(path)]
-    output = lmplog.Output.open(screen=screen, log_path=log, protect=reads, echo=echo,
-                                unbuffered=unbuffered)
-    sim = Simulation(None, be, output=output, max_memory=max_memory)
-    sim.progress = progress
-    vs = Variables()
-    _command_line_vars(vs, variables)
-    runner = ScriptRunner(sim, vs, skip_runs=skip_runs, protect=[os.path.abspath(path)])
-    runner.log_protect = reads
-    try:
-        runner.run_file(path)
-    except BaseException as exc:
-        _record_failure(runner, output, exc)
-        _close_after_failure(runner, output)
-        raise
-    output.flush()
-    runner.sim.script_runner = runner
-    return runner.sim
+    return _execute(be, reads, [os.path.abspath(path)], lambda runner: runner.run_file(path), variables,
+                    screen, log, skip_runs, progress, echo, unbuffered, max_memory)
 
 
 def run_string(text, variables=None, backend="auto", precision="double", threads=None,
@@ -370,16 +355,26 @@ def run_string(text, variables=None, backend="auto", precision="double", threads
         raise MdgpuError(f"from_string takes a string, got {type(text).__name__}")
     be = make_backend(backend, precision, threads)
     reads = files_read(None, text)
+    text = text if text.endswith("\n") else text + "\n"
+    return _execute(be, reads, (), lambda runner: runner.run_text(text, label), variables,
+                    screen, log, skip_runs, progress, echo, unbuffered, max_memory)
+
+
+def _execute(be, reads, protect, go, variables, screen, log, skip_runs, progress, echo, unbuffered,
+             max_memory):
+    """The Simulation that ``go(runner)`` leaves, run with its output opened first (not
+    truncating the files in ``reads``) and the script's outputs kept off ``protect``; a
+    failure is logged and the outputs closed before it propagates."""
     output = lmplog.Output.open(screen=screen, log_path=log, protect=reads, echo=echo,
                                 unbuffered=unbuffered)
     sim = Simulation(None, be, output=output, max_memory=max_memory)
     sim.progress = progress
     vs = Variables()
     _command_line_vars(vs, variables)
-    runner = ScriptRunner(sim, vs, skip_runs=skip_runs)
+    runner = ScriptRunner(sim, vs, skip_runs=skip_runs, protect=protect)
     runner.log_protect = reads
     try:
-        runner.run_text(text if text.endswith("\n") else text + "\n", label)
+        go(runner)
     except BaseException as exc:
         _record_failure(runner, output, exc)
         _close_after_failure(runner, output)
