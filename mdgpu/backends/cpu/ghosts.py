@@ -8,6 +8,7 @@ parallel count pass, a prefix sum and a parallel fill pass.
 """
 import numpy as np
 from numba import njit, prange
+from numba.extending import register_jitable
 
 
 @njit(parallel=True, cache=True)
@@ -78,14 +79,28 @@ def build_ghosts(x, lo, hi, cut, periodic):
     return np.concatenate(g_src), np.concatenate(g_img)
 
 
+# A local atom's row of the kernels' position array, shared by the orthogonal and triclinic
+# updates (inlined into their parfor bodies; module-level, so the on-disk cache stays valid).
+@register_jitable(inline="always")
+def local_row(x, xall, i):
+    xall[i, 0] = x[i, 0]
+    xall[i, 1] = x[i, 1]
+    xall[i, 2] = x[i, 2]
+
+
+@register_jitable(inline="always")
+def local_row32(x, xall32, i, o):
+    xall32[i, 0] = np.float32(x[i, 0] - o[0])
+    xall32[i, 1] = np.float32(x[i, 1] - o[1])
+    xall32[i, 2] = np.float32(x[i, 2] - o[2])
+
+
 @njit(parallel=True, cache=True)
 def update_positions(x, xall, src, img, L):
     """xall[:n] = x; xall[n + g] = x[src[g]] + img[g] * L (every step, before forces)."""
     n = x.shape[0]
     for i in prange(n):
-        xall[i, 0] = x[i, 0]
-        xall[i, 1] = x[i, 1]
-        xall[i, 2] = x[i, 2]
+        local_row(x, xall, i)
     for g in prange(src.shape[0]):
         s = src[g]
         xall[n + g, 0] = x[s, 0] + img[g, 0] * L[0]
@@ -100,9 +115,7 @@ def update_positions32(x, xall32, src, img, L, o):
     offset); ghost = x[src] - o + img * L, formed in float64 and rounded once."""
     n = x.shape[0]
     for i in prange(n):
-        xall32[i, 0] = np.float32(x[i, 0] - o[0])
-        xall32[i, 1] = np.float32(x[i, 1] - o[1])
-        xall32[i, 2] = np.float32(x[i, 2] - o[2])
+        local_row32(x, xall32, i, o)
     for g in prange(src.shape[0]):
         s = src[g]
         xall32[n + g, 0] = np.float32((x[s, 0] - o[0]) + img[g, 0] * L[0])
@@ -116,9 +129,7 @@ def update_positions_tri(x, xall, src, img, h):
     shift formed as LAMMPS's comm (ix lx + iy xy + iz xz, iy ly + iz yz, iz lz)."""
     n = x.shape[0]
     for i in prange(n):
-        xall[i, 0] = x[i, 0]
-        xall[i, 1] = x[i, 1]
-        xall[i, 2] = x[i, 2]
+        local_row(x, xall, i)
     for g in prange(src.shape[0]):
         s = src[g]
         xall[n + g, 0] = x[s, 0] + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4])
@@ -132,9 +143,7 @@ def update_positions_tri32(x, xall32, src, img, h, o):
     :func:`update_positions32` (formed in float64, rounded once)."""
     n = x.shape[0]
     for i in prange(n):
-        xall32[i, 0] = np.float32(x[i, 0] - o[0])
-        xall32[i, 1] = np.float32(x[i, 1] - o[1])
-        xall32[i, 2] = np.float32(x[i, 2] - o[2])
+        local_row32(x, xall32, i, o)
     for g in prange(src.shape[0]):
         s = src[g]
         xall32[n + g, 0] = np.float32((x[s, 0] - o[0]) + (img[g, 0] * h[0] + img[g, 1] * h[5] + img[g, 2] * h[4]))

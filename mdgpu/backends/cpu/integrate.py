@@ -2,27 +2,36 @@
 Layout: x, v, f (n, 3) float64; types int32, 1-based into per-type mass."""
 import numpy as np
 from numba import njit, prange
+from numba.extending import register_jitable
+
+
+# One atom's half steps, shared by the all-atom and group kernels (inlined into their parfor
+# bodies; plain module-level functions, so the kernels' on-disk cache stays valid).
+@register_jitable(inline="always")
+def kick(v, f, i, dtfm):
+    v[i, 0] += dtfm * f[i, 0]
+    v[i, 1] += dtfm * f[i, 1]
+    v[i, 2] += dtfm * f[i, 2]
+
+
+@register_jitable(inline="always")
+def kick_drift(x, v, f, i, dtfm, dtv):
+    kick(v, f, i, dtfm)
+    x[i, 0] += dtv * v[i, 0]
+    x[i, 1] += dtv * v[i, 1]
+    x[i, 2] += dtv * v[i, 2]
 
 
 @njit(parallel=True, cache=True)
 def nve_initial(x, v, f, types, mass, dtf, dtv):
     for i in prange(x.shape[0]):
-        dtfm = dtf / mass[types[i]]
-        v[i, 0] += dtfm * f[i, 0]
-        v[i, 1] += dtfm * f[i, 1]
-        v[i, 2] += dtfm * f[i, 2]
-        x[i, 0] += dtv * v[i, 0]
-        x[i, 1] += dtv * v[i, 1]
-        x[i, 2] += dtv * v[i, 2]
+        kick_drift(x, v, f, i, dtf / mass[types[i]], dtv)
 
 
 @njit(parallel=True, cache=True)
 def nve_final(v, f, types, mass, dtf):
     for i in prange(v.shape[0]):
-        dtfm = dtf / mass[types[i]]
-        v[i, 0] += dtfm * f[i, 0]
-        v[i, 1] += dtfm * f[i, 1]
-        v[i, 2] += dtfm * f[i, 2]
+        kick(v, f, i, dtf / mass[types[i]])
 
 
 @njit(parallel=True, cache=True)
@@ -42,23 +51,14 @@ def count_moved(x, xhold, triggersq):
 def nve_initial_group(x, v, f, types, mass, dtf, dtv, mask, bit):
     for i in prange(x.shape[0]):
         if mask[i] & bit:
-            dtfm = dtf / mass[types[i]]
-            v[i, 0] += dtfm * f[i, 0]
-            v[i, 1] += dtfm * f[i, 1]
-            v[i, 2] += dtfm * f[i, 2]
-            x[i, 0] += dtv * v[i, 0]
-            x[i, 1] += dtv * v[i, 1]
-            x[i, 2] += dtv * v[i, 2]
+            kick_drift(x, v, f, i, dtf / mass[types[i]], dtv)
 
 
 @njit(parallel=True, cache=True)
 def nve_final_group(v, f, types, mass, dtf, mask, bit):
     for i in prange(v.shape[0]):
         if mask[i] & bit:
-            dtfm = dtf / mass[types[i]]
-            v[i, 0] += dtfm * f[i, 0]
-            v[i, 1] += dtfm * f[i, 1]
-            v[i, 2] += dtfm * f[i, 2]
+            kick(v, f, i, dtf / mass[types[i]])
 
 
 @njit(parallel=True, cache=True)

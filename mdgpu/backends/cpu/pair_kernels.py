@@ -44,6 +44,42 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 DTYPES = {"double": (np.float64, np.float64), "mixed": (np.float32, np.float64), "single": (np.float32, np.float32)}
 
 
+# Stores shared by the drivers (no arithmetic, so the drivers' bits do not depend on them):
+# module-level plain functions inlined into the parfor bodies, captured stably by the cache.
+@register_jitable(inline="always")
+def zero_rows(buf, nrows, zero):
+    """buf[0:nrows, 0:3] = zero (a chunk's force buffer before its pairs)."""
+    for a in range(nrows):
+        buf[a, 0] = zero
+        buf[a, 1] = zero
+        buf[a, 2] = zero
+
+
+@register_jitable(inline="always")
+def store_sums(acc, c, e, v0, v1, v2, v3, v4, v5, chk):
+    """Chunk ``c``'s energy, virial xx yy zz xy xz yz and finiteness probe into acc[c]."""
+    acc[c, 0] = e
+    acc[c, 1] = v0
+    acc[c, 2] = v1
+    acc[c, 3] = v2
+    acc[c, 4] = v3
+    acc[c, 5] = v4
+    acc[c, 6] = v5
+    acc[c, 7] = chk
+
+
+@register_jitable(inline="always")
+def add_row7(buf, a, h0, h1, h2, h3, h4, h5, h6):
+    """buf[a, 0:7] += (h0..h6): an atom's share of a pair's energy and virial."""
+    buf[a, 0] += h0
+    buf[a, 1] += h1
+    buf[a, 2] += h2
+    buf[a, 3] += h3
+    buf[a, 4] += h4
+    buf[a, 5] += h5
+    buf[a, 6] += h6
+
+
 def source_tag(*funcs):
     """Hash of the functions' source: part of each driver's cache key, so editing an evaluator
     recompiles its drivers."""
@@ -83,10 +119,7 @@ def kernels(evaluate, params, precision, ev):
             gx = tmp[c, 0]
             gy = tmp[c, 1]
             gz = tmp[c, 2]
-            for a in range(nlocal):
-                fb[a, 0] = AZERO
-                fb[a, 1] = AZERO
-                fb[a, 2] = AZERO
+            zero_rows(fb, nlocal, AZERO)
             e = 0.0
             v0 = 0.0
             v1 = 0.0
@@ -159,14 +192,7 @@ def kernels(evaluate, params, precision, ev):
                 # Finiteness probe (not part of any result): non-finite iff a position or a
                 # force sum of this chunk is; the backend reports it every step.
                 chk += np.float64(xi + yi + zi) + np.float64(fxi + fyi + fzi)
-            acc[c, 0] = e
-            acc[c, 1] = v0
-            acc[c, 2] = v1
-            acc[c, 3] = v2
-            acc[c, 4] = v3
-            acc[c, 5] = v4
-            acc[c, 6] = v5
-            acc[c, 7] = chk
+            store_sums(acc, c, e, v0, v1, v2, v3, v4, v5, chk)
 
     @njit(**opts)
     def multi_type(xall, types_all, nbro, nlocal, nbr, count, stride, bounds, coeff, cutsq, fbuf, acc):
@@ -174,10 +200,7 @@ def kernels(evaluate, params, precision, ev):
         tag = TAG  # noqa: F841  (in the cache key)
         for c in prange(bounds.shape[0] - 1):
             fb = fbuf[c]
-            for a in range(nlocal):
-                fb[a, 0] = AZERO
-                fb[a, 1] = AZERO
-                fb[a, 2] = AZERO
+            zero_rows(fb, nlocal, AZERO)
             e = 0.0
             v0 = 0.0
             v1 = 0.0
@@ -225,14 +248,7 @@ def kernels(evaluate, params, precision, ev):
                 fb[i, 1] += fyi
                 fb[i, 2] += fzi
                 chk += np.float64(xi + yi + zi) + np.float64(fxi + fyi + fzi)
-            acc[c, 0] = e
-            acc[c, 1] = v0
-            acc[c, 2] = v1
-            acc[c, 3] = v2
-            acc[c, 4] = v3
-            acc[c, 5] = v4
-            acc[c, 6] = v5
-            acc[c, 7] = chk
+            store_sums(acc, c, e, v0, v1, v2, v3, v4, v5, chk)
 
     return one_type, multi_type
 
@@ -286,20 +302,8 @@ def peratom_kernel(evaluate, params, precision):
                         h4 = 0.5 * np.float64(delx * dely * fpair)
                         h5 = 0.5 * np.float64(delx * delz * fpair)
                         h6 = 0.5 * np.float64(dely * delz * fpair)
-                        eb[i, 0] += h0
-                        eb[i, 1] += h1
-                        eb[i, 2] += h2
-                        eb[i, 3] += h3
-                        eb[i, 4] += h4
-                        eb[i, 5] += h5
-                        eb[i, 6] += h6
-                        eb[o, 0] += h0
-                        eb[o, 1] += h1
-                        eb[o, 2] += h2
-                        eb[o, 3] += h3
-                        eb[o, 4] += h4
-                        eb[o, 5] += h5
-                        eb[o, 6] += h6
+                        add_row7(eb, i, h0, h1, h2, h3, h4, h5, h6)
+                        add_row7(eb, o, h0, h1, h2, h3, h4, h5, h6)
 
     return tally
 
