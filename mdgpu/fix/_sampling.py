@@ -60,8 +60,16 @@ def values_demand(sim, values):
 
 class SamplingWindow:
     """Mixin of a fix with ``nevery``, ``nrepeat``, ``nfreq``, ``nvalid`` (the next sampling
-    step), ``irepeat`` (samples taken in the current window) and ``startstep``."""
+    step), ``irepeat`` (samples taken in the current window) and ``startstep``; the fix's
+    ``_sample_demand(sim)`` is what a sample needs from the step's force evaluation."""
     startstep = 0
+
+    def setup(self, sim):
+        self._catch_up(sim)
+        self.end_of_step(sim)
+
+    def demand_at(self, sim, step):
+        return self._sample_demand(sim) if step == self.nvalid else NOTHING
 
     def _next_valid(self, step):
         return next_valid(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)

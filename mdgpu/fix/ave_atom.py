@@ -14,7 +14,6 @@ from __future__ import annotations
 from ..compute._peratom import lookup_by_id
 from ..compute._peratom_refs import (atom_variable, check_column, id_table, peratom_source,
                                      peratom_values, refs_demand)
-from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from ._sampling import SamplingWindow, check_window, lammps_int
@@ -75,13 +74,7 @@ class FixAveAtom(SamplingWindow, Fix):
         self.table = id_table(sim.state, len(self.words))
         self.nvalid = self._next_valid(sim.step)
 
-    def setup(self, sim):
-        self._catch_up(sim)
-        self.end_of_step(sim)
-
-    def demand_at(self, sim, step):
-        if step != self.nvalid:
-            return NOTHING
+    def _sample_demand(self, sim):
         return refs_demand(sim, ((kind, rid) for _, kind, rid, _ in self._refs()))
 
     def _sample(self, sim, word, kind, rid, idx):

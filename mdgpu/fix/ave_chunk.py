@@ -19,7 +19,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..compute._peratom_refs import atom_variable, check_column, peratom_source, refs_demand
-from ..compute.base import NOTHING
 from ..compute.chunk_atom import find_chunk
 from ..errors import MdgpuError, NotSupportedError
 from ..parse import integer, number
@@ -185,10 +184,8 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
         self._filepos = fp.tell()
 
     # --- the run ------------------------------------------------------------------------
-    def demand_at(self, sim, step):
+    def _sample_demand(self, sim):
         """The force evaluation's extra products on sampling steps: those of c_ computes."""
-        if self.nvalid is None or step != self.nvalid:
-            return NOTHING
         return refs_demand(sim, [("c", arg[0]) if kind == "compute" else ("v", arg)
                                  for _, kind, arg in self.values if kind in ("compute", "variable")])
 
@@ -201,8 +198,7 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
                 raise MdgpuError(f"Compute ID {arg[0]} for fix ave/chunk does not exist")
             if kind == "variable":
                 atom_variable(sim, arg, "fix ave/chunk")
-        self._catch_up(sim)
-        self.end_of_step(sim)
+        super().setup(sim)
 
     def end_of_step(self, sim):
         step = sim.step

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compute.base import NOTHING
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from ._sampling import (OutputFile, SamplingWindow, c_format, check_window, lammps_float, lammps_int,
@@ -164,13 +163,7 @@ class FixAveHisto(SamplingWindow, OutputFile, Fix):
                            "# Bin Coord Count Count/Total"])
 
     # --- run hooks ---------------------------------------------------------------------------
-    def setup(self, sim):
-        self._catch_up(sim)
-        self.end_of_step(sim)
-
-    def demand_at(self, sim, step):
-        if step != self.nvalid:
-            return NOTHING
+    def _sample_demand(self, sim):
         return values_demand(sim, [val for _, _, val in self.inputs if val is not None])
 
     def _bin(self, values):

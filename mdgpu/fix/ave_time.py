@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import OutputFile, SamplingWindow, c_format, check_window, lammps_int, values_demand
@@ -183,11 +182,10 @@ class FixAveTime(SamplingWindow, OutputFile, Fix):
         if self.mode == "vector" and self.nrows is None:
             sync_for(sim, self.values)
             self._allocate(sim)
-        self._catch_up(sim)
-        self.end_of_step(sim)
+        super().setup(sim)
 
-    def demand_at(self, sim, step):
-        return values_demand(sim, self.values) if step == self.nvalid else NOTHING
+    def _sample_demand(self, sim):
+        return values_demand(sim, self.values)
 
     def end_of_step(self, sim):
         step = sim.step
