@@ -50,6 +50,22 @@ def check_window(style, nevery, nrepeat, nfreq):
         raise MdgpuError(f"Inconsistent fix {style} nevery/nrepeat/nfreq values")
 
 
+def ave_mode(style, args, k, unknown):
+    """(mode, Nwindow, words past the mode) of ``ave one|running|window M`` whose keyword is
+    args[k]; ``unknown``: the refusal of another mode, with ``{}`` for it."""
+    arg = args[k + 1]
+    if arg not in ("one", "running", "window"):
+        raise MdgpuError(unknown.format(arg))
+    if arg != "window":
+        return arg, 0, 0
+    if k + 2 >= len(args):
+        raise MdgpuError(f"Illegal fix {style} ave window command: missing argument(s)")
+    n = lammps_int(args[k + 2])
+    if n <= 0:
+        raise MdgpuError(f"Illegal fix {style} ave window argument {n}; must be > 0")
+    return arg, n, 1
+
+
 def values_demand(sim, values):
     """What the step's force evaluation must produce for global inputs ``values``."""
     d = NOTHING

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._sampling import (OutputFile, SamplingWindow, c_format, check_window, lammps_float, lammps_int,
+from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_float, lammps_int,
                         shortest, values_demand)
 from ._values import VALUE_RE, sync_for, Value
 from .ave_atom import ATTRIBUTES
@@ -92,16 +92,9 @@ class FixAveHisto(SamplingWindow, OutputFile, Fix):
             elif key == "kind":
                 raise MdgpuError("fix ave/histo keyword kind is not supported by mdgpu")
             elif key == "ave":
-                if arg not in ("one", "running", "window"):
-                    raise MdgpuError(f"Unknown fix ave/histo ave option: {arg}")
-                opts["ave"] = arg
-                if arg == "window":
-                    if k + 2 >= len(args):
-                        raise MdgpuError("Illegal fix ave/histo ave window command: missing argument(s)")
-                    opts["nwindow"] = lammps_int(args[k + 2])
-                    if opts["nwindow"] <= 0:
-                        raise MdgpuError(f"Illegal fix ave/histo ave window argument {opts['nwindow']}; must be > 0")
-                    k += 1
+                opts["ave"], opts["nwindow"], extra = ave_mode("ave/histo", args, k,
+                                                               "Unknown fix ave/histo ave option: {}")
+                k += extra
             elif key == "start":
                 opts["start"] = lammps_int(arg)
             elif key == "mode":

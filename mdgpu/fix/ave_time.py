@@ -16,7 +16,8 @@ import numpy as np
 
 from ..errors import MdgpuError
 from ..styles import fix_style
-from ._sampling import OutputFile, SamplingWindow, c_format, check_window, lammps_int, values_demand
+from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_int,
+                        values_demand)
 from ._values import parse_values, sync_for
 from .base import Fix
 
@@ -73,17 +74,9 @@ class FixAveTime(SamplingWindow, OutputFile, Fix):
             if key in ("file", "append"):
                 opts["file"], opts["append"] = arg, key == "append"
             elif key == "ave":
-                if arg not in ("one", "running", "window"):
-                    raise MdgpuError(f"Unknown fix ave/time ave keyword {arg}")
-                opts["ave"] = arg
-                if arg == "window":
-                    if k + 2 >= len(args):
-                        raise MdgpuError("Illegal fix ave/time ave window command: missing argument(s)")
-                    n = lammps_int(args[k + 2])
-                    if n <= 0:
-                        raise MdgpuError(f"Illegal fix ave/time ave window argument {n}; must be > 0")
-                    opts["nwindow"] = n
-                    k += 1
+                opts["ave"], opts["nwindow"], extra = ave_mode("ave/time", args, k,
+                                                               "Unknown fix ave/time ave keyword {}")
+                k += extra
             elif key == "start":
                 opts["start"] = lammps_int(arg)
             elif key == "mode":
