@@ -38,6 +38,14 @@ def shortest(x: float) -> str:
     return s[:-2] if s.endswith(".0") else s
 
 
+def window_numbers(style, args, nmin=4):
+    """Nevery, Nrepeat, Nfreq: the first three words of fix ``style``'s ``args``, which need
+    at least ``nmin`` words."""
+    if len(args) < nmin:
+        raise MdgpuError(f"Illegal fix {style} command: missing argument(s)")
+    return tuple(lammps_int(w) for w in args[:3])
+
+
 def check_window(style, nevery, nrepeat, nfreq):
     """LAMMPS's refusals of Nevery, Nrepeat, Nfreq in fix ``style``."""
     if nevery <= 0:

@@ -16,7 +16,7 @@ from ..compute._peratom_refs import (atom_variable, check_column, id_table, pera
                                      peratom_values, refs_demand)
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._sampling import SamplingWindow, check_window, lammps_int
+from ._sampling import SamplingWindow, check_window, window_numbers
 from ._values import VALUE_RE
 from .base import Fix
 
@@ -39,9 +39,7 @@ class FixAveAtom(SamplingWindow, Fix):
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
-        if len(args) < 4:
-            raise MdgpuError("Illegal fix ave/atom command: missing argument(s)")
-        nevery, nrepeat, nfreq = (lammps_int(w) for w in args[:3])
+        nevery, nrepeat, nfreq = window_numbers("ave/atom", args)
         words = []
         for w in args[3:]:
             if w not in ATTRIBUTES:

@@ -12,7 +12,8 @@ import numpy as np
 from ..compute.base import NOTHING
 from ..errors import MdgpuError
 from ..styles import fix_style
-from ._sampling import OutputFile, c_format, check_window, lammps_float, lammps_int, values_demand
+from ._sampling import (OutputFile, c_format, check_window, lammps_float, lammps_int, values_demand,
+                        window_numbers)
 from ._values import parse_values, sync_for
 from .base import Fix
 
@@ -59,9 +60,7 @@ class FixAveCorrelate(OutputFile, Fix):
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
-        if len(args) < 4:
-            raise MdgpuError("Illegal fix ave/correlate command: missing argument(s)")
-        nevery, nrepeat, nfreq = (lammps_int(w) for w in args[:3])
+        nevery, nrepeat, nfreq = window_numbers("ave/correlate", args)
         values, k = parse_values(args, 3, "ave/correlate")
         opts = dict(type="auto", ave="one", start=0, prefactor=1.0, file=None, overwrite=False)
         titles = [None, None, None]

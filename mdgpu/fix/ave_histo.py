@@ -13,8 +13,8 @@ import numpy as np
 
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
-from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_float, lammps_int,
-                        shortest, values_demand)
+from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_float,
+                        lammps_int, shortest, values_demand, window_numbers)
 from ._values import VALUE_RE, sync_for, Value
 from .ave_atom import ATTRIBUTES
 from .base import Fix
@@ -60,9 +60,7 @@ class FixAveHisto(SamplingWindow, OutputFile, Fix):
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
-        if len(args) < 7:
-            raise MdgpuError("Illegal fix ave/histo command: missing argument(s)")
-        nevery, nrepeat, nfreq = (lammps_int(w) for w in args[:3])
+        nevery, nrepeat, nfreq = window_numbers("ave/histo", args, 7)
         lo, hi = lammps_float(args[3]), lammps_float(args[4])
         nbins = lammps_int(args[5])
         words, k = [], 6

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_int,
-                        values_demand)
+                        values_demand, window_numbers)
 from ._values import parse_values, sync_for
 from .base import Fix
 
@@ -55,9 +55,7 @@ class FixAveTime(SamplingWindow, OutputFile, Fix):
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
-        if len(args) < 4:
-            raise MdgpuError("Illegal fix ave/time command: missing argument(s)")
-        nevery, nrepeat, nfreq = (lammps_int(w) for w in args[:3])
+        nevery, nrepeat, nfreq = window_numbers("ave/time", args)
         values, k = parse_values(args, 3, "ave/time")
         if not values:
             raise MdgpuError("No values from computes, fixes, or variables used in fix ave/time command")
