@@ -10,7 +10,6 @@ to the host on sampling steps only.
 """
 from __future__ import annotations
 
-
 from ..compute._peratom import lookup_by_id
 from ..compute._peratom_refs import (atom_variable, check_column, id_table, peratom_source,
                                      peratom_values, refs_demand)
