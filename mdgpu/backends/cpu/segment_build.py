@@ -29,21 +29,29 @@ UNSAFE = -1    # nothing changed: the Python build decides (and raises the blow-
 OVERFLOW = -2  # wrapped already: the Python build grows its buffers and builds
 
 
-def wrap_in_place(x, image, lo, hi, L, periodic):
-    """State.wrapped() in place: per periodic dimension, only when some atom is out of the
-    box, shift by floor((x - lo) / L) boxes, then fix a rounding to hi or below lo."""
-    n = x.shape[0]
+def out_of_box(x, i, lo, L, periodic):
+    """Bits of the periodic dimensions where atom ``i`` is out of the box by
+    State.wrapped()'s test (floor((x - lo) / L) != 0); the division only below or near the upper face."""
+    bits = 0
     for d in range(3):
-        if not periodic[d]:
-            continue
-        shifted = False
-        for i in range(n):
-            if math.floor((x[i, d] - lo[d]) / L[d]) != 0.0:
-                shifted = True
-                break
-        if not shifted:
-            continue
-        for i in range(n):
+        if periodic[d]:
+            t = x[i, d] - lo[d]
+            if (t < 0.0 or t >= 0.999 * L[d]) and math.floor(t / L[d]) != 0.0:
+                bits |= 1 << d
+    return bits
+
+
+def wrap_dims(x, image, lo, hi, L, dims):
+    """State.wrapped() in place for the dimensions in bits ``dims`` (those where some atom
+    is out of the box: out_of_box): shift by floor((x - lo) / L) boxes, then fix a rounding
+    to hi or below lo; one pass over the atoms for all of them."""
+    if dims == 0:
+        return
+    n = x.shape[0]
+    for i in range(n):
+        for d in range(3):
+            if not (dims >> d) & 1:
+                continue
             s = np.int32(math.floor((x[i, d] - lo[d]) / L[d]))
             x[i, d] -= s * L[d]
             image[i, d] += s
@@ -55,10 +63,20 @@ def wrap_in_place(x, image, lo, hi, L, periodic):
                 image[i, d] -= 1
 
 
-def make_images(x, lo, L, cut, layers, periodic, gsrc, gimg):
+def wrap_in_place(x, image, lo, hi, L, periodic):
+    """State.wrapped() in place: per periodic dimension, only when some atom is out of the
+    box, shift by floor((x - lo) / L) boxes, then fix a rounding to hi or below lo."""
+    dims = 0
+    for i in range(x.shape[0]):
+        dims |= out_of_box(x, i, lo, L, periodic)
+    wrap_dims(x, image, lo, hi, L, dims)
+
+
+def make_images_layers(x, lo, L, cut, layers, periodic, gsrc, gimg):
     """ghosts.build_ghosts serially, in its order (per dimension: locals then earlier
     images, k = -layers..layers), into gsrc/gimg; the ghost count, or -1 past capacity.
-    An image made for an earlier dimension has its source's coordinate in this one."""
+    An image made for an earlier dimension has its source's coordinate in this one.
+    Any number of layers (a box shorter than the cutoff); make_images is the usual case."""
     n = x.shape[0]
     cap = gsrc.shape[0]
     ng = 0
@@ -90,6 +108,79 @@ def make_images(x, lo, L, cut, layers, periodic, gsrc, gimg):
     return ng
 
 
+def image_bits(p, lo_d, L_d, cut):
+    """Which one-layer images a coordinate ``p`` has in one dimension, as bits (1: k = -1,
+    2: k = +1), by make_images_layers's test (p + k L within the cutoff of the box)."""
+    lo_c = lo_d - cut
+    hi_c = (lo_d + L_d) + cut
+    bits = 0
+    q = p + (-1) * L_d
+    if q >= lo_c and q <= hi_c:
+        bits |= 1
+    q = p + 1 * L_d
+    if q >= lo_c and q <= hi_c:
+        bits |= 2
+    return bits
+
+
+def make_images(x, lo, L, cut, layers, periodic, gsrc, gimg, near):
+    """make_images_layers's ghosts in its order, for one layer per periodic dimension in one
+    pass over the atoms: each atom's images are decided once (image_bits; an image's tests
+    in a later dimension are its source's), the atoms with any image listed in ``near``
+    (int64, >= n: a * 64 + mask, ascending a), then per dimension only those atoms and the
+    earlier images are visited, not every atom again. More layers: make_images_layers."""
+    n = x.shape[0]
+    for d in range(3):
+        if periodic[d] and layers[d] > 1:
+            return make_images_layers(x, lo, L, cut, layers, periodic, gsrc, gimg)
+    if near.shape[0] < n:
+        near = np.empty(n, dtype=np.int64)
+    cap = gsrc.shape[0]
+    nnear = 0
+    for a in range(n):
+        mask = 0
+        for d in range(3):
+            if periodic[d]:
+                mask |= image_bits(x[a, d], lo[d], L[d], cut) << (2 * d)
+        if mask != 0:
+            near[nnear] = a * 64 + mask
+            nnear += 1
+    ng = 0
+    for d in range(3):
+        if not periodic[d]:
+            continue
+        m = ng
+        for j in range(nnear):
+            bits = (near[j] >> (2 * d)) & 3
+            if bits == 0:
+                continue
+            a = near[j] >> 6
+            for b in range(2):
+                if bits & (1 << b):
+                    if ng >= cap:
+                        return -1
+                    gsrc[ng] = a
+                    gimg[ng, 0] = 0
+                    gimg[ng, 1] = 0
+                    gimg[ng, 2] = 0
+                    gimg[ng, d] = 2 * b - 1
+                    ng += 1
+        for g in range(m):
+            a = gsrc[g]
+            bits = image_bits(x[a, d], lo[d], L[d], cut)
+            for b in range(2):
+                if bits & (1 << b):
+                    if ng >= cap:
+                        return -1
+                    gsrc[ng] = a
+                    gimg[ng, 0] = gimg[g, 0]
+                    gimg[ng, 1] = gimg[g, 1]
+                    gimg[ng, 2] = gimg[g, 2]
+                    gimg[ng, d] += 2 * b - 1
+                    ng += 1
+    return ng
+
+
 def balanced_bounds_into(count, bounds):
     """pair_kernels.balanced_bounds written into ``bounds`` (nchunk + 1): cut where the
     running pair count first exceeds c * total // nchunk (searchsorted side right)."""
@@ -116,7 +207,11 @@ def balanced_bounds_into(count, bounds):
     bounds[nchunk] = n
 
 
+register_jitable(out_of_box)
+register_jitable(wrap_dims)
 register_jitable(wrap_in_place)
+register_jitable(make_images_layers)
+register_jitable(image_bits)
 register_jitable(make_images)
 register_jitable(balanced_bounds_into)
 
@@ -147,7 +242,9 @@ def make_build(copy, parallel):
               counts_b, fill_b, g_lo, g_size, g_nc, g_margin, g_dims, ncells, row_lo, row_hi, reach_x,
               cutneighsq, stride, nbr, nbro, count, bounds):
         n = x.shape[0]
-        # CPUBackend._check_blowup, with a margin: near its limit the Python build decides
+        # CPUBackend._check_blowup, with a margin: near its limit the Python build decides;
+        # the same pass finds the dimensions the wrap has to shift (wrap_in_place's probe)
+        out = 0
         for i in range(n):
             dx = x[i, 0] - xhold[i, 0]
             dy = x[i, 1] - xhold[i, 1]
@@ -155,8 +252,9 @@ def make_build(copy, parallel):
             d2 = dx * dx + dy * dy + dz * dz
             if not d2 <= 0.81 * limit_sq:
                 return UNSAFE
-        wrap_in_place(x, image, box_lo, box_hi, L, periodic)
-        ng = make_images(x, g_lo, L, cut, layers, image_periodic, gsrc, gimg)
+            out |= out_of_box(x, i, box_lo, L, periodic)
+        wrap_dims(x, image, box_lo, box_hi, L, out)
+        ng = make_images(x, g_lo, L, cut, layers, image_periodic, gsrc, gimg, rank_f)  # rank_f: scratch
         m = n + ng
         if ng < 0 or m > types_all_f.shape[0] or 3 * m > xall_f.shape[0] or m > owner_f.shape[0] \
                 or m > cell_of_f.shape[0] or m > cell_atoms_f.shape[0] or m > rank_f.shape[0]:
