@@ -137,36 +137,41 @@ def row_sort(cell_of, nx, nrows, row_start, scratch, cell_atoms):
     come back as its first part; cell_atoms (>= len(cell_of)) int32. Returns (row_start,
     x cells, cell_atoms) views;
     atoms with cell -1 (beyond the margin) are left out, as the dense sort leaves them."""
+    # One integer division per atom (the row of its cell), packed with the x cell or the
+    # atom into int64 scratch: the passes after it only shift and mask.
     n = cell_of.shape[0]
-    m = 0
-    for a in range(n):
-        if cell_of[a] >= 0:
-            m += 1
-    kx = scratch[:m]
-    tmp = scratch[m:2 * m]
-    xcount = scratch[2 * m:2 * m + nx + 1]
+    key = scratch[:n]
+    tmp = scratch[n:2 * n]
+    xcount = scratch[2 * n:2 * n + nx + 1]
     xcount[:] = 0
-    for a in range(n):
-        c = cell_of[a]
-        if c >= 0:
-            xcount[c % nx + 1] += 1
-    for x in range(nx):
-        xcount[x + 1] += xcount[x]
-    for a in range(n):  # pass 1: atoms (ascending index) by x index, into tmp
-        c = cell_of[a]
-        if c >= 0:
-            tmp[xcount[c % nx]] = a
-            xcount[c % nx] += 1
     rs = row_start[:nrows + 1]
     rs[:] = 0
-    for k in range(m):
-        rs[cell_of[tmp[k]] // nx + 1] += 1
+    m = 0
+    for a in range(n):  # counts by x index and by row, and each atom's (row, x index)
+        c = cell_of[a]
+        if c >= 0:
+            r = c // nx
+            xc = c - r * nx
+            key[a] = (r << 32) | xc
+            xcount[xc + 1] += 1
+            rs[r + 1] += 1
+            m += 1
+    for x in range(nx):
+        xcount[x + 1] += xcount[x]
     for r in range(nrows):
         rs[r + 1] += rs[r]
+    for a in range(n):  # pass 1: atoms (ascending index) by x index, into tmp as (row, atom)
+        if cell_of[a] >= 0:
+            kk = key[a]
+            xc = kk & 0xFFFFFFFF
+            tmp[xcount[xc]] = (kk >> 32 << 32) | a
+            xcount[xc] += 1
+    kx = scratch[:m]  # over key: not read after pass 1
     out = cell_atoms[:m]
     for k in range(m):  # pass 2, stable: by row; rs[r] runs to the row's end
-        a = tmp[k]
-        r = cell_of[a] // nx
+        t = tmp[k]
+        a = t & 0xFFFFFFFF
+        r = t >> 32
         out[rs[r]] = a
         kx[rs[r]] = cell_of[a] - r * nx
         rs[r] += 1
