@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import domain, memory
+from . import domain, memory, signals
 from .compile_clock import CompileClock
 from .compute.base import NOTHING, Demand
 from .errors import MdgpuError, PhysicsError
@@ -743,8 +743,11 @@ class Simulation:
         due = [d for d in self.dumps if d.due(self.step)]
         if due:
             self.backend.sync_to_host(self.state)
-            for d in due:
-                d.write(self.state, self.step)
+            # one step's frames of every dump are one record for a signal: a stop names a
+            # step that every dump file holds
+            with signals.critical():
+                for d in due:
+                    d.write(self.state, self.step)
 
     def close(self):
         """Close dump files and the log."""

@@ -1,5 +1,8 @@
-"""Every cuda-backend kernel compiles to PTX for sm_80 and sm_90 in every precision mode, with
-the argument types the backend launches it with (``kernels.signatures``), and the float32
+"""Every cuda-backend kernel compiles to PTX for sm_80 in every precision mode, with the
+argument types the backend launches it with (``kernels.signatures``); for sm_90 the pair
+kernels of one style and the integrators in double (the Python lowering, which is what costs
+minutes here, is the same for every target: only the last NVVM step sees the capability);
+and the float32
 paths really are float32: no float64 instruction in single mode, no float64 division (the
 pair math's 1/r^2) in mixed mode.
 
@@ -61,14 +64,26 @@ def test_every_kernel_has_a_signature():
         assert set(kernels.signatures(PRECISION[mode], pair=False)) == set(funcs(mode, ""))
 
 
-@pytest.mark.parametrize("cc", CCS, ids=lambda c: f"sm_{c[0]}{c[1]}")
-def test_all_kernels_compile(cc):
+# sm_90: a subset (see the module docstring)
+SM90_KERNELS = ("initial_integrate", "final_integrate", "wrap_and_index", "build_full_list", *PAIR_KERNELS)
+
+
+@pytest.mark.parametrize("cc,only_mode", [(CCS[0], m) for m in PRECISION] + [(CCS[1], "double")],
+                         ids=lambda v: f"sm_{v[0]}{v[1]}" if isinstance(v, tuple) else v)
+def test_all_kernels_compile(cc, only_mode):
     seen = set()
+    first_style = next(iter(STYLES))
     for mode, name, sig in all_cases():
         base, _, style = name.partition("@")
+        if mode != only_mode:
+            continue
+        if cc != CCS[0] and (base not in SM90_KERNELS or (style and style != first_style)):
+            continue
         fn = funcs(mode, style)[base]
+        if mode != "double" and fn is funcs("double", style)[base]:
+            continue  # the integer kernels are one function for every mode: the double case has them
         if (id(fn), str(sig)) in seen:
-            continue  # the integer kernels are one function for every mode
+            continue
         seen.add((id(fn), str(sig)))
         ptx = ptx_of(mode, name, sig, cc)
         assert f".target sm_{cc[0]}{cc[1]}" in ptx, name

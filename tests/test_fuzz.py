@@ -32,12 +32,14 @@ REPLACEMENTS = ["0", "-1", "-2.5", "1e30", "1e308", "nan", "inf", "-inf", "10000
 
 
 def _shrink(text):
-    """Small and short: lattice cells 20/10/... -> 3, variables 20*$x -> 3*$x, run N -> run 3.
+    """Small and short: lattice cells 20/10/... -> 3, variables 20*$x -> 3*$x, run N (or a
+variable) -> run 3.
     Scripts with time-averaging fixes keep their run and thermo lengths: a fix's value read
     on a step it does not compute is LAMMPS's error too (they are small already)."""
     timed = re.search(r"\bave/(time|chunk|histo|correlate|atom)\b|\bfix\s+\S+\s+\S+\s+vector\b", text)
     if not timed:
-        text = re.sub(r"\brun(\s+)\d+", r"run\g<1>3", text)
+        text = re.sub(r"\brun(\s+)(\d+|\$\{\w+\})", r"run\g<1>3", text)
+    text = re.sub(r"(?m)^(variable\s+cells\s+index\s+)\d+", r"\g<1>3", text)  # in.npt_long's box
     text = re.sub(r"\b(20|10)\*", "3*", text)
     text = re.sub(r"(region\s+\S+\s+block)\s+0\s+(10|20)\s+0\s+(10|20)\s+0\s+(10|20)", r"\1 0 3 0 3 0 3", text)
     if not timed:

@@ -24,7 +24,9 @@ def test_both_parsers_read_every_thermo_block(tmp_cwd, path):
     for f in glob.glob(os.path.join(os.path.dirname(path), "*")):
         shutil.copy(f, ".")
     name = os.path.basename(path)
-    text = re.sub(r"(?m)^(\s*run\s+)\d+", r"\g<1>20", open(name).read())
+    # short runs: run N or run ${var} -> 20 steps, and in.npt_long's 10^3 cells -> 3^3
+    text = re.sub(r"(?m)^(\s*run\s+)(\d+|\$\{\w+\})", r"\g<1>20", open(name).read())
+    text = re.sub(r"(?m)^(variable\s+cells\s+index\s+)\d+", r"\g<1>3", text)
     with open(name, "w") as fh:
         fh.write(text)
     sim = Simulation.from_lammps(name, backend="cpu", log="log.test")

@@ -98,7 +98,7 @@ def csvr_step(s, t_target, unused):
     s[ENERGY] += ekin_old * (1.0 - lamda * lamda)
 
 
-# the helpers the device variant of csvr_step inlines (backends/cuda/groups.with_device_calls)
+# the helpers the device variant of csvr_step inlines (backends/cuda/device_calls.with_device_calls)
 csvr_step.device_calls = (mars_uniform, mars_gaussian, csvr_gamdev, csvr_sumnoises)
 
 

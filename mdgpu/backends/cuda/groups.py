@@ -8,12 +8,12 @@ block over the partials: same input, same bits); per-atom updates run in the sto
 with the factor read from ``sc`` and rounded to it. Nothing here reads back to the host.
 """
 import functools
-import types as pytypes
 
 import numpy as np
 from numba import cuda, float64
 
 from ...random_mars import ranmars_fill
+from .device_calls import with_device_calls
 from .precision import BLOCK
 
 GROUP_ROWS = 6
@@ -274,27 +274,6 @@ def cuda_types_f64():
 
 
 # --- scalar programs that call helpers (fix temp/csvr's random draws) ---------------------------
-
-def _rebind(fn, env):
-    """``fn`` with the global names in ``env`` bound to other objects."""
-    g = dict(fn.__globals__)
-    g.update(env)
-    return pytypes.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-
-
-def with_device_calls(program):
-    """``program`` with the plain helpers it names in ``program.device_calls`` (dependency
-    order: each may call those before it) bound to inline device functions. On the host the
-    helpers are register_jitable; on the device a generic overload would be compiled through a
-    GPU context, which compile_ptx (tests without a GPU) does not have, so they are inlined."""
-    calls = getattr(program, "device_calls", ())
-    if not calls:
-        return program
-    env = {}
-    for helper in calls:
-        env[helper.__name__] = cuda.jit(device=True, inline=True)(_rebind(helper, env))
-    return _rebind(program, env)
-
 
 # --- fixes14 kernels: viscous, gravity, spring, spring/self, recenter, walls ------------------
 # Layout and precision as above; per-atom energies and wall forces go to float64 rows (N

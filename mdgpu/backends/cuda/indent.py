@@ -24,7 +24,7 @@ def _no_cone(p, x0, x1, x2):
 def _device_atom(cone):
     """mdgpu.indentmath.indent_atom with its helpers bound to inline device functions
     (compile_ptx has no GPU context for others); without the cone's unless ``cone``."""
-    from .groups import _rebind
+    from .device_calls import _rebind
     env = {}
     for helper in (im._minimum_image,) + (im.CONE_CALLS if cone else ()):
         env[helper.__name__] = cuda.jit(device=True, inline=True)(_rebind(helper, env))

@@ -61,9 +61,9 @@ def make_reduce_kernel(prec):
 def reduce_program_kernel(program):
     """The one-block kernel ``(partial, nb, sc, slot, a, b)``: float64 sum of partial[0, :nb]
     into sc[slot], then ``program(sc, a, b)`` on thread 0 (a plain function, see
-    Backend.scalar_program; its helpers bound as groups.with_device_calls does)."""
+    Backend.scalar_program; its helpers bound by device_calls.with_device_calls)."""
     from numba import float64
-    from .groups import with_device_calls
+    from .device_calls import with_device_calls
     dev = cuda.jit(device=True, inline=True)(with_device_calls(program))
 
     def reduce_program(partial, nb, sc, slot, a, b):

@@ -23,7 +23,7 @@ SHAPES = {rw.BLOCK: "block", rw.SPHERE: "sphere", rw.CYLINDER: "cylinder", rw.PR
 def _device_atom(shape):
     """mdgpu.regionwall.region_wall_atom with its helpers and one shape's (match, face,
     nearest) bound to inline device functions (compile_ptx has no GPU context for others)."""
-    from .groups import _rebind
+    from .device_calls import _rebind
     env = {}
     match, face, nearest = rw.SHAPE_PARTS[shape]
     for helper in rw.HELPERS + (match, face, nearest):
