@@ -644,7 +644,12 @@ class Simulation:
             b = pc()
             cb = clock.seconds
             if device_decides:
-                # every/delay/check and the build stay on the device: no read-back per step
+                # every/delay/check and the build stay on the device: no read-back per step; a
+                # fix's next_reneighbor (known on the host) forces the build after its pre_exchange
+                if pre_exchange and self._forced_rebuild(step, pre_exchange):
+                    for fix in pre_exchange:
+                        fix.pre_exchange(self)
+                    self.backend.request_build()
                 self.backend.neighbor_step(st, nb.every, nb.delay, nb.check, 0.5 * nb.skin)
             elif resumed or self._forced_rebuild(step, pre_exchange) or self._decide_rebuild():
                 for fix in pre_exchange:

@@ -19,7 +19,7 @@ Flip (LAMMPS's ``flip yes``): once a tilt target passes half its box length (xy,
 y) end_of_step plans the flip (the tilt moves by one length; a yz flip moves xz by xy; a
 non-periodic x or y never flips) and forces a reneighbouring at the next step, whose
 pre_exchange gives the box the flipped tilts, changes the image flags and remaps the atoms
-into the new box (Backend.box_flip; the cuda backend refuses). ``flip no`` goes on with the
+into the new box (Backend.box_flip, on cuda a device kernel). ``flip no`` goes on with the
 large tilt, as LAMMPS does.
 """
 from __future__ import annotations

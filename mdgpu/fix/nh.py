@@ -717,9 +717,9 @@ class FixNH(Fix):
                                     f"{sim.backend.name} backend yet")
         if not self._defined:
             self.at_definition(sim)
-        if sim.state.box.triclinic and self.can_flip and not has_box_flip(sim.backend) \
-                and not sim.backend.scalars([0.0]).on_host:
+        if sim.state.box.triclinic and self.can_flip and not sim.backend.scalars([0.0]).on_host:
             # the flip threshold is watched on the host box, which a device barostat leaves stale
+            # (the cuda backend's box_flip serves fix deform, whose box the host knows)
             raise NotSupportedError(f"fix {self.style} flip yes in a triclinic box is not supported on the "
                                     f"{sim.backend.name} backend yet; use flip no")
         o, st, be = self.o, sim.state, sim.backend

@@ -251,6 +251,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._sort_requested = False
         self._built = False
         self._ago = self._gated_ago = 0  # LAMMPS's ago, as the device's ctl[AGO]
+        self._force_build = False  # a host request (request_build) for the next neighbor_step
         self._builds = 0  # ctl[BUILDS]: the reorder schedule counts every build
         self.gated = False
         self._schedule = "host"  # both agree after attach: ctl[AGO] = 0
@@ -386,18 +387,20 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         under graph capture (``self.gated``), the decision stays on the device (``decide`` +
         the gated rebuild launches every step)."""
         if not self._built:
+            self._force_build = False
             self.build_neighbors(state)
             return True
+        forced, self._force_build = self._force_build, False
         if self.gated or (check and not self.check_read):
             self._set_schedule("device")
-            return self._neighbor_step_gated(state, every, delay, check, half_skin)
+            return self._neighbor_step_gated(state, every, delay, check, half_skin, forced)
         self._set_schedule("host")
         self._ago += 1
         ago = self._ago
-        if ago < delay or ago % every != 0:
+        if not forced and (ago < delay or ago % every != 0):
             return None
         dangerous = 0
-        if check:
+        if check and not forced:
             if self.box_change:
                 # LAMMPS's trigger shrinks with the box motion since the last build: recheck
                 # here, after the fix's second remap (the fused check came before it)
@@ -414,15 +417,18 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         return None
 
-    def _neighbor_step_gated(self, state, every, delay, check, half_skin):
+    def _neighbor_step_gated(self, state, every, delay, check, half_skin, forced=False):
         """The decision on the device: ``decide`` opens the gate and every rebuild launch
         checks it. With check yes the host mirror of ago/builds cannot follow; it is reloaded
-        from the device (``resync_schedule``) before the host schedules again."""
+        from the device (``resync_schedule``) before the host schedules again. ``forced``: a
+        host request goes in through the control block's FORCE_BUILD, which decide honours."""
         if self.box_change and check:
             self._enqueue_box_moved(half_skin)
+        if forced:
+            self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[C.FORCE_BUILD:C.FORCE_BUILD + 1], 1, 1)
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         self._gated_ago += 1
-        if check or (self._gated_ago >= delay and self._gated_ago % every == 0):
+        if check or forced or (self._gated_ago >= delay and self._gated_ago % every == 0):
             self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
             if not check:
                 self._gated_ago = 0
@@ -665,6 +671,34 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self._built and not self._tri_grid_fits(box):
             self._regrid_tri(box)
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+
+    def box_flip(self, state, flips, tilt):
+        """Backend.box_flip on the device: the host box takes the flipped tilts (the lengths
+        stay) and the device's lo, hi, L, h, h_inv follow it as in ``_box_set_tri``; the image
+        shifts follow h; flip_atoms_tri changes the image flags and remaps every atom into the
+        new box (box_flip.py). A flip comes before a neighbour build (LAMMPS's pre_exchange):
+        the fix's next_reneighbor makes the Simulation force it (``request_build``)."""
+        if not self.triclinic:
+            raise MdgpuError("a box flip needs a triclinic box")
+        box = state.box
+        box.yz, box.xz, box.xy = float(tilt[0]), float(tilt[1]), float(tilt[2])
+        dlo, dhi, inv = self._rel(box.lo), self._rel(box.hi), box.h_inv
+        self._launch(self.k.box_assign_tri, 1, self.lo, self.hi, self.L, self.h, self.hinv,
+                     *(float(v) for v in (*dlo, *dhi, box.yz, box.xz, box.xy, *inv)))
+        g = self.grid
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        m, nf, p = (int(f) for f in flips)
+        per = [int(bool(q)) for q in box.periodic]
+        self._launch(self.k.flip_atoms_tri, blocks(self.n), self.x, self.image, self.n, m, nf, p, self.lo,
+                     self.h, self.hinv, *per)
+        if self._built and not self._tri_grid_fits(box):
+            self._regrid_tri(box)  # the forced build that follows bins in the new grid
+
+    def request_build(self):
+        """LAMMPS's next_reneighbor reaching the device: the next ``neighbor_step`` builds,
+        ahead of every/delay/check and without counting a dangerous build (Neighbor::decide)."""
+        self._force_build = True
 
     def box_remap(self, state, bit, sc, slot):
         """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import cuda, from_dtype, types
 
-from . import box_change, box_extent, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
+from . import box_change, box_extent, box_flip, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
 from . import indent, region_wall, streaming, tri_groups
 
@@ -86,6 +86,7 @@ def _signatures(prec):
         "box_assign_tri": [(S1, S1, S1, S1, S1, *(f64,) * 15)],
         "remap_atoms_tri": [(S2, I1, i64, i64, *(f64,) * 18)],
         "box_moved_tri": [(I1, S2, i64, S2, S1, S1, F1, f64)],
+        "flip_atoms_tri": [(S2, I2, i64, i64, i64, i64, S1, S1, S1, i64, i64, i64)],
         "update_shifts_tri": [(S2, S1, i64, i64, i64)],
         "save_corners": [(*ctl, S1, S1, F1)],
         "remap_atoms_tri_dev": [(S2, I1, i64, i64, F1, S1, S1)],
@@ -140,6 +141,7 @@ def pyfuncs(prec, pair=None) -> dict:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
     f.update(box_extent.make_box_kernels(prec))
     f.update(box_change.make_tri_kernels(prec))
+    f.update(box_flip.make_flip_kernels(prec))
     f.update(streaming.make_streaming_kernels(prec))
     f.update(tri_groups.make_tri_group_kernels(prec))
     f.update(integrate.make_integrate_kernels(prec))
