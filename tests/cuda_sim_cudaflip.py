@@ -3,8 +3,9 @@ deform (collected by test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1): an xy 
 and a yz one whose flip moves xz by xy, that pass half a box length and flip (the device
 kernel changes the image flags and remaps the atoms; the flip's forced build reaches the
 device through the control block when the device decides the rebuilds, through the host's
-schedule with check no). Tiny: 32 atoms, <= 24 steps a case; the tolerances of
-cuda_sim_cudatri.py. npt/nph flip yes on a tilted box stays refused on cuda, in one line."""
+schedule with check no); and fix npt's flip of xy past 0.6 lx, decided on the device at its
+builds (box_flip.nh_flip). Tiny: 32 atoms, <= 25 steps a case; the tolerances of
+cuda_sim_cudatri.py."""
 import os
 
 import numpy as np
@@ -28,6 +29,12 @@ pair_style lj/cut 1.5
 pair_coeff 1 1 1.0 1.0 1.5
 """
 
+NPT = """
+fix 1 all npt temp 1.5 1.5 0.1 x 1.0 1.0 0.5 y 1.0 1.0 0.5 z 1.0 1.0 0.5 xy -3.0 -3.0 0.1
+thermo_style custom step temp pe etotal press pxy xy xz yz econserve
+thermo 4
+"""
+
 CASES = {
     # xy passes 0.5 lx near step 8 and flips at the next step; the device decides the builds
     "xy_check": PRISM.format(tilt="0.95 0 0") + """
@@ -48,6 +55,18 @@ fix 2 all deform 1 yz erate -0.8 remap v units box
 thermo_style custom step temp pe etotal press pxy pyz xy xz yz
 thermo 6
 run 24
+""",
+    # the barostat drives xy past 0.6 lx (near step 8): the device decides the flip at the
+    # build it decided (the tilt lives there between host syncs)
+    "npt_check": PRISM.format(tilt="1.15 0 0") + NPT + """
+neigh_modify delay 0 every 1 check yes
+run 12
+""",
+    # the same flip at a build the host scheduled (every 2, check no; the second run)
+    "npt_every": PRISM.format(tilt="1.15 0 0") + NPT + """
+run 5
+neigh_modify delay 0 every 2 check no
+run 7
 """,
 }
 
@@ -72,18 +91,8 @@ def test_cuda_flip_equals_cpu(tmp_path, name):
         np.testing.assert_allclose(getattr(gpu.box, t), getattr(cpu.box, t), rtol=0, atol=1e-12, err_msg=t)
     # the flip happened: a tilt jumped by one box length (its sign changed) within the run
     col = {k.lower(): k for k in cpu.thermo}
-    if name == "xy_check":
+    if name != "yz_every":
         assert cpu.thermo[col["xy"]][0] > 0.0 > cpu.thermo[col["xy"]][-1]
     else:
         assert cpu.thermo[col["yz"]][0] < 0.0 < cpu.thermo[col["yz"]][-1]
         assert cpu.thermo[col["xz"]][0] == 0.0 and cpu.box.xz == cpu.box.xy  # xz moved by xy
-
-
-def test_npt_flip_stays_refused_on_cuda(tmp_path):
-    """npt/nph keep the tilt on the device between host syncs: flip yes on a tilted barostat
-    is refused at set-up, in one line."""
-    from mdgpu.errors import NotSupportedError
-    with pytest.raises(NotSupportedError) as err:
-        _run(PRISM.format(tilt="0.3 -0.2 0.1") + "fix 1 all nph tri 1.0 1.0 0.5\nrun 2\n", "cuda", tmp_path)
-    assert str(err.value).endswith("fix nph flip yes in a triclinic box is not supported on the cuda backend yet; "
-                                   "use flip no")

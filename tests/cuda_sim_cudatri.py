@@ -130,13 +130,3 @@ def test_cuda_equals_cpu(tmp_path, name):
     assert xy[-1] != xy[0]  # the box's shape changed
     if name in ("sllod", "deform_tilt"):
         assert (cpu.state.image[:, 1] != 0).any()  # atoms crossed the tilted y faces
-
-
-def test_triclinic_npt_flip_refused_on_cuda(tmp_path):
-    """cuda has no box flip, and the host box a flip check reads is stale during a device run:
-    flip yes (LAMMPS's default) on a tilted barostat is refused at set-up, in one line."""
-    from mdgpu.errors import NotSupportedError
-    with pytest.raises(NotSupportedError) as err:
-        _run(PRISM + "fix 1 all npt temp 1.5 1.5 0.1 tri 1.0 1.0 0.5\nrun 2\n", "cuda", tmp_path)
-    assert str(err.value).endswith("fix npt flip yes in a triclinic box is not supported on the cuda backend yet; "
-                                   "use flip no")

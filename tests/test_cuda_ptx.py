@@ -25,7 +25,7 @@ PAIR_KERNELS = kernels.PAIR_KERNELS
 
 CCS = ((8, 0), (9, 0))
 # Kernels whose arithmetic depends on the precision mode (the rest are integer-only).
-FLOAT_KERNELS = ("wrap_and_index", "wrap_and_index_tri", "flip_atoms_tri", "build_full_list", "closest_pair", *[f"{k}@{s}" for k in PAIR_KERNELS for s in STYLES],
+FLOAT_KERNELS = ("wrap_and_index", "wrap_and_index_tri", "flip_atoms_tri", "flip_atoms_dev", "build_full_list", "closest_pair", *[f"{k}@{s}" for k in PAIR_KERNELS for s in STYLES],
                  "initial_integrate", "final_integrate", "save_positions", "kinetic_terms",
                  "sum_rows", "gather_atoms", "scatter_back")
 

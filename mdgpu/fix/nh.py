@@ -16,10 +16,11 @@ The temperature and pressure are those of the computes LAMMPS's fix creates (``I
 temp``, ``ID_press all pressure ID_temp``): group all, whatever the fix's group; the pressure
 includes the pair tail correction. Refusals are LAMMPS's. ``flip yes`` (LAMMPS's default): on
 a reneighbouring step a tilt beyond 0.6 of its length flips the box by one length
-(pre_exchange, Backend.box_flip). The triclinic remap is Backend.box_remap and group_shear_v
-on every backend, on cuda on the device; there the box and the scalars stay on the device,
-so the per-step tilt checks (which read them) run on host backends only, and a triclinic
-barostat that may flip (cuda has no box_flip) is refused at set-up: use flip no.
+(pre_exchange, Backend.box_flip; on cuda the decision and the flip are made on the device
+before each of its builds, CUDABackend.watch_flips, because the tilt lives there between host
+syncs and the device decides which steps rebuild). The triclinic remap is Backend.box_remap
+and group_shear_v on every backend, on cuda on the device; there the box and the scalars stay
+on the device, so the per-step tilt checks (which read them) run on host backends only.
 """
 from __future__ import annotations
 
@@ -717,9 +718,9 @@ class FixNH(Fix):
                                     f"{sim.backend.name} backend yet")
         if not self._defined:
             self.at_definition(sim)
-        if sim.state.box.triclinic and self.can_flip and not sim.backend.scalars([0.0]).on_host:
+        if sim.state.box.triclinic and self.can_flip and not sim.backend.scalars([0.0]).on_host \
+                and not hasattr(sim.backend, "watch_flips"):
             # the flip threshold is watched on the host box, which a device barostat leaves stale
-            # (the cuda backend's box_flip serves fix deform, whose box the host knows)
             raise NotSupportedError(f"fix {self.style} flip yes in a triclinic box is not supported on the "
                                     f"{sim.backend.name} backend yet; use flip no")
         o, st, be = self.o, sim.state, sim.backend
@@ -795,6 +796,10 @@ class FixNH(Fix):
         be.virial_into(st, self.sc, VIR)
         be.scalar_program(nh_pressure, self.sc)
         be.scalar_program(nh_setup_masses, self.sc)
+        if self.can_flip and self.tri and not self.sc.on_host:
+            # the tilt lives on the device between host syncs, and the device decides the
+            # rebuilds: the backend makes pre_exchange's flip decision there (watch_flips)
+            be.watch_flips(self.sc, BOXLO)
 
     def _reset_h0(self, sim):
         n = self.o["nreset"]
@@ -865,8 +870,8 @@ class FixNH(Fix):
         DELTAFLIP) of its length (the margin keeps an oscillating tilt from flipping back at
         once) flips the box by one length (Backend.box_flip); the barostat's own copy of the
         tilts follows."""
-        if not (self.can_flip and getattr(self, "tri", False)):
-            return
+        if not (self.can_flip and getattr(self, "tri", False)) or not self.sc.on_host:
+            return  # (a device backend flips at its builds: watch_flips)
         st = sim.state
         flips, tilt = _flips(st.box)
         if not any(flips):

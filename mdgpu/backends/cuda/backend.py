@@ -252,6 +252,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._built = False
         self._ago = self._gated_ago = 0  # LAMMPS's ago, as the device's ctl[AGO]
         self._force_build = False  # a host request (request_build) for the next neighbor_step
+        self._flip_watch = None  # a barostat's flip decided on the device (watch_flips), per run
         self._builds = 0  # ctl[BUILDS]: the reorder schedule counts every build
         self.gated = False
         self._schedule = "host"  # both agree after attach: ctl[AGO] = 0
@@ -414,6 +415,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         reorder = int(self.reorder_every > 0 and self._builds % self.reorder_every == 0)
         self._launch(self.k.open_build, 1, self.ctl, reorder, dangerous)
         self._ago = 0
+        self._enqueue_flip(C.GATE_BUILD)
         self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
         return None
 
@@ -429,6 +431,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(self.k.decide, 1, self.ctl, int(every), int(delay), int(bool(check)), self.reorder_every)
         self._gated_ago += 1
         if check or forced or (self._gated_ago >= delay and self._gated_ago % every == 0):
+            self._enqueue_flip(C.GATE_BUILD)
             self._enqueue_build(C.GATE_BUILD, C.GATE_REORDER)
             if not check:
                 self._gated_ago = 0
@@ -694,6 +697,30 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      self.h, self.hinv, *per)
         if self._built and not self._tri_grid_fits(box):
             self._regrid_tri(box)  # the forced build that follows bins in the new grid
+
+    def watch_flips(self, sc, slot):
+        """FixNH::pre_exchange on the device (box_flip.nh_flip): at every neighbour build the
+        schedule makes (not the extra full rebuilds of a re-grid or a list growth, which are
+        no LAMMPS reneighbouring), the barostat's box sc[slot:slot+9] (lo, hi, yz xz xy) is
+        checked and, past the threshold, flipped with the device box and the atoms. The
+        host does not know which steps rebuild while the device decides them; the host box
+        learns the flipped tilts at the next sync (sync_control reads h)."""
+        if not self.triclinic:
+            return
+        self._flip_watch = (sc, int(slot), cuda.to_device(np.zeros(3, dtype=np.int32)))
+
+    def _enqueue_flip(self, gate):
+        """The watched barostat's flip before a scheduled build gated by ``gate``."""
+        if self._flip_watch is None:
+            return
+        sc, slot, flips = self._flip_watch
+        per = [int(bool(q)) for q in self._box.periodic]
+        self._launch(self.k.nh_flip, 1, self.ctl, gate, sc.data, slot, self.h, self.hinv, flips, per[0], per[1])
+        self._launch(self.k.flip_atoms_dev, blocks(self.n), self.ctl, gate, self.x, self.image, self.n, flips,
+                     self.lo, self.h, self.hinv, *per)
+        g = self.grid  # (the same shifts again when nothing flipped)
+        self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
 
     def request_build(self):
         """LAMMPS's next_reneighbor reaching the device: the next ``neighbor_step`` builds,

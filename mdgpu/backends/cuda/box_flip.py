@@ -2,6 +2,10 @@
 image flags follow the flip (Domain::image_flip) and every atom is remapped into the flipped
 box through lamda coordinates (Domain::remap), as the host's box_change.flip_host does.
 
+``nh_flip`` (one thread) makes fix npt/nph's flip decision on the device at a reneighbouring
+step, from the barostat's float64 box scalars, because the tilt lives on the device between
+host syncs and the host does not know which steps rebuild (the device decides them).
+
 Layout: x (3, N) storage dtype in the device frame, image (3, N) int32; lo, h, hinv (3,),
 (6,), (6,) storage dtype: the flipped box, already on the device (box_assign_tri). One thread
 per atom; arithmetic in the storage precision, in State._wrapped_triclinic's order (lamda, one
@@ -13,6 +17,74 @@ import math
 from numba import cuda
 
 _FLIP = {}
+DELTAFLIP = 0.1  # FixNH's flip hysteresis (a fraction of the length), as fix/nh.py
+
+
+def nh_flip(ctl, gate, sc, slot, h, hinv, flips, px, py):
+    """One thread, on a reneighbouring step (``ctl[gate]``): FixNH::pre_exchange's decision
+    on the barostat's box sc[slot:slot+9] (lo, hi, yz xz xy; float64, as fix/nh.py _flips):
+    yz first (its flip moves xz by xy), then xz and xy, each past (0.5 + DELTAFLIP) of its
+    length. A flip writes the new tilts into sc and h, h_inv as Box.h_inv forms it, and
+    ``flips`` = (flipxy, flipxz, flipyz) for flip_atoms_dev; no flip leaves ``flips`` 0."""
+    if cuda.grid(1) != 0:
+        return
+    flips[0] = 0
+    flips[1] = 0
+    flips[2] = 0
+    if ctl[gate] == 0:
+        return
+    xprd = sc[slot + 3] - sc[slot]
+    yprd = sc[slot + 4] - sc[slot + 1]
+    xmax = (0.5 + DELTAFLIP) * xprd
+    ymax = (0.5 + DELTAFLIP) * yprd
+    yz = sc[slot + 6]
+    xz = sc[slot + 7]
+    xy = sc[slot + 8]
+    fxy = 0
+    fxz = 0
+    fyz = 0
+    if py != 0:
+        if yz < -ymax:
+            yz += yprd
+            xz += xy
+            fyz = 1
+        elif yz >= ymax:
+            yz -= yprd
+            xz -= xy
+            fyz = -1
+    if px != 0:
+        if xz < -xmax:
+            xz += xprd
+            fxz = 1
+        elif xz >= xmax:
+            xz -= xprd
+            fxz = -1
+        if xy < -xmax:
+            xy += xprd
+            fxy = 1
+        elif xy >= xmax:
+            xy -= xprd
+            fxy = -1
+    if fxy == 0 and fxz == 0 and fyz == 0:
+        return
+    sc[slot + 6] = yz
+    sc[slot + 7] = xz
+    sc[slot + 8] = xy
+    h[3] = yz
+    h[4] = xz
+    h[5] = xy
+    g0 = float(h[0])
+    g1 = float(h[1])
+    g2 = float(h[2])
+    g3 = float(h[3])
+    g4 = float(h[4])
+    g5 = float(h[5])
+    hinv[3] = -g3 / (g1 * g2)
+    hinv[4] = (g3 * g5 - g1 * g4) / (g0 * g1 * g2)
+    hinv[5] = -g5 / (g0 * g1)
+    flips[0] = fxy
+    flips[1] = fxz
+    flips[2] = fyz
 
 
 def make_flip_kernels(prec):
@@ -22,12 +94,10 @@ def make_flip_kernels(prec):
     S = prec.store
     ZERO, ONE = S(0.0), S(1.0)
 
-    def flip_atoms_tri(x, image, n, m, nf, p, lo, h, hinv, px, py, pz):
+    @cuda.jit(device=True, inline=True)
+    def flip_one(x, image, i, m, nf, p, lo, h, hinv, px, py, pz):
         """Edge vectors b' = b + m a, c' = c + p b + nf a (m, nf, p = flipxy, flipxz, flipyz):
         images y' = y - p z, then x' = x - m y' - nf z; then the remap into [0, 1)."""
-        i = cuda.grid(1)
-        if i >= n:
-            return
         i1 = image[1, i] - p * image[2, i]
         i0 = image[0, i] - (m * i1 + nf * image[2, i])
         image[0, i] = i0
@@ -66,5 +136,20 @@ def make_flip_kernels(prec):
         x[1, i] = h[1] * lam[1] + h[3] * lam[2] + lo[1]
         x[2, i] = h[2] * lam[2] + lo[2]
 
-    _FLIP[prec.mode] = {"flip_atoms_tri": flip_atoms_tri}
+    def flip_atoms_tri(x, image, n, m, nf, p, lo, h, hinv, px, py, pz):
+        """fix deform's flip (the host planned it): every atom through flip_one."""
+        i = cuda.grid(1)
+        if i < n:
+            flip_one(x, image, i, m, nf, p, lo, h, hinv, px, py, pz)
+
+    def flip_atoms_dev(ctl, gate, x, image, n, flips, lo, h, hinv, px, py, pz):
+        """A barostat's flip, decided on the device (nh_flip wrote ``flips``; all 0: none)."""
+        if ctl[gate] == 0:
+            return
+        i = cuda.grid(1)
+        if i >= n or (flips[0] == 0 and flips[1] == 0 and flips[2] == 0):
+            return
+        flip_one(x, image, i, flips[0], flips[1], flips[2], lo, h, hinv, px, py, pz)
+
+    _FLIP[prec.mode] = {"flip_atoms_tri": flip_atoms_tri, "flip_atoms_dev": flip_atoms_dev}
     return _FLIP[prec.mode]

@@ -87,6 +87,8 @@ def _signatures(prec):
         "remap_atoms_tri": [(S2, I1, i64, i64, *(f64,) * 18)],
         "box_moved_tri": [(I1, S2, i64, S2, S1, S1, F1, f64)],
         "flip_atoms_tri": [(S2, I2, i64, i64, i64, i64, S1, S1, S1, i64, i64, i64)],
+        "flip_atoms_dev": [(*ctl, S2, I2, i64, I1, S1, S1, S1, i64, i64, i64)],
+        "nh_flip": [(*ctl, F1, i64, S1, S1, I1, i64, i64)],
         "update_shifts_tri": [(S2, S1, i64, i64, i64)],
         "save_corners": [(*ctl, S1, S1, F1)],
         "remap_atoms_tri_dev": [(S2, I1, i64, i64, F1, S1, S1)],
@@ -135,7 +137,7 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_moved": box_change.box_moved, "virial_copy": box_change.virial_copy,
         "box_assign_tri": box_change.box_assign_tri, "update_shifts_tri": box_change.update_shifts_tri,
         "save_corners": box_change.save_corners, "box_remap_tri": box_change.box_remap_tri,
-        "stencil_reach": box_change.stencil_reach,
+        "stencil_reach": box_change.stencil_reach, "nh_flip": box_flip.nh_flip,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))
