@@ -4,8 +4,8 @@ flip (yz's flip moves xz by xy), npt runs whose shear stress flips xy, and yz (m
 xy); each compared row for row, with the dumped box bounds and tilts, LAMMPS's neighbour-build
 count (deform: the flip forces a build), the final tilts, positions and image flags by id. A
 non-periodic x never flips, the reference backend flips as cpu, a backend without
-Backend.box_flip refuses, and LAMMPS's refusals come as one-line errors. The cuda backend
-refuses a tilted fix deform and npt on a triclinic box before any flip (cuda_sim_deform.py).
+Backend.box_flip refuses, and LAMMPS's refusals come as one-line errors. The cuda backend's
+flips are checked against the cpu backend under the simulator (cuda_sim_cudaflip.py).
 
 Agreement: every printed row character for character; box bounds and tilts within 1e-12;
 positions by id within 1e-8; image flags equal."""
