@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from .. import parse
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 from ..styles import fix_style
 from . import _temp_compute as tc
 from .base import Fix
@@ -203,9 +203,6 @@ class FixBoxRelax(Fix):
         if not hasattr(self, "pstyle"):  # made outside a script: the fix command's checks now
             self.at_definition(sim)
         box = sim.state.box
-        if box.triclinic and getattr(sim.backend, "name", "") == "cuda":
-            # the device box change (Backend.box_set) is orthogonal only so far
-            raise NotSupportedError("fix box/relax of a triclinic box is not supported on the cuda backend")
         self.nktv2p = sim.units.nktv2p
         self.pv2e = 1.0 / sim.units.nktv2p
         L = box.lengths
