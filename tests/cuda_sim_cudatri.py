@@ -104,15 +104,7 @@ def _run(text, backend, tmp_path):
     return mdgpu.Simulation.from_lammps(str(path), backend=backend)
 
 
-# Known bug, not understood yet: in one CI run of several (2026-12-16, dbc93de) this case's step-10
-# temperature on cuda was 4.0758 against the cpu's 4.0607, with an integer overflow in the cell
-# count scan; 6 runs alone and a full local shard passed. Kept visible (non-strict xfail) until
-# it is found, not hidden by a wider tolerance.
-FLAKY = {"npt_shrink": pytest.mark.xfail(strict=False, reason="nondeterministic on cuda: 1 CI run in several "
-                                         "differed from cpu by 0.4% (cell count overflow)")}
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=FLAKY[n]) if n in FLAKY else n for n in sorted(CASES)])
+@pytest.mark.parametrize("name", sorted(CASES))
 def test_cuda_equals_cpu(tmp_path, name):
     cpu, gpu = (_run(CASES[name], b, tmp_path) for b in ("cpu", "cuda"))
     assert set(gpu.thermo) == set(cpu.thermo)

@@ -14,11 +14,20 @@ What it does, per block:
   CUDA thread, but the barrier is a condition variable and the manager joins instead of
   polling.
 
-``MDGPU_SIM_STOCK=1`` leaves the stock simulator untouched (to rerun a case under it).
+``MDGPU_SIM_STOCK=1`` leaves the stock block runner in place (to rerun a case under it).
+
+Either way ``install`` makes the simulator's shared-array allocation atomic. numba-cuda's
+``FakeCUDAShared.array`` looks its array up by the caller's line and allocates it on a miss
+without a lock, so two threads of one block that both miss (a thread switch between the
+lookup and the store) get different arrays, and some of the block reads ``np.empty`` garbage.
+That was the nondeterministic cuda_sim_cudatri npt_shrink failure: the cell-count scan's
+shared tile split in two (an int32 overflow warning in the up-sweep, then wrong cell starts).
+tests/test_sim_fast.py forces frequent thread switches to show the race and its cure.
 """
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import types
 
@@ -111,8 +120,41 @@ class _ThreadingShim:
         return _current if _current is not None else threading.current_thread()
 
 
+def install_shared_lock() -> None:
+    """One lock around the simulator's lookup-or-allocate of a static shared array, keyed by
+    the calling kernel line as the simulator keys it (one allocation per line per launch)."""
+    from numba.cuda.simulator import kernelapi
+
+    shared = kernelapi.FakeCUDAShared
+    if getattr(shared, "_mdgpu_locked", False):
+        return
+    stock = shared.array
+    lock = threading.Lock()
+
+    def array(self, shape, dtype, alignment=None):
+        if alignment is not None or shape == 0:
+            return stock(self, shape, dtype, alignment)  # dynamic shared: one buffer, no lookup
+        if not isinstance(dtype, np.dtype):
+            from numba.np import numpy_support
+            from numba.core import types as nbtypes
+            dtype = numpy_support.as_dtype(dtype) if isinstance(dtype, nbtypes.Type) else np.dtype(dtype)
+        frame = sys._getframe(1)
+        key = (frame.f_code.co_filename, frame.f_lineno)
+        with lock:
+            res = self._allocations.get(key)
+            if res is None:
+                res = np.empty(shape, dtype)
+                self._allocations[key] = res
+        return res
+
+    shared.array = array
+    shared.stock_array = stock
+    shared._mdgpu_locked = True
+
+
 def install() -> None:
     """Patch the simulator's block manager (call after numba.cuda is imported, simulator on)."""
+    install_shared_lock()
     if os.environ.get("MDGPU_SIM_STOCK") == "1":
         return
     from numba.cuda.simulator import kernel as simkernel
