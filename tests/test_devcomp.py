@@ -221,10 +221,10 @@ def test_devcomp_kernels_compile_to_ptx(mode):
         return types.Array(t, nd, "C")
     S1, S2, I1, I2, L1, F1, F2 = arr(S), arr(S, 2), arr(int32), arr(int32, 2), arr(int64), arr(float64), arr(float64, 2)
     cases = [
-        (groups.unwrapped_rows, (S2, I2, S1, I1, int64, int64, F2)),
+        (groups.unwrapped_rows, (S2, I2, S1, int64, I1, int64, int64, float64, float64, float64, F2)),
         (groups.make_wall_virial(prec), (S2, I1, int64, int64, int64, int64, float64, float64, F1, float64, F2)),
         (groups.vacf_rows, (S2, L1, I1, int64, int64, F1, F2)),
-        (groups.msd_rows, (S2, I2, S1, L1, I1, int64, int64, F1, F1, int64, F2)),
+        (groups.msd_rows, (S2, I2, S1, int64, L1, I1, int64, int64, float64, float64, float64, F1, F1, int64, F2)),
         (groups.program_kernel(xcm_program), (F1, float64, float64)),
     ]
     for fn, sig in cases:

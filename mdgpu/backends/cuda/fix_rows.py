@@ -1,22 +1,28 @@
 """Shared pieces of the cuda backend's per-atom fix primitives (fix indent, fix wall/region and
 the group sums of unwrapped positions): the float64 rows (nrows x N, one column an atom) a
 kernel writes its per-atom terms to, their sum on the device (rows_partial + group_final into a
-scalars array, so a step reads nothing back), and the single-precision refusal of primitives
-whose geometry is in absolute coordinates."""
+scalars array, so a step reads nothing back), and the origin a kernel adds to the stored
+positions when its geometry is in absolute coordinates.
+
+Precision of that origin (single precision, origin.py): the device stores x as float32
+relative to the origin o, exact in float64 once widened; the kernels form x + o in float64
+and evaluate the indenter or region (whose parameters are the fix's float64 host values, in
+absolute coordinates, as on the cpu backend) there. That sum rounds at eps64 |o| / 2, below
+the stored position's own float32 spacing eps32 L / 2 for any |o| < 2^29 L, so the forces and
+energies differ from the cpu backend's (float64 master positions) only by the float32
+rounding of the positions relative to the box, as every other single-precision quantity does.
+In double and mixed o is zero and x + 0.0 is x: the same bits as before."""
 from __future__ import annotations
 
 import numpy as np
 from numba import cuda
 
-from ...errors import NotSupportedError
 
-
-def need_absolute_positions(backend, what):
-    """Refuse ``what`` when the device keeps positions relative to the box origin (single
-    precision, see origin.py): its geometry is in absolute coordinates."""
-    if getattr(backend, "_shifted", False):
-        raise NotSupportedError(f"{what} in single precision is not supported on the cuda backend yet "
-                                "(its positions are relative to the box origin): use --precision mixed")
+def origin_args(backend):
+    """(o0, o1, o2): the device frame's origin as float64 launch arguments (zero but in single
+    precision)."""
+    o = backend.origin
+    return float(o[0]), float(o[1]), float(o[2])
 
 
 def rows(backend, name, nrows):

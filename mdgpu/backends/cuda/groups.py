@@ -36,14 +36,54 @@ def _tree(sh, t, nrows):
         h //= 2
 
 
-def make_group_kernels(prec):
-    if prec.mode in _CACHE:
-        return _CACHE[prec.mode]
-    S = prec.store
-    HALF = S(0.5)
-    tree = cuda.jit(device=True, inline=True)(_tree)
+def unwrap(x, image, h, tri, i):
+    """The unwrapped position of atom i in the device frame, float64: LAMMPS's unmap
+    x + h0 ix + h5 iy + h4 iz, y + h1 iy + h3 iz, z + h2 iz (State.unwrapped's order) with h
+    (lx ly lz yz xz xy) when ``tri``, else x + L ix ... with h = L (3,). The box is the
+    device's, in the storage dtype: the same lengths the wrap kernels shift positions by, so
+    in single precision the unwrap undoes the device's own wraps. Absolute positions are this
+    plus the origin (origin.py)."""
+    i0, i1, i2 = float64(image[0, i]), float64(image[1, i]), float64(image[2, i])
+    ux = float64(x[0, i]) + float64(h[0]) * i0
+    uy = float64(x[1, i]) + float64(h[1]) * i1
+    uz = float64(x[2, i]) + float64(h[2]) * i2
+    if tri:
+        ux = ux + float64(h[5]) * i1 + float64(h[4]) * i2
+        uy = uy + float64(h[3]) * i2
+    return ux, uy, uz
 
-    def group_partial(q, nrows, x, v, image, L, types, mass, mask, bit, n, sc, center, partial):
+
+def moment(q, acc, m, ux, uy, uz, vx, vy, vz, cx, cy, cz):
+    """acc += one atom's m x (Q_MX), angular momentum or inertia tensor (Q_ANGMOM, Q_INERTIA)
+    about (cx, cy, cz), all float64, from its unwrapped position (ux, uy, uz)."""
+    if q == Q_MX:
+        acc[0] += m * ux
+        acc[1] += m * uy
+        acc[2] += m * uz
+        return
+    dx, dy, dz = ux - cx, uy - cy, uz - cz
+    if q == Q_ANGMOM:
+        acc[0] += m * (dy * vz - dz * vy)
+        acc[1] += m * (dz * vx - dx * vz)
+        acc[2] += m * (dx * vy - dy * vx)
+    else:
+        acc[0] += m * (dy * dy + dz * dz)
+        acc[1] += m * (dx * dx + dz * dz)
+        acc[2] += m * (dx * dx + dy * dy)
+        acc[3] -= m * dx * dy
+        acc[4] -= m * dy * dz
+        acc[5] -= m * dx * dz
+
+
+_unwrap_dev = cuda.jit(device=True, inline=True)(unwrap)
+_moment_dev = cuda.jit(device=True, inline=True)(moment)
+_tree_dev = cuda.jit(device=True, inline=True)(_tree)
+
+
+def make_partial(tri):
+    """group_partial with the orthogonal (h = L) or triclinic (h the 6 box values) unmap."""
+
+    def group_partial(q, nrows, x, v, image, h, types, mass, mask, bit, n, sc, center, partial):
         """Block sums of one group quantity (q: Q_*) into partial[0:nrows, block]."""
         sh = cuda.shared.array((GROUP_ROWS, BLOCK), float64)
         acc = cuda.local.array(GROUP_ROWS, float64)
@@ -89,32 +129,25 @@ def make_group_kernels(prec):
                 acc[1] += vy
                 acc[2] += vz
             else:
-                ux = float64(x[0, i]) + float64(image[0, i]) * float64(L[0])
-                uy = float64(x[1, i]) + float64(image[1, i]) * float64(L[1])
-                uz = float64(x[2, i]) + float64(image[2, i]) * float64(L[2])
-                if q == Q_MX:
-                    acc[0] += m * ux
-                    acc[1] += m * uy
-                    acc[2] += m * uz
-                else:
-                    dx, dy, dz = ux - cx, uy - cy, uz - cz
-                    if q == Q_ANGMOM:
-                        acc[0] += m * (dy * vz - dz * vy)
-                        acc[1] += m * (dz * vx - dx * vz)
-                        acc[2] += m * (dx * vy - dy * vx)
-                    else:
-                        acc[0] += m * (dy * dy + dz * dz)
-                        acc[1] += m * (dx * dx + dz * dz)
-                        acc[2] += m * (dx * dx + dy * dy)
-                        acc[3] -= m * dx * dy
-                        acc[4] -= m * dy * dz
-                        acc[5] -= m * dx * dz
+                ux, uy, uz = _unwrap_dev(x, image, h, tri, i)
+                _moment_dev(q, acc, m, ux, uy, uz, vx, vy, vz, cx, cy, cz)
         for r in range(GROUP_ROWS):
             sh[r, t] = acc[r]
-        tree(sh, t, nrows)
+        _tree_dev(sh, t, nrows)
         if t == 0:
             for r in range(nrows):
                 partial[r, cuda.blockIdx.x] = sh[r, 0]
+    return group_partial
+
+
+def make_group_kernels(prec):
+    if prec.mode in _CACHE:
+        return _CACHE[prec.mode]
+    S = prec.store
+    HALF = S(0.5)
+    tree = _tree_dev
+
+    group_partial = make_partial(False)
 
     def group_final(partial, nrows, nb, scale, sc, slot):
         """One block: sc[slot + r] = scale * sum of partial[r, 0:nb]."""
@@ -228,13 +261,7 @@ def rows_partial(rows, nrows, n, partial):
         for k in range(cuda.blockIdx.x * BLOCK + t, n, cuda.gridDim.x * BLOCK):
             a += rows[r, k]
         sh[r, t] = a
-    h = BLOCK // 2
-    while h > 0:
-        cuda.syncthreads()
-        if t < h:
-            for r in range(nrows):
-                sh[r, t] += sh[r, t + h]
-        h //= 2
+    _tree_dev(sh, t, nrows)
     if t == 0:
         for r in range(nrows):
             partial[r, cuda.blockIdx.x] = sh[r, 0]
@@ -424,15 +451,25 @@ class Fix14DeviceOps:
 # Layout and precision as above: per-atom float64 rows (N columns) summed by rows_partial +
 # group_final into a float64 scalar array, so only the sums the caller reads come back.
 # Kernels are compiled on first use (cuda.jit of the plain functions below).
+# Unwrapped positions (fix addforce's virial, compute msd) in any box and precision: unwrap
+# (the device's box, orthogonal or triclinic) plus the origin, added per atom in float64. In
+# single precision the stored x is float32 relative to the origin (spacing eps32 L / 2, not
+# eps32 |origin|); widened to float64 and shifted there, the absolute value carries only that
+# rounding, so the sums (and msd's differences against its float64 absolute table) agree
+# with the cpu backend's float64 master positions to single precision's resolution, at any
+# offset of the box. In double and mixed the origin is zero and the rows are as before.
 
-def unwrapped_rows(x, image, L, mask, bit, n, rows):
-    """rows[0:3, i] = the unwrapped position of group atom i (0 outside the group)."""
+def unwrapped_rows(x, image, h, tri, mask, bit, n, o0, o1, o2, rows):
+    """rows[0:3, i] = the absolute unwrapped position of group atom i (0 outside the group):
+    unwrap's device frame plus the origin (o, float64; zero but in single precision)."""
     i = cuda.grid(1)
     if i >= n:
         return
     on = (mask[i] & bit) != 0
-    for d in range(3):
-        rows[d, i] = float64(x[d, i]) + float64(image[d, i]) * float64(L[d]) if on else 0.0
+    ux, uy, uz = _unwrap_dev(x, image, h, tri, i)
+    rows[0, i] = ux + o0 if on else 0.0
+    rows[1, i] = uy + o1 if on else 0.0
+    rows[2, i] = uz + o2 if on else 0.0
 
 
 def make_wall_virial(prec):
@@ -473,17 +510,20 @@ def vacf_rows(v, ids, mask, bit, n, vorig, rows):
     rows[3, i] = t
 
 
-def msd_rows(x, image, L, ids, mask, bit, n, xorig, sc, slot, rows):
+def msd_rows(x, image, h, tri, ids, mask, bit, n, o0, o1, o2, xorig, sc, slot, rows):
     """rows[0:3, i] = dx_d^2, dx = x_unwrapped - sc[slot:slot+3] (a centre) - x0[id], rows[3, i]
-    their sum, for group atoms (LAMMPS's order of the differences); 0 elsewhere."""
+    their sum, for group atoms (LAMMPS's order of the differences); 0 elsewhere. x_unwrapped is
+    absolute (unwrap plus the origin o), as the centre and the table x0 (3 id + d)."""
     i = cuda.grid(1)
     if i >= n:
         return
     on = (mask[i] & bit) != 0
     k = 3 * ids[i]
+    ux, uy, uz = _unwrap_dev(x, image, h, tri, i)
     t = 0.0
     for d in range(3):
-        dx = float64(x[d, i]) + float64(image[d, i]) * float64(L[d]) - sc[slot + d] - xorig[k + d]
+        u = ux + o0 if d == 0 else (uy + o1 if d == 1 else uz + o2)
+        dx = u - sc[slot + d] - xorig[k + d]
         q = dx * dx if on else 0.0
         rows[d, i] = q
         t += q
@@ -506,17 +546,18 @@ class DevCompDeviceOps:
             rows = self._devcomp_rows = cuda.device_array((4, max(self.n, 1)), dtype=np.float64)
         return rows
 
+    def _unmap_args(self):
+        """(h, tri, o0, o1, o2) of unwrap + origin: the box as the device holds it (h in a
+        triclinic box, else L) and the single-precision origin (float64, zero otherwise)."""
+        from .fix_rows import origin_args
+        return (self.h if self.triclinic else self.L, int(self.triclinic), *origin_args(self))
+
     def group_sum_unwrapped(self, state, bit, sc, slot):
         from .precision import blocks
-        if self.triclinic:
-            from ...errors import NotSupportedError
-            raise NotSupportedError("sums of unwrapped positions in a triclinic box are not supported on the "
-                                    "cuda backend yet")
-        from .fix_rows import need_absolute_positions
-        need_absolute_positions(self, "sums of unwrapped positions")
+        h, tri, o0, o1, o2 = self._unmap_args()
         rows = self._rows_devcomp()
         self._launch(self._devcomp_kernel("unwrapped_rows", unwrapped_rows), blocks(self.n), self.x, self.image,
-                     self.L, self.mask, int(bit), self.n, rows)
+                     h, tri, self.mask, int(bit), self.n, o0, o1, o2, rows)
         self._sum_rows14(rows, 3, sc, slot)
 
     def group_wall_virial(self, state, bit, style, dim, side, coord, coeff, cutoff, sc, slot):
@@ -537,12 +578,8 @@ class DevCompDeviceOps:
 
     def group_msd(self, state, bit, xorig, sc, shift_slot, slot):
         from .precision import blocks
-        if self.triclinic:
-            from ...errors import NotSupportedError
-            raise NotSupportedError("compute msd in a triclinic box is not supported on the cuda backend yet")
-        from .fix_rows import need_absolute_positions
-        need_absolute_positions(self, "compute msd")
+        h, tri, o0, o1, o2 = self._unmap_args()
         rows = self._rows_devcomp()
-        self._launch(self._devcomp_kernel("msd_rows", msd_rows), blocks(self.n), self.x, self.image, self.L,
-                     self.ids, self.mask, int(bit), self.n, xorig.data, sc.data, int(shift_slot), rows)
+        self._launch(self._devcomp_kernel("msd_rows", msd_rows), blocks(self.n), self.x, self.image, h, tri,
+                     self.ids, self.mask, int(bit), self.n, o0, o1, o2, xorig.data, sc.data, int(shift_slot), rows)
         self._sum_rows14(rows, 4, sc, slot)

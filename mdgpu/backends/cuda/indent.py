@@ -5,14 +5,16 @@ there, so the common kernel compiles as fast as before).
 Layout: positions and forces (3, N) in the storage dtype; the indenter parameters a float64
 array (mdgpu.indentmath layout); per-atom energy and force on the indenter go to four float64
 rows (N columns) summed on the device by rows_partial + group_final, so a step reads nothing
-back. Arithmetic in float64; the force added is rounded to the storage dtype once.
+back. Arithmetic in float64 on absolute positions (the stored x plus the single-precision origin,
+fix_rows.py gives the precision of that sum; zero origin in double and mixed), as the host
+version; the force added is rounded to the storage dtype once.
 """
 from __future__ import annotations
 
 from numba import cuda, float64
 
 from ... import indentmath as im
-from .fix_rows import need_absolute_positions, rows, sum_rows
+from .fix_rows import origin_args, rows, sum_rows
 
 _CACHE = {}
 
@@ -34,7 +36,7 @@ def _device_atom(cone):
 
 
 def _make_kernel(S, atom):
-    def indent_force(x, f, mask, bit, n, p, rows):
+    def indent_force(x, f, mask, bit, n, o0, o1, o2, p, rows):
         """f += the indenter force; rows 0..3 = energy and minus the force added."""
         i = cuda.grid(1)
         if i >= n:
@@ -43,7 +45,7 @@ def _make_kernel(S, atom):
             rows[r, i] = 0.0
         if (mask[i] & bit) == 0:
             return
-        fx, fy, fz, e = atom(p, float64(x[0, i]), float64(x[1, i]), float64(x[2, i]))
+        fx, fy, fz, e = atom(p, float64(x[0, i]) + o0, float64(x[1, i]) + o1, float64(x[2, i]) + o2)
         if e == 0.0 and fx == 0.0 and fy == 0.0 and fz == 0.0:
             return
         f[0, i] += S(fx)
@@ -69,7 +71,7 @@ def make_indent_kernels(prec):
 def indent_signatures(S, S1, S2, I1, I2, L1, i64):
     from .groups import cuda_types_f64
     F1, F2 = cuda_types_f64()
-    return {name: [(S2, S2, I1, i64, i64, F1, F2)] for name in ("indent_force", "indent_cone_force")}
+    return {name: [(S2, S2, I1, i64, i64, float64, float64, float64, F1, F2)] for name in ("indent_force", "indent_cone_force")}
 
 
 class IndentDeviceOps:
@@ -77,11 +79,11 @@ class IndentDeviceOps:
 
     def group_indent(self, state, bit, p, sc, slot):
         from .precision import blocks
-        need_absolute_positions(self, "fix indent")
         out = rows(self, "_indent_rows", 4)
         cone = getattr(p, "indent_cone", None)  # set by fix indent; else read back once
         if cone is None:
             cone = p.indent_cone = im.parameters_of_cone(p.values())
         kernel = self.k.indent_cone_force if cone else self.k.indent_force
-        self._launch(kernel, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, p.data, out)
+        self._launch(kernel, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, *origin_args(self),
+                     p.data, out)
         sum_rows(self, out, 4, sc, slot)

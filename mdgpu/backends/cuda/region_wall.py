@@ -6,14 +6,16 @@ inlined helper copied at each use, took minutes).
 Layout: positions and forces (3, N) in the storage dtype; the region/wall parameters a float64
 array (mdgpu.regionwall layout); per-atom energy, force on the wall and the outside flag go to
 five float64 rows (N columns) summed on the device (fix_rows), so a step reads nothing back.
-Arithmetic in float64; the force added is rounded to the storage dtype once.
+Arithmetic in float64 on absolute positions (the stored x plus the single-precision origin,
+fix_rows.py gives the precision of that sum; zero origin in double and mixed), as the host
+version; the force added is rounded to the storage dtype once.
 """
 from __future__ import annotations
 
 from numba import cuda, float64
 
 from ... import regionwall as rw
-from .fix_rows import need_absolute_positions, rows, sum_rows
+from .fix_rows import origin_args, rows, sum_rows
 
 _CACHE = {}
 NROWS = 5
@@ -34,7 +36,7 @@ def _device_atom(shape):
 
 
 def _make_kernel(S, atom):
-    def region_wall_force(x, f, mask, bit, n, q, rows):
+    def region_wall_force(x, f, mask, bit, n, o0, o1, o2, q, rows):
         """f += the region wall force; rows 0..4 = energy, minus the force added, outside flag."""
         i = cuda.grid(1)
         if i >= n:
@@ -43,7 +45,7 @@ def _make_kernel(S, atom):
             rows[r, i] = 0.0
         if (mask[i] & bit) == 0:
             return
-        fx, fy, fz, e, bad = atom(q, float64(x[0, i]), float64(x[1, i]), float64(x[2, i]))
+        fx, fy, fz, e, bad = atom(q, float64(x[0, i]) + o0, float64(x[1, i]) + o1, float64(x[2, i]) + o2)
         f[0, i] += S(fx)
         f[1, i] += S(fy)
         f[2, i] += S(fz)
@@ -67,7 +69,7 @@ def make_region_wall_kernels(prec):
 def region_wall_signatures(S, S1, S2, I1, I2, L1, i64):
     from .groups import cuda_types_f64
     F1, F2 = cuda_types_f64()
-    return {f"region_wall_{name}": [(S2, S2, I1, i64, i64, F1, F2)] for name in SHAPES.values()}
+    return {f"region_wall_{name}": [(S2, S2, I1, i64, i64, float64, float64, float64, F1, F2)] for name in SHAPES.values()}
 
 
 class RegionWallDeviceOps:
@@ -75,11 +77,11 @@ class RegionWallDeviceOps:
 
     def group_region_wall(self, state, bit, q, sc, slot):
         from .precision import blocks
-        need_absolute_positions(self, "fix wall/region")
         out = rows(self, "_region_wall_rows", NROWS)
         shape = getattr(q, "region_shape", None)
         if shape is None:  # read back once per parameter array (a fix builds it at set-up)
             shape = q.region_shape = SHAPES[int(q.values()[rw.SHAPE])]
         kernel = getattr(self.k, "region_wall_" + shape)
-        self._launch(kernel, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, q.data, out)
+        self._launch(kernel, blocks(self.n), self.x, self.f, self.mask, int(bit), self.n, *origin_args(self),
+                     q.data, out)
         sum_rows(self, out, NROWS, sc, slot)
