@@ -11,8 +11,10 @@ box at 1e6 (the offset test's system, tests/precision_offset_system.py), compare
 standard of cuda_sim_precision.py's single-vs-cpu test: positions to 1e-4 absolute and
 thermo columns to rtol 1e-5, the float32 rounding of positions relative to the box (eps32 L / 2
 ~ 2e-7 here) carried through 10 steps. Columns that cross zero (pressure components, the
-force on the indenter) get that 1e-5 relative to their largest magnitude in the run. A
-primitive left in the wrong frame is off by the offset: the indenter and the region wall
+force on the indenter) get that 1e-5 relative to their largest magnitude in the run; msd
+columns an absolute MSD_ATOL: at step 0 they are the float32 rounding of the box lengths the
+device unwraps with (its own wraps' lengths) against the float64 ones of the reference table,
+times the initial images (|image| <= 2), squared. A primitive left in the wrong frame is off by the offset: the indenter and the region wall
 would miss every atom, m x and msd by ~1e6.
 """
 import os
@@ -80,10 +82,12 @@ fix a all addforce 0.1 -0.2 0.3
 fix_modify a virial yes
 compute m all msd com yes
 compute m2 all msd
-thermo_style custom step temp pe etotal press pxx pyy pzz pxy f_2 f_2[1] f_2[2] f_2[3] f_3 f_3[1] f_3[3] c_m[1] c_m[4] c_m2[4]
+thermo_style custom step temp pe etotal press pxx pyy pzz pxy f_2 f_2[1] f_2[2] f_2[3] &
+  f_3 f_3[1] f_3[3] c_m[1] c_m[4] c_m2[4]
 thermo 5
 run 10
 """
+MSD_ATOL = (float(np.finfo(np.float32).eps) * L * 2) ** 2
 # columns that cross zero: compared against their largest magnitude
 SIGNED = ("Press", "Pxx", "Pyy", "Pzz", "Pxy", "Pxz", "Pyz", "f_2[1]", "f_2[2]", "f_2[3]", "f_3[1]", "f_3[3]")
 
@@ -96,11 +100,11 @@ def _run_text(tmp_path, text, backend, precision):
     return sim
 
 
-def _compare(gpu, cpu, rtol, signed=()):
+def _compare(gpu, cpu, rtol, signed=(), msd_atol=1e-12):
     assert set(gpu.thermo) == set(cpu.thermo)
     for key in cpu.thermo:
         ref = np.asarray(cpu.thermo[key], dtype=np.float64)
-        atol = rtol * np.abs(ref).max() if key in signed else 1e-12
+        atol = rtol * np.abs(ref).max() if key in signed else (msd_atol if key.startswith("c_m") else 1e-12)
         np.testing.assert_allclose(gpu.thermo[key], ref, rtol=rtol, atol=atol, err_msg=key)
 
 
@@ -113,12 +117,12 @@ def test_triclinic_unwrapped_sums_and_msd_double(tmp_path):
 
 
 def test_triclinic_unwrapped_sums_and_msd_single_at_offset(tmp_path):
-    shift = f"change_box all x delta {OFFSET!r} {OFFSET!r} y delta {OFFSET!r} {OFFSET!r} z delta {OFFSET!r} {OFFSET!r} remap units box"
+    shift = "change_box all " + " ".join(f"{d} delta {OFFSET!r} {OFFSET!r}" for d in "xyz") + " remap units box"
     text = PRISM.format(shift=shift)
     cpu, gpu = _run_text(tmp_path, text, "cpu", "single"), _run_text(tmp_path, text, "cuda", "single")
     assert gpu.state.box.lo[0] == pytest.approx(OFFSET, abs=0)
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-4)
-    _compare(gpu, cpu, 1e-5, SIGNED)
+    _compare(gpu, cpu, 1e-5, SIGNED, MSD_ATOL)
 
 
 def test_indent_region_wall_unwrapped_single_at_offset(tmp_path):
@@ -128,4 +132,4 @@ def test_indent_region_wall_unwrapped_single_at_offset(tmp_path):
     cpu, gpu = _run_text(tmp_path, text, "cpu", "single"), _run_text(tmp_path, text, "cuda", "single")
     assert min(abs(e) for e in cpu.thermo["f_2"]) > 0.0 and min(abs(e) for e in cpu.thermo["f_3"]) > 0.0
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-4)
-    _compare(gpu, cpu, 1e-5, SIGNED)
+    _compare(gpu, cpu, 1e-5, SIGNED, MSD_ATOL)
