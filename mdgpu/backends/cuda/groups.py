@@ -140,6 +140,32 @@ def make_partial(tri):
     return group_partial
 
 
+def make_remove_rotation(S, tri):
+    """fix momentum's rotation removal in the storage dtype S with the orthogonal (h = L) or
+    triclinic (h the 6 box values) unmap, in unwrap's order of operations."""
+
+    def group_remove_rotation(x, v, image, h, mask, bit, n, sc, slot):
+        """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
+        i = cuda.grid(1)
+        if i >= n or (mask[i] & bit) == 0:
+            return
+        wx, wy, wz = S(sc[slot]), S(sc[slot + 1]), S(sc[slot + 2])
+        i0, i1, i2 = S(image[0, i]), S(image[1, i]), S(image[2, i])
+        ux = x[0, i] + h[0] * i0
+        uy = x[1, i] + h[1] * i1
+        uz = x[2, i] + h[2] * i2
+        if tri:
+            ux = ux + h[5] * i1 + h[4] * i2
+            uy = uy + h[3] * i2
+        dx = ux - S(sc[slot + 3])
+        dy = uy - S(sc[slot + 4])
+        dz = uz - S(sc[slot + 5])
+        v[0, i] -= wy * dz - wz * dy
+        v[1, i] -= wz * dx - wx * dz
+        v[2, i] -= wx * dy - wy * dx
+    return group_remove_rotation
+
+
 def make_group_kernels(prec):
     if prec.mode in _CACHE:
         return _CACHE[prec.mode]
@@ -201,18 +227,7 @@ def make_group_kernels(prec):
             x[dim, i] = coord + (coord - xi)
             v[dim, i] = -v[dim, i]
 
-    def group_remove_rotation(x, v, image, L, mask, bit, n, sc, slot):
-        """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
-        i = cuda.grid(1)
-        if i >= n or (mask[i] & bit) == 0:
-            return
-        wx, wy, wz = S(sc[slot]), S(sc[slot + 1]), S(sc[slot + 2])
-        dx = x[0, i] + S(image[0, i]) * L[0] - S(sc[slot + 3])
-        dy = x[1, i] + S(image[1, i]) * L[1] - S(sc[slot + 4])
-        dz = x[2, i] + S(image[2, i]) * L[2] - S(sc[slot + 5])
-        v[0, i] -= wy * dz - wz * dy
-        v[1, i] -= wz * dx - wx * dz
-        v[2, i] -= wx * dy - wy * dx
+    group_remove_rotation = make_remove_rotation(S, False)
 
     def langevin_forces(v, f, types, ids, n, slots, rnd, g1, g2, tsqrt, fran):
         """f += gfactor1 v + gfactor2 tsqrt (u - 1/2), u = rnd[3 slot + d], slot = slots[id]

@@ -71,7 +71,8 @@ def make_indent_kernels(prec):
 def indent_signatures(S, S1, S2, I1, I2, L1, i64):
     from .groups import cuda_types_f64
     F1, F2 = cuda_types_f64()
-    return {name: [(S2, S2, I1, i64, i64, float64, float64, float64, F1, F2)] for name in ("indent_force", "indent_cone_force")}
+    origin = (float64, float64, float64)
+    return {name: [(S2, S2, I1, i64, i64, *origin, F1, F2)] for name in ("indent_force", "indent_cone_force")}
 
 
 class IndentDeviceOps:

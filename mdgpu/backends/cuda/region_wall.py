@@ -69,7 +69,8 @@ def make_region_wall_kernels(prec):
 def region_wall_signatures(S, S1, S2, I1, I2, L1, i64):
     from .groups import cuda_types_f64
     F1, F2 = cuda_types_f64()
-    return {f"region_wall_{name}": [(S2, S2, I1, i64, i64, float64, float64, float64, F1, F2)] for name in SHAPES.values()}
+    origin = (float64, float64, float64)
+    return {f"region_wall_{name}": [(S2, S2, I1, i64, i64, *origin, F1, F2)] for name in SHAPES.values()}
 
 
 class RegionWallDeviceOps:

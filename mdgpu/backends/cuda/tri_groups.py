@@ -6,11 +6,12 @@ z + h2 iz (State.unwrapped's order). Layout as groups.py: x, v (3, N) storage dt
 (3, N) int32, h (6,) storage dtype (LAMMPS's lx ly lz yz xz xy), ``sc`` float64, ``partial``
 (GROUP_ROWS, REDUCE_BLOCKS) float64. Sums in float64 in groups.py's fixed order (the unmap
 and the moment accumulation are groups.py's unwrap and moment, shared with the orthogonal
-kernel); the velocity update in the storage dtype as the orthogonal kernel.
+kernel); the velocity update in the storage dtype, the orthogonal kernel's body
+(groups.make_remove_rotation).
 """
-from numba import cuda, float64
+from numba import float64
 
-from .groups import make_partial
+from .groups import make_partial, make_remove_rotation
 
 _CACHE = {}
 
@@ -20,22 +21,9 @@ def make_tri_group_kernels(prec):
         return _CACHE[prec.mode]
     S = prec.store
 
-    # groups.py's group_partial with the triclinic unmap (one body: groups.make_partial)
+    # groups.py's kernels with the triclinic unmap (one body each: groups.make_*)
     group_partial_tri = make_partial(True)
-
-    def remove_rotation_tri(x, v, image, h, mask, bit, n, sc, slot):
-        """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
-        i = cuda.grid(1)
-        if i >= n or (mask[i] & bit) == 0:
-            return
-        wx, wy, wz = S(sc[slot]), S(sc[slot + 1]), S(sc[slot + 2])
-        i0, i1, i2 = S(image[0, i]), S(image[1, i]), S(image[2, i])
-        dx = x[0, i] + h[0] * i0 + h[5] * i1 + h[4] * i2 - S(sc[slot + 3])
-        dy = x[1, i] + h[1] * i1 + h[3] * i2 - S(sc[slot + 4])
-        dz = x[2, i] + h[2] * i2 - S(sc[slot + 5])
-        v[0, i] -= wy * dz - wz * dy
-        v[1, i] -= wz * dx - wx * dz
-        v[2, i] -= wx * dy - wy * dx
+    remove_rotation_tri = make_remove_rotation(S, True)
 
     _CACHE[prec.mode] = {"group_partial_tri": group_partial_tri, "remove_rotation_tri": remove_rotation_tri}
     return _CACHE[prec.mode]
