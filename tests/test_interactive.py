@@ -37,6 +37,25 @@ def test_rewind_then_forward_is_bitwise_the_same_run(name):
     np.testing.assert_array_equal(it.sim.positions, x63)
 
 
+@pytest.mark.parametrize("name", ["in.langevin", "in.nvt"])
+def test_replay_from_the_first_checkpoint_is_the_same_run(name):
+    """The first chunk after the script's own run: its set-up must evaluate the same forces
+    as a replay from the step-0 checkpoint. (It once asked for energies because the script's
+    thermo layout was still current at that set-up, and the energy kernel's force bits differ
+    from the forces-only kernel's: notebook 05's intermittent rewind mismatch.)"""
+    it = make(name, chunk=10, checkpoint_every=5)
+    it.advance(20)
+    x20 = it.sim.positions.copy()
+    v20 = it.sim.velocities.copy()
+    it.rewind(20)                    # the step-0 checkpoint, nothing to replay
+    it.advance(20)
+    np.testing.assert_array_equal(it.sim.positions, x20)
+    np.testing.assert_array_equal(it.sim.velocities, v20)
+    it.advance(10)
+    it.rewind(10)                    # from the step-0 checkpoint again, replaying 20 steps
+    np.testing.assert_array_equal(it.sim.positions, x20)
+
+
 def test_change_after_rewind_forks_and_keeps_the_old_future():
     it = make(chunk=10, checkpoint_every=1)
     it.advance(50)

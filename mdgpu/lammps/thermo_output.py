@@ -182,6 +182,11 @@ class LammpsThermo(Reporter):
 
     def run_start(self, sim):
         from .commands.computes import thermo_computes
+        # The last run's layout goes: until this run's header makes the new one, ``needs``
+        # and ``reads_host_state`` read the current thermo_style (a set-up that asked for
+        # the old keywords' energies would take the energy kernel, whose force bits differ
+        # from the forces-only kernel's, and the run would depend on what ran before it).
+        self.layout = None
         thermo_computes(sim)
         sim._computes_live = True
         for k in sim.thermo_settings.keywords:
