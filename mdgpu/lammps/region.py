@@ -1,10 +1,12 @@
-"""Geometric regions (``region ID block|sphere|cylinder|prism|plane``) in box units; bounds inclusive as
-in LAMMPS, ``side out`` inverts membership."""
+"""Geometric regions (``region ID block|sphere|cylinder|prism|plane|cone|ellipsoid|union|intersect``)
+in box units; bounds inclusive as in LAMMPS, ``side out`` inverts membership."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from ..errors import MdgpuError
 
 
 class Region:
@@ -124,3 +126,114 @@ class PlaneRegion(Region):
     @property
     def extent(self):
         return np.full(3, -np.inf), np.full(3, np.inf)
+
+
+class ConeRegion(Region):
+    """``region cone``: axis along ``axis`` through (c1, c2) in the other two dimensions, radius
+    radlo at lo to radhi at hi (linear), as LAMMPS's RegCone (its operation order)."""
+
+    def __init__(self, rid, axis, c1, c2, radlo, radhi, lo, hi, inside=True):
+        super().__init__(rid, inside)
+        self.axis = axis
+        self.others = [d for d in range(3) if d != axis]
+        self.c = np.array([c1, c2], dtype=np.float64)
+        self.radlo, self.radhi = float(radlo), float(radhi)
+        self.lo, self.hi = float(lo), float(hi)
+
+    def _inside(self, x):
+        d1 = x[:, self.others[0]] - self.c[0]
+        d2 = x[:, self.others[1]] - self.c[1]
+        along = x[:, self.axis]
+        radius = self.radlo + (along - self.lo) * (self.radhi - self.radlo) / (self.hi - self.lo)
+        return (np.sqrt(d1 * d1 + d2 * d2) <= radius) & (along >= self.lo) & (along <= self.hi)
+
+    @property
+    def extent(self):
+        rmax = max(self.radlo, self.radhi)
+        lo = np.empty(3)
+        hi = np.empty(3)
+        lo[self.axis], hi[self.axis] = self.lo, self.hi
+        for k, d in enumerate(self.others):
+            lo[d], hi[d] = self.c[k] - rmax, self.c[k] + rmax
+        return lo, hi
+
+
+class EllipsoidRegion(Region):
+    """``region ellipsoid``: semi-axes (a, b, c) along x, y, z about ``center``; in 2-D the
+    ellipse in the xy plane (z ignored), as LAMMPS's RegEllipsoid."""
+
+    def __init__(self, rid, center, axes, dimension=3, inside=True):
+        super().__init__(rid, inside)
+        self.center = np.asarray(center, dtype=np.float64)
+        self.a, self.b, self.c = (float(v) for v in axes)
+        self.dimension = dimension
+
+    def _inside(self, x):
+        a, b, c = self.a, self.b, self.c
+        xc, yc, zc = self.center
+        if self.dimension == 3:
+            dx = b * c * (x[:, 0] - xc)
+            dy = a * c * (x[:, 1] - yc)
+            dz = a * b * (x[:, 2] - zc)
+            return dx * dx + dy * dy + dz * dz <= a * a * b * b * c * c
+        dx = b * (x[:, 0] - xc)
+        dy = a * (x[:, 1] - yc)
+        return dx * dx + dy * dy <= a * a * b * b
+
+    @property
+    def extent(self):
+        half = np.array([self.a, self.b, self.c])
+        return self.center - half, self.center + half
+
+
+def bbox(region):
+    """LAMMPS's bounding box of a region (its extent when it has one: side in and finite
+    for the shapes, the union/intersect rules for those), else None."""
+    if isinstance(region, CompoundRegion):
+        return region.bbox()
+    if not region.inside or isinstance(region, PlaneRegion):
+        return None
+    return region.extent
+
+
+class CompoundRegion(Region):
+    """``region union|intersect N id1 id2 ...``: a point is inside when it matches any (union) or
+    every (intersect) sub-region, each with its own side. The sub-regions are looked up by ID at
+    each use, as LAMMPS's init re-finds them (a deleted one is its error)."""
+
+    def __init__(self, rid, kind, ids, regions, inside=True):
+        super().__init__(rid, inside)
+        self.kind, self.ids, self._regions = kind, list(ids), regions
+
+    @property
+    def subs(self):
+        out = []
+        for sid in self.ids:
+            if sid not in self._regions:
+                raise MdgpuError(f"Region {self.kind} region {sid} does not exist")
+            out.append(self._regions[sid])
+        return out
+
+    def _inside(self, x):
+        hits = [sub.contains(x) for sub in self.subs]
+        return np.any(hits, axis=0) if self.kind == "union" else np.all(hits, axis=0)
+
+    def bbox(self):
+        """Union: the hull of the sub-regions' boxes when every one has a box; intersect: the
+        overlap of those that have one; none for side out (LAMMPS's bboxflag rules)."""
+        if not self.inside:
+            return None
+        boxes = [bbox(sub) for sub in self.subs]
+        if self.kind == "union":
+            if any(b is None for b in boxes):
+                return None
+            return np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+        boxes = [b for b in boxes if b is not None]
+        if not boxes:
+            return None
+        return np.max([b[0] for b in boxes], axis=0), np.min([b[1] for b in boxes], axis=0)
+
+    @property
+    def extent(self):
+        box = self.bbox()
+        return box if box is not None else (np.full(3, -np.inf), np.full(3, np.inf))

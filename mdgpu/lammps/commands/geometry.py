@@ -11,6 +11,7 @@ from ...state import State
 from ..lattice import Lattice
 from ..min_output import fmt_number
 from ..region import BlockRegion, CylinderRegion, PlaneRegion, PrismRegion, SphereRegion
+from .region_shapes import RegionShapes
 from .common import _check_args, _finite, _int
 
 
@@ -24,7 +25,7 @@ def box_words(box) -> str:
     return text
 
 
-class GeometryCommands:
+class GeometryCommands(RegionShapes):
     def cmd_lattice(self, args):
         lj = getattr(self.sim.units, "name", "lj") == "lj"
         self.lattice = Lattice.from_args(args, dimension=self.sim.dimension, lj=lj)
@@ -71,12 +72,14 @@ class GeometryCommands:
                 raise MdgpuError(f"region {rid} does not exist")
             del self.regions[rid]
             return
-        if style not in ("block", "sphere", "cylinder", "prism", "plane"):
+        if style not in ("block", "sphere", "cylinder", "prism", "plane") + tuple(self.REGION_SHAPES):
             raise NotSupportedError(f"region style {style} is not supported by mdgpu (block, sphere, cylinder, prism, "
-                                    "plane)")
+                                    "plane, cone, ellipsoid, union, intersect)")
         if rid in self.regions:
             raise MdgpuError(f"region ID {rid} is already in use")
-        if style == "prism":
+        if style in self.REGION_SHAPES:
+            self.regions[rid] = getattr(self, self.REGION_SHAPES[style])(rid, args)
+        elif style == "prism":
             self._region_prism(rid, args)
         elif style == "plane":
             self._region_plane(rid, args)
