@@ -1,6 +1,6 @@
 """The per-atom force of fix wall/region (LAMMPS's FixWallRegion::post_force with its Region's
 match and surface_interior/surface_exterior): one plain scalar function used jitted on the host
-and inlined on the device. Regions: block, sphere, cylinder, prism and plane, each side in or out
+and inlined on the device. Regions: block, sphere, cylinder, prism, plane and cone, each side in or out
 (side out: the atoms live outside the region and its outer surface is the wall); interaction
 styles: mdgpu.wallmath's (lj93 lj126 lj1043 harmonic) with its coefficients, and morse.
 
@@ -18,6 +18,7 @@ from numba.extending import register_jitable
 from .wallmath import NCOEFF, wall_terms
 
 BLOCK, SPHERE, CYLINDER, PRISM, PLANE = 0, 1, 2, 3, 4
+CONE = 5
 MORSE = 16  # beside wallmath's styles; coefficients: 2 eps alpha, alpha, sigma, eps, ..., offset
 SHAPE, INTERIOR, LO, HI, CTR, RADIUS, STYLE, CUTOFF, COEFF = 0, 1, 2, 5, 8, 11, 12, 13, 14
 AXIS = COEFF + NCOEFF  # cylinder: axis; its centre (c1, c2) in CTR, its lo/hi in LO, HI
@@ -27,6 +28,7 @@ FACES = CORNERS + 24   # prism: 6 inward unit normals (xy, xz, yz planes; lo fac
 TRI = FACES + 18       # prism: 12 triangles (2 a face), 3 corner indices each
 HINV = TRI + 36        # prism: h^-1 (upper triangular: 00 01 02 11 12 22), box to fractional
 NPARAM = HINV + 6
+RADHI, MAXRAD = HI + 1, HI + 2  # cone: axis, centre, lo/hi as a cylinder's, radlo in RADIUS, radhi, max radius
 BIG = 1.0e20  # LAMMPS's initial nearest distance squared, and "no contact" here
 
 # LAMMPS's RegPrism triangle table: right-hand order gives the inward normal
@@ -360,6 +362,105 @@ def _nearest_plane(q, x0, x1, x2):
     return dot, -dot * q[FACES], -dot * q[FACES + 1], -dot * q[FACES + 2]
 
 
+# --- cone (LAMMPS's RegCone): a cylinder's frame; its curved side is the segment between the
+# rims of the two ends in the atom's half plane through the axis -------------------------------
+
+def _unframe(axis, along, a1, a2):
+    """(x, y, z) of the point ``along`` the axis with (a1, a2) in the other two dimensions."""
+    if axis == 0:
+        return along, a1, a2
+    if axis == 1:
+        return a1, along, a2
+    return a1, a2, along
+
+
+def _segment_points(a0, a1, a2, b0, b1, b2, c0, c1, c2):
+    """Region::point_on_line_segment: the point of segment a-b nearest c."""
+    ba0 = b0 - a0
+    ba1 = b1 - a1
+    ba2 = b2 - a2
+    den = ba0 * ba0 + ba1 * ba1 + ba2 * ba2
+    if den == 0.0:  # a zero-radius end's rim-axis segment: LAMMPS's 0/0, a NaN point (no contact)
+        return math.nan, math.nan, math.nan
+    t = ((c0 - a0) * ba0 + (c1 - a1) * ba1 + (c2 - a2) * ba2) / den
+    if t <= 0.0:
+        return a0, a1, a2
+    if t >= 1.0:
+        return b0, b1, b2
+    return a0 + t * ba0, a1 + t * ba1, a2 + t * ba2
+
+
+def _cone_rims(q, axis, del1, del2, r):
+    """The rim points (lo end, then hi end) in the atom's half plane, as 6 coordinates."""
+    l0, l1, l2 = _unframe(axis, q[LO], q[CTR] + del1 * q[RADIUS] / r, q[CTR + 1] + del2 * q[RADIUS] / r)
+    h0, h1, h2 = _unframe(axis, q[HI], q[CTR] + del1 * q[RADHI] / r, q[CTR + 1] + del2 * q[RADHI] / r)
+    return l0, l1, l2, h0, h1, h2
+
+
+def _closer(x0, x1, x2, s0, s1, s2, distsq, n0, n1, n2):
+    """RegCone::closest: (s0, s1, s2) replaces the nearest point so far when strictly closer."""
+    d0 = x0 - s0
+    d1 = x1 - s1
+    d2 = x2 - s2
+    rsq = d0 * d0 + d1 * d1 + d2 * d2
+    if rsq >= distsq:
+        return distsq, n0, n1, n2
+    return rsq, s0, s1, s2
+
+
+def _match_cone(q, x0, x1, x2):
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    radius = q[RADIUS] + (along - q[LO]) * (q[RADHI] - q[RADIUS]) / (q[HI] - q[LO])
+    interior = q[INTERIOR] > 0.5
+    inside = r <= radius and along >= q[LO] and along <= q[HI]
+    if inside != interior:
+        return 0
+    if interior:
+        return 1
+    cut = q[CUTOFF]
+    if r >= q[MAXRAD] + cut or along <= q[LO] - cut or along >= q[HI] + cut:
+        return 2
+    if r < radius and along > q[LO] and along < q[HI]:
+        return 2
+    if r == 0.0:  # on the axis beyond an end: LAMMPS's rims divide by r (NaN), no contact
+        return 2
+    return 1
+
+
+def _face_cone(q, m, x0, x1, x2):
+    """Contact m of an atom inside: 0 the curved side (none on the axis), 1 and 2 the ends
+    (as a cylinder's)."""
+    if m > 0:
+        return _face_cylinder(q, m, x0, x1, x2)
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    if r <= 0.0:
+        return BIG, 0.0, 0.0, 0.0
+    l0, l1, l2, h0, h1, h2 = _cone_rims(q, axis, del1, del2, r)
+    s0, s1, s2 = _segment_points(l0, l1, l2, h0, h1, h2, x0, x1, x2)
+    return _separation(x0, x1, x2, s0, s1, s2)
+
+
+def _nearest_cone(q, x0, x1, x2):
+    """RegCone::surface_exterior: the nearest of the curved side, the lo end and the hi end
+    (segments rim-rim, lo rim-axis, hi rim-axis of the half plane), first one on a tie."""
+    axis, along, p1, p2, del1, del2, r = _cylinder_frame(q, x0, x1, x2)
+    l0, l1, l2, h0, h1, h2 = _cone_rims(q, axis, del1, del2, r)
+    a0, a1, a2 = _unframe(axis, q[LO], q[CTR], q[CTR + 1])
+    b0, b1, b2 = _unframe(axis, q[HI], q[CTR], q[CTR + 1])
+    s0, s1, s2 = _segment_points(l0, l1, l2, h0, h1, h2, x0, x1, x2)
+    d, n0, n1, n2 = _closer(x0, x1, x2, s0, s1, s2, BIG, 0.0, 0.0, 0.0)
+    s0, s1, s2 = _segment_points(l0, l1, l2, a0, a1, a2, x0, x1, x2)
+    d, n0, n1, n2 = _closer(x0, x1, x2, s0, s1, s2, d, n0, n1, n2)
+    s0, s1, s2 = _segment_points(h0, h1, h2, b0, b1, b2, x0, x1, x2)
+    d, n0, n1, n2 = _closer(x0, x1, x2, s0, s1, s2, d, n0, n1, n2)
+    return _separation(x0, x1, x2, n0, n1, n2)
+
+
+CONE_HELPERS = (_unframe, _segment_points, _cone_rims, _closer)
+for _fn in CONE_HELPERS + (_match_cone, _face_cone, _nearest_cone):
+    register_jitable(_fn)
+
+
 # (match, face, nearest) of each shape, and the helpers they call (dependency order)
 SHAPE_PARTS = {BLOCK: (_match_block, _face_block, _nearest_block),
                SPHERE: (_match_sphere, _face_none, _nearest_sphere),
@@ -367,6 +468,8 @@ SHAPE_PARTS = {BLOCK: (_match_block, _face_block, _nearest_block),
                PRISM: (_match_prism, _face_prism, _nearest_prism),
                PLANE: (_match_plane, _face_none, _nearest_plane)}
 HELPERS = (wall_terms, _terms, _contact, _face_dot, _cylinder_frame, _segment, _separation, _plane_dot)
+SHAPE_PARTS[CONE] = (_match_cone, _face_cone, _nearest_cone)
+HELPERS += CONE_HELPERS + (_face_cylinder,)  # the cone's face calls the cylinder's for its ends
 register_jitable(_plane_dot)
 for _parts in SHAPE_PARTS.values():
     for _fn in _parts:
@@ -375,6 +478,8 @@ for _parts in SHAPE_PARTS.values():
 
 def _match(q, x0, x1, x2):
     shape = int(q[SHAPE])
+    if shape == CONE:
+        return _match_cone(q, x0, x1, x2)
     if shape == BLOCK:
         return _match_block(q, x0, x1, x2)
     if shape == SPHERE:
@@ -388,6 +493,8 @@ def _match(q, x0, x1, x2):
 
 def _face(q, m, x0, x1, x2):
     shape = int(q[SHAPE])
+    if shape == CONE:
+        return _face_cone(q, m, x0, x1, x2)
     if shape == BLOCK:
         return _face_block(q, m, x0, x1, x2)
     if shape == CYLINDER:
@@ -399,6 +506,8 @@ def _face(q, m, x0, x1, x2):
 
 def _nearest(q, x0, x1, x2):
     shape = int(q[SHAPE])
+    if shape == CONE:
+        return _nearest_cone(q, x0, x1, x2)
     if shape == BLOCK:
         return _nearest_block(q, x0, x1, x2)
     if shape == SPHERE:
@@ -412,11 +521,11 @@ def _nearest(q, x0, x1, x2):
 
 def _ncontacts(q):
     """How many surfaces an atom may touch at once: the faces of a block or prism and the
-    curved side and ends of a cylinder from inside; one from outside (its nearest point)."""
+    curved side and ends of a cylinder or cone from inside; one from outside (its nearest point)."""
     shape = int(q[SHAPE])
     if q[INTERIOR] > 0.5 and (shape == BLOCK or shape == PRISM):
         return 6
-    if q[INTERIOR] > 0.5 and shape == CYLINDER:
+    if q[INTERIOR] > 0.5 and (shape == CYLINDER or shape == CONE):
         return 3
     return 1
 
@@ -446,7 +555,7 @@ def region_wall_atom(q, x0, x1, x2):
             r, dx, dy, dz = _face(q, m, x0, x1, x2)
         else:
             r, dx, dy, dz = r1, dx1, dy1, dz1
-        if r >= cut:
+        if not r < cut:  # also a NaN distance (LAMMPS's test is r < cutoff)
             continue
         if r <= 0.0:
             bad = 1.0

@@ -17,6 +17,7 @@ from ..random_mars import _fill_host
 from ..wallmath import wall_terms
 from ..indentmath import indent_host
 from ..regionwall import region_wall_host
+from ..regionwall_compound import compound_wall_host
 
 
 @functools.lru_cache(maxsize=None)
@@ -184,6 +185,9 @@ class HostGroupOps:
     def group_region_wall(self, state, bit, q, sc, slot):
         """fix wall/region (mdgpu.regionwall, parameters ``q``): f += the wall force; sc[slot]
         = energy, sc[slot+1:slot+4] = force on the wall, sc[slot+4] = atoms outside."""
+        if q.data.ndim == 2:  # a union/intersect region: one row a sub-region (mdgpu.regionwall_compound)
+            compound_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
+            return
         region_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
 
 

@@ -4,8 +4,9 @@ wall/region): every atom of the group must be inside the region (outside it for 
 each part of the surface within the cutoff pushes it away with the flat-wall interaction of
 that style (mdgpu.wallmath; morse in mdgpu.regionwall), after the pair forces (post_force, at
 set-up and in minimize). f_ID is the wall energy (fix_modify energy yes adds it to pe),
-f_ID[1..3] the force on the wall. Regions: block, sphere, cylinder, prism, plane, side in or out
-(mdgpu.regionwall); an atom on the wrong side is LAMMPS's error, at once on host backends and
+f_ID[1..3] the force on the wall. Regions: block, sphere, cylinder, prism, plane, cone, side in or
+out (mdgpu.regionwall), and union / intersect of those on the host backends
+(mdgpu.regionwall_compound); an atom on the wrong side is LAMMPS's error, at once on host backends and
 when the wall sums are next read on cuda. colloid needs per-atom radii, which atom_style atomic
 has not: LAMMPS's error.
 """
@@ -19,6 +20,7 @@ from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from ..wallmath import HARMONIC, LJ93, LJ126, LJ1043, wall_coefficients
+from ..regionwall_compound import compound_parameters, cone_parameters
 from .base import Fix
 
 STYLES = {"lj93": LJ93, "lj126": LJ126, "lj1043": LJ1043, "harmonic": HARMONIC, "morse": rw.MORSE,
@@ -75,7 +77,16 @@ class FixWallRegion(Fix):
             coeff = rw.morse_coefficients(self.epsilon, self.alpha, self.sigma, self.cutoff)
         else:
             coeff = wall_coefficients(self.wall_style, self.epsilon, self.sigma, self.cutoff)
-        common = (region.inside, self.wall_style, self.cutoff, coeff)
+        if type(region).__name__ == "CompoundRegion":
+            q = compound_parameters(region, lambda sub, inside: self._shape_params(sub, inside, coeff))
+        else:
+            q = self._shape_params(region, region.inside, coeff)
+        self.q = q
+        return q
+
+    def _shape_params(self, region, inside, coeff):
+        """The mdgpu.regionwall parameters of one (not compound) region, with side ``inside``."""
+        common = (inside, self.wall_style, self.cutoff, coeff)
         kind = type(region).__name__  # the region classes live in the LAMMPS layer: by name
         if kind == "BlockRegion":
             q = rw.region_parameters(rw.BLOCK, *common, lo=region.lo, hi=region.hi)
@@ -89,17 +100,24 @@ class FixWallRegion(Fix):
                                      tilt=(region.xy, region.xz, region.yz), hinv=region.hinv)
         elif kind == "PlaneRegion":
             q = rw.region_parameters(rw.PLANE, *common, center=region.point, normal=region.normal)
+        elif kind == "ConeRegion":
+            q = cone_parameters(region, inside, common)
         else:
-            raise NotSupportedError(f"fix wall/region with a {kind[:-6].lower()} region is not supported by mdgpu")
-        self.q = q
+            name = kind[:-6].lower()
+            raise NotSupportedError(f"fix wall/region with a{'n' if name[0] in 'aeiou' else ''} {name} region is not "
+                                    "supported by mdgpu")
         return q
 
     def setup(self, sim):
         if self.wall_style == -1:
             raise MdgpuError("Fix wall/region colloid requires atom attribute radius")
         be = sim.backend
-        self.qv = be.scalars(self._params(sim))
+        q = self._params(sim)
         self.sc = be.scalars(np.zeros(5))
+        if q.ndim == 2 and not self.sc.on_host:
+            raise NotSupportedError("fix wall/region with a union or intersect region on the cuda backend is not "
+                                    "supported by mdgpu")
+        self.qv = be.scalars(q)
         self.post_force(sim)
 
     def post_force(self, sim):

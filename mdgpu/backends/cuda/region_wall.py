@@ -1,5 +1,5 @@
 """Device kernels of fix wall/region (host version: mdgpu.regionwall.region_wall_host), one a
-region shape (region_wall_block, _sphere, _cylinder, _prism, _plane): each inlines only its shape's
+region shape (region_wall_block, _sphere, _cylinder, _prism, _plane, _cone): each inlines only its shape's
 surface functions, which keeps the compile of each small (all of them in one kernel, every
 inlined helper copied at each use, took minutes).
 
@@ -17,7 +17,8 @@ from .fix_rows import need_absolute_positions, rows, sum_rows
 
 _CACHE = {}
 NROWS = 5
-SHAPES = {rw.BLOCK: "block", rw.SPHERE: "sphere", rw.CYLINDER: "cylinder", rw.PRISM: "prism", rw.PLANE: "plane"}
+SHAPES = {rw.BLOCK: "block", rw.SPHERE: "sphere", rw.CYLINDER: "cylinder", rw.PRISM: "prism", rw.PLANE: "plane",
+          rw.CONE: "cone"}
 
 
 def _device_atom(shape):
