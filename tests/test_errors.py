@@ -76,7 +76,8 @@ ERRORS = [
     ("run 10 every 0 NULL\n", "run", "run every must be a positive integer, got 0"),
     ("create_box 1 box\n", "create_box", "the simulation box is already defined"),
     ("units real\n", "units", "units must come before the simulation box is defined"),
-    ("region r2 cone z 0 0 1 2 0 1\n", "region", "region style cone is not supported by mdgpu (block, sphere, cylinder, prism, plane)"),
+    ("region r2 block/kk 0 1 0 1 0 1\n", "region", "region style block/kk is not supported by mdgpu (block, sphere, "
+     "cylinder, prism, plane, cone, ellipsoid, union, intersect)"),
     ("print ${undefined}\n", "print", "substitution for illegal variable undefined"),
     ("variable a equal 1/0\nprint $a\n", "print", "divide by 0 in variable formula '1/0'"),
 ]
