@@ -121,7 +121,8 @@ thermo 5
 run 100
 """
 WALLS = {
-    "cone-z-in": ("region start cone z 0 0 1.0 2.5 -3 3", "region wall cone z 0 0 2.0 3.5 -3.8 3.8", "lj93 1.0 1.0 2.5"),
+    "cone-z-in": ("region start cone z 0 0 1.0 2.5 -3 3", "region wall cone z 0 0 2.0 3.5 -3.8 3.8",
+                  "lj93 1.0 1.0 2.5"),
     "cone-x-in": ("region start cone x 0.2 0 2.6 0.8 -3 3", "region wall cone x 0.2 0 3.6 1.6 -3.7 3.7",
                   "harmonic 10.0 1.0 1.3"),
     "cone-x-out": ("region start cone x 0.5 0.3 1.5 2.2 -2.8 2.8 side out",
@@ -136,8 +137,10 @@ WALLS = {
     "union-in": ("region a sphere -1.2 0 0 1.4\nregion b sphere 1.2 0 0 1.2\nregion start union 2 a b",
                  "region c sphere -1.2 0 0 2.6\nregion d cone x 0 0 2.4 1.6 -1.0 3.0\nregion wall union 2 c d",
                  "lj93 1.0 1.0 2.5"),
-    "intersect-in": ("region a block -2.6 2.6 -2.6 2.6 -2.6 2.6\nregion b sphere 0 0 0 3.4\nregion start intersect 2 a b",
-                     "region c block -3.5 3.5 -3.5 3.5 -3.5 3.5\nregion d sphere 0 0 0 4.2\nregion wall intersect 2 c d",
+    "intersect-in": ("region a block -2.6 2.6 -2.6 2.6 -2.6 2.6\nregion b sphere 0 0 0 3.4\n"
+                     "region start intersect 2 a b",
+                     "region c block -3.5 3.5 -3.5 3.5 -3.5 3.5\nregion d sphere 0 0 0 4.2\n"
+                     "region wall intersect 2 c d",
                      "lj93 1.0 1.0 2.5"),
     "intersect-out": ("region start sphere 0 0 0 2.6 side out",
                       "region c cone z 0 0 0.5 1.5 -1.5 1.5\nregion d block -1 1 -1 1 -1 1\n"
