@@ -134,6 +134,11 @@ def feature_key(command_words, cmd, reason):
     words = command_words
     at = STYLE_WORD.get(cmd, "missing")
     if at not in (None, "missing") and len(words) > at:
+        # a keyword of a style mdgpu has (fix langevin ... tally yes) names the gap better
+        if "style" not in reason and "Unrecognized" not in reason:
+            for w in words[at + 1:]:
+                if re.fullmatch(r"[A-Za-z_/]+", w) and re.search(rf"(?<![\w/]){re.escape(w)}(?![\w/])", reason):
+                    return f"{cmd} {words[at]} {w}"
         return f"{cmd} {words[at]}"
     # a keyword of the command named in the reason
     for w in words[1:]:
@@ -241,7 +246,9 @@ def survey_one(path, rel, steps=20, timeout=120, lmp=None, scan=True, keep=False
                     shutil.rmtree(lwork, ignore_errors=True)
             res["lammps"] = "timeout" if theirs.rc is None else ("ok" if theirs.rc == 0 else "error")
             res["lammps_error"] = theirs.error
-            eq, n, diff = compare_blocks(thermo_blocks(mine.log), thermo_blocks(theirs.log))
+            blocks = thermo_blocks(theirs.log)
+            res["lammps_rows"] = sum(len(rows) for _, rows in blocks)
+            eq, n, diff = compare_blocks(thermo_blocks(mine.log), blocks)
             if n or res["mdgpu"] == "ok":
                 res["rows_equal"], res["rows_compared"], res["first_difference"] = eq, n, diff
     finally:
@@ -280,7 +287,11 @@ def _verdict(res, text):
     if res["mdgpu"] == "ok":
         return "yes"
     if res["mdgpu"] == "error" and res["lammps"] == "error" and same_stop(text, res["mdgpu_error"], res["lammps_error"]):
-        return "same-stop"
+        # LAMMPS printed no thermo row: it refuses the input itself (a stale copy, a package
+        # this LAMMPS lacks), which then says nothing of mdgpu's breadth
+        return "same-stop" if res["rows_compared"] else "lammps-refuses"
+    if res["mdgpu"] == "error" and res["lammps"] == "error" and not res.get("lammps_rows", 1):
+        return "lammps-refuses"
     return "timeout" if res["mdgpu"] == "timeout" else "no"
 
 
@@ -376,7 +387,7 @@ def ranking(results):
     run, consequential blockers left out; sorted by unlock count then need count."""
     need, alone = Counter(), Counter()
     for r in results:
-        if r["runs"] in ("yes", "same-stop"):
+        if r["runs"] in ("yes", "same-stop", "lammps-refuses"):
             continue
         keys = {b["key"] for b in r["blockers"] if not b["follows"]}
         if not keys and r["mdgpu_error"]:
@@ -399,10 +410,12 @@ def markdown(results):
         out.append(f"| {_cell(r['input'])} | {r['runs']} | {_cell(lam)} | {_cell(_rows_cell(r))} | "
                    f"{_cell(_stops_cell(r))} |")
     n = sum(r["runs"] in ("yes", "same-stop") for r in results)
-    out += ["", f"**{n} of {len(results)}** run in mdgpu "
+    m = sum(r["runs"] != "lammps-refuses" for r in results)
+    out += ["", f"**{n} of {m}** run in mdgpu "
             f"({sum(r['runs'] == 'yes' for r in results)} to the end, "
             f"{sum(r['runs'] == 'same-stop' for r in results)} to the same stop as LAMMPS); "
-            f"rows equal LAMMPS's in {sum(bool(r['rows_equal']) for r in results)}.", "",
+            f"rows equal LAMMPS's in {sum(bool(r['rows_equal']) for r in results)}; "
+            f"{len(results) - m} left out: LAMMPS refuses them too before any thermo row.", "",
             "| missing feature | inputs needing it | inputs it alone would unlock |", "|---|---|---|"]
     out += [f"| {_cell(k)} | {n_} | {a} |" for k, n_, a in ranking(results)]
     return "\n".join(out) + "\n"
@@ -419,10 +432,19 @@ def main(argv=None):
     p.add_argument("--only", nargs="+", default=(), help="inputs whose path contains one of these")
     p.add_argument("--json", default=None, help="write the results as JSON")
     p.add_argument("--markdown", default=None, help="write the table as markdown (default: print it)")
+    p.add_argument("--from-json", default=None, help="tabulate the results of an earlier --json run again")
     a = p.parse_args(argv)
     lmp = None if a.no_lammps else (a.lmp or find_lmp())
     results = []
-    for path, rel in find_inputs(a.folder, a.only):
+    if a.from_json:
+        results = json.load(open(a.from_json))
+        for r in results:
+            if r["runs"] in ("same-stop", "no") and r["lammps"] == "error" and r["rows_equal"] is None:
+                r["runs"] = "lammps-refuses"
+            for b in r["blockers"]:
+                if b["command"]:
+                    b["key"] = feature_key(b["command"].split(), b["command"].split()[0], b["reason"])
+    for path, rel in ([] if a.from_json else find_inputs(a.folder, a.only)):
         r = survey_one(path, rel, a.steps, a.timeout, lmp, scan=not a.no_scan)
         print(f"{rel}: {r['runs']}  {_stops_cell(r)}  rows {_rows_cell(r)}", file=sys.stderr, flush=True)
         results.append(r)
