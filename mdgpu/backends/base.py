@@ -265,6 +265,15 @@ class Backend:
         (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force."""
         raise NotImplementedError
 
+    # --- minimisation ------------------------------------------------------------------------
+    def min_vectors(self, sim):
+        """The per-atom vectors of one minimisation of ``sim`` and their algebra (copies,
+        linear combinations, reductions to host scalars, the rebuild check), kept where this
+        backend keeps the state: host numpy arrays here (host_min_vectors.py), device
+        arrays on cuda."""
+        from .host_min_vectors import HostMinVectors
+        return HostMinVectors(sim)
+
     # --- statistics ---------------------------------------------------------------------
     def neighbor_count(self) -> int:
         return 0

@@ -1,11 +1,14 @@
 """The minimiser loop every min style shares (LAMMPS's Min): set-up, the energy/force function,
 stopping criteria, force norms, thermo rows and the statistics printed after a minimisation.
 
-The search vectors (x0, g, h of the line searches, fire's mixing) are host float64 arrays in
-storage order, N x 3; each evaluation uploads the positions (and velocities) the minimiser
-set, lets the backend compute pair energy and forces, and reads the forces back. A neighbour
-rebuild may wrap atoms into the box and reorder storage: the vectors follow (by atom id) and
-the line-search origin x0 is shifted by the same periodic image (LAMMPS's reset_coords).
+The search vectors (x0, g, h of the line searches, xhold of the rebuild check) and the
+algebra of every style go through ``backend.min_vectors(sim)`` (``self.vec``): host float64
+arrays in storage order on the host backends, device arrays on cuda, where an evaluation
+moves only a few scalars to the host (energies, dot products, norms, the rebuild flag) and
+no per-atom array. A neighbour rebuild may wrap atoms into the box and reorder storage: the
+vectors follow their atoms (by id on the host, with the build's permutation on the device)
+and the line-search origin x0 is shifted by the same periodic image (LAMMPS's reset_coords).
+The extra global degrees of freedom of fixes such as box/relax stay host scalars.
 
 Neighbour lists are rebuilt as LAMMPS does during a minimisation, whatever ``neigh_modify``
 says: decided at every evaluation (every 1 delay 0) when an atom moved more than half the
@@ -19,6 +22,7 @@ import time
 import numpy as np
 
 from ..backends import box_change
+from ..backends.host_min_vectors import ATOM_SQMAX, DOT, SQMAX
 from ..compute.base import Demand
 from ..errors import MdgpuError
 
@@ -52,8 +56,6 @@ class Minimizer:
     ``alpha_final``, ``niter``, ``neval``, ``builds``, ``dangerous``, ``loop_time`` (s)."""
 
     style = "base"
-    #: vectors of the style, storage order, reordered with the atoms at a rebuild
-    vector_names: tuple = ()
     #: True for the line-search styles: only they take the extra global degrees of freedom
     #: of fixes such as box/relax (LAMMPS's searchflag)
     searchflag = False
@@ -73,6 +75,7 @@ class Minimizer:
         self.extra_fixes = []
         self.nextra = 0
         self.fextra = np.zeros(0)
+        self.vec = None
 
     # --- the run ----------------------------------------------------------------------
     def run(self, etol, ftol, maxiter, maxeval):
@@ -101,6 +104,8 @@ class Minimizer:
             self.fnorminf_final = float(np.sqrt(self.fnorm_inf()))
         finally:
             sim.neighbor, sim.dt = saved_neighbor, dt_init
+            if self.vec is not None:
+                self.vec.close()
         self._finish()
         return self
 
@@ -132,6 +137,7 @@ class Minimizer:
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
         sim.tables = sim.pair.tables(counts)
         sim.backend.attach(st, sim.tables, sim.neighbor.skin)
+        self.vec = sim.backend.min_vectors(sim)
         self.setup_style()
         sim.backend.sync_from_host(st)
         sim._rebuild(setup=True)
@@ -203,10 +209,17 @@ class Minimizer:
     def _output(self, force):
         sim = self.sim
         t = time.perf_counter()
+        be, st = sim.backend, sim.state
         if force or sim._thermo_due(sim.step, self.laststep):
             sim.stats.energy_evals += 1
+            if sim.reporter.reads_host_state(sim):
+                be.sync_to_host(st)
+            else:  # a row of device reductions: the control block and the box only
+                getattr(be, "sync_control", be.sync_to_host)(st)
             sim._print_thermo(self.result)
         if force:
+            if sim.dumps:
+                be.sync_to_host(st)
             for d in sim.dumps:
                 d.write(sim.state, sim.step)
         else:
@@ -236,10 +249,9 @@ class Minimizer:
         """Potential energy at the current positions (per atom when thermo normalises) and the
         forces in ``state.f``; ``resetflag``: shift the line-search origin x0 with atoms that
         a rebuild wrapped through a periodic face."""
-        sim, st, be = self.sim, self.sim.state, self.sim.backend
+        sim, st, vec = self.sim, self.sim.state, self.vec
         timers = sim.stats.timers
         a = time.perf_counter()
-        be.sync_from_host(st)
         self.ago += 1
         rebuilt = False
         half = 0.5 * sim.neighbor.skin
@@ -250,18 +262,18 @@ class Minimizer:
                 trigger = box_change.trigger_sq_tri(st.box, self.corners_hold, 2.0 * half)
             else:
                 trigger = box_change.trigger_sq(st.box, self.lo_hold, self.hi_hold, 2.0 * half)
-        if st.natoms and (((st.x - self.xhold) ** 2).sum(axis=1) > trigger).any():
+        if vec.moved(trigger):
             if self.ago == 1:
                 self.dangerous += 1
-            ids_before, n_before = st.ids.copy(), st.natoms
+            n_before = st.natoms
+            vec.begin_rebuild()
             sim._rebuild()
-            be.sync_to_host(st)
             if st.natoms != n_before:
                 raise MdgpuError("Lost atoms during a minimization are not supported by mdgpu")
+            vec.end_rebuild()
             self.builds += 1
             self.ago = 0
             self._hold()
-            self._follow_order(ids_before, st.ids)
             rebuilt = True
         b = time.perf_counter()
         result = sim._compute_forces(self.demand)
@@ -269,7 +281,7 @@ class Minimizer:
         c = time.perf_counter()
         for fix in self.min_fixes:
             fix.post_force(sim)
-        be.sync_to_host(st)
+        vec.after_evaluation()
         d = time.perf_counter()
         timers["Neigh"] += b - a
         timers["Pair"] += c - b
@@ -294,50 +306,32 @@ class Minimizer:
     def _hold(self):
         """Positions (and box corners) at a neighbour build, for the next rebuild decision."""
         st = self.sim.state
-        self.xhold = st.x.copy()
+        self.vec.copy("xhold", "x")
         if self.nextra:
             self.lo_hold = np.array(st.box.lo, dtype=np.float64)
             self.hi_hold = np.array(st.box.hi, dtype=np.float64)
             self.corners_hold = box_change.corners(st.box) if st.box.triclinic else None
 
-    def _follow_order(self, ids_before, ids_after):
-        if np.array_equal(ids_before, ids_after):
-            return
-        where = np.empty(int(max(ids_before.max(), ids_after.max())) + 1, dtype=np.int64)
-        where[ids_before] = np.arange(len(ids_before))
-        perm = where[ids_after]
-        for name in self.vector_names:
-            vec = getattr(self, name, None)
-            if vec is not None:
-                setattr(self, name, vec[perm])
-
     def reset_coords(self):
         """Hook of the line searches (x0 follows atoms wrapped at a rebuild)."""
 
-    # --- vectors and norms ------------------------------------------------------------------
-    @property
-    def f(self):
-        return self.sim.state.f
-
+    # --- norms ----------------------------------------------------------------------------------
     def fnorm_sqr(self):
-        f = self.sim.state.f
-        s = float((f * f).sum())
+        s = self.vec.reduce((DOT, "f", "f"))[0]
         for fe in self.fextra:
             s += fe * fe
         return s
 
     def fnorm_inf(self):
         """Largest squared force component (the extra degrees of freedom included)."""
-        f = self.sim.state.f
-        s = float((f * f).max()) if f.size else 0.0
+        s = self.vec.reduce((SQMAX, "f", None))[0]
         for fe in self.fextra:
             s = max(s, fe * fe)
         return s
 
     def fnorm_max(self):
         """Largest squared per-atom force (each extra degree of freedom counts as one)."""
-        f = self.sim.state.f
-        s = float((f * f).sum(axis=1).max()) if f.size else 0.0
+        s = self.vec.reduce((ATOM_SQMAX, "f", None))[0]
         for fe in self.fextra:
             s = max(s, fe * fe)
         return s

@@ -2,6 +2,7 @@
 restarts as the force when the new direction is not downhill and every 3N iterations."""
 from __future__ import annotations
 
+from ..backends.host_min_vectors import DOT
 from ._descent import DescentMin
 from .base import min_style
 
@@ -12,16 +13,15 @@ class MinCG(DescentMin):
     def first_direction(self):
         st = self.sim.state
         self.nlimit = 3 * st.natoms + self.nextra  # dof of the problem; LAMMPS caps it at MAXSMALLINT
-        self.h = st.f.copy()
-        self.g = st.f.copy()
+        self.vec.copy("h", "f")
+        self.vec.copy("g", "f")
         self.hextra = self.fextra.copy()
         self.gextra = self.fextra.copy()
         self.gg = self.fnorm_sqr()
 
     def next_direction(self):
-        f = self.sim.state.f
-        ff = float((f * f).sum())
-        fg = float((f * self.g).sum())
+        vec = self.vec
+        ff, fg = vec.reduce((DOT, "f", "f"), (DOT, "f", "g"))
         fe = self.fextra
         for k in range(self.nextra):
             ff += fe[k] * fe[k]
@@ -32,15 +32,15 @@ class MinCG(DescentMin):
         if (self.niter + 1) % self.nlimit == 0:
             beta = 0.0
         self.gg = ff
-        self.g = f.copy()
-        self.h = self.g + beta * self.h
-        gh = float((self.g * self.h).sum())
+        vec.copy("g", "f")
+        vec.lincomb("h", 1.0, "g", beta, "h")
+        gh = vec.reduce((DOT, "g", "h"))[0]
         if self.nextra:
             self.gextra = self.fextra.copy()
             self.hextra = self.gextra + beta * self.hextra
             for k in range(self.nextra):
                 gh += self.gextra[k] * self.hextra[k]
         if gh <= 0.0:
-            self.h = self.g.copy()
+            vec.copy("h", "g")
             self.hextra = self.gextra.copy()
         return False

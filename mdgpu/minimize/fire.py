@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+from ..backends.host_min_vectors import DOT
 from ..errors import NotSupportedError
 from .base import ETOL, FTOL, MAXITER, MAXVDOTF, Minimizer, min_style
 from .quickmin import limited_dt
@@ -30,26 +31,17 @@ class MinFire(Minimizer):
         self.sim.state.v[:] = 0.0
         self.flagv0 = True
 
-    def _dtfm(self, dt):
-        st = self.sim.state
-        return (dt * self.sim.units.ftm2v / st.per_atom_mass())[:, None]
-
     def iterate(self, maxiter):
-        sim, s = self.sim, self.settings
+        sim, s, vec = self.sim, self.settings, self.vec
         integrator = s.integrator
         if integrator == "leapfrog":
             self.energy_force(False)
             self.neval += 1
-            st = sim.state
-            st.v[:] = self._dtfm(-0.5 * self.dt) * st.f
+            vec.force_step(-0.5 * self.dt, False)
         for _ in range(maxiter):
             step = self.next_iteration()
-            st = sim.state
-            v, f = st.v, st.f
-            vdotf = float((v * f).sum())
+            vdotf, vdotv, fdotf = vec.reduce((DOT, "v", "f"), (DOT, "v", "v"), (DOT, "f", "f"))
             if vdotf > 0.0:
-                vdotv = float((v * v).sum())
-                fdotf = float((f * f).sum())
                 self.vdotf_negative = 0
                 scale1 = 1.0 - self.alpha
                 scale2 = 0.0 if fdotf <= 1e-20 else self.alpha * math.sqrt(vdotv / fdotf)
@@ -68,46 +60,40 @@ class MinFire(Minimizer):
                 if s.vdfmax > 0 and self.vdotf_negative > s.vdfmax:
                     return MAXVDOTF
                 if s.halfstepback:
-                    st.x = st.x - 0.5 * self.dt * v
-                v[:] = 0.0
+                    vec.lincomb("x", 1.0, "x", -0.5 * self.dt, "v")
+                vec.zero("v")
                 self.flagv0 = True
             if self.flagv0:
                 # velocities from one force step, only to limit the first move by dmax
                 self.energy_force(False)
                 self.neval += 1
-                st = sim.state
-                st.v[:] = self._dtfm(self.dt) * st.f
-            st = sim.state
-            dtv = limited_dt(self.dt, st.v, s.dmax)
+                vec.force_step(self.dt, False)
+            dtv = limited_dt(self.dt, vec, s.dmax)
             if self.flagv0:
-                st.v[:] = 0.0
+                vec.zero("v")
             mix = vdotf > 0.0
-            v, f = st.v, st.f
             if integrator in ("eulerimplicit", "leapfrog"):
-                v += self._dtfm(dtv) * f
+                vec.force_step(dtv, True)
                 if mix:
-                    v[:] = scale1 * v + scale2 * f
-                st.x = st.x + dtv * v
+                    vec.lincomb("v", scale1, "v", scale2, "f")
+                vec.lincomb("x", 1.0, "x", dtv, "v")
                 self.eprevious = self.ecurrent
                 self.ecurrent = self.energy_force(False)
                 self.neval += 1
             elif integrator == "verlet":
-                dtfm = self._dtfm(0.5 * dtv)
-                v += dtfm * f
+                vec.force_step(0.5 * dtv, True)
                 if mix:
-                    v[:] = scale1 * v + scale2 * f
-                st.x = st.x + dtv * v
+                    vec.lincomb("v", scale1, "v", scale2, "f")
+                vec.lincomb("x", 1.0, "x", dtv, "v")
                 self.eprevious = self.ecurrent
                 self.ecurrent = self.energy_force(False)
                 self.neval += 1
-                st = sim.state
-                st.v += self._dtfm(0.5 * dtv) * st.f
+                vec.force_step(0.5 * dtv, True)
             else:  # eulerexplicit
-                dtfm = self._dtfm(dtv)
                 if mix:
-                    v[:] = scale1 * v + scale2 * f
-                st.x = st.x + dtv * v
-                v += dtfm * f
+                    vec.lincomb("v", scale1, "v", scale2, "f")
+                vec.lincomb("x", 1.0, "x", dtv, "v")
+                vec.force_step(dtv, True)
                 self.eprevious = self.ecurrent
                 self.ecurrent = self.energy_force(False)
                 self.neval += 1

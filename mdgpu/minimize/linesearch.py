@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from ..backends.host_min_vectors import ABSMAX, DOT
 from .base import DOWNHILL, ETOL, ZEROALPHA, ZEROFORCE, ZEROQUAD, Minimizer
 
 ALPHA_MAX = 1.0         # largest step along h, whatever dmax allows
@@ -23,13 +24,11 @@ EPS_QUAD = 1.0e-28      # derivatives below this make the quadratic model meanin
 
 
 class LineSearchMin(Minimizer):
-    vector_names = ("x0", "g", "h")
     searchflag = True
 
     def init_style(self):
         self.linemin = {"backtrack": self.linemin_backtrack, "quadratic": self.linemin_quadratic,
                         "forcezero": self.linemin_forcezero}[self.settings.line]
-        self.x0 = self.g = self.h = None
         # search direction and previous force of the extra global dof (fix box/relax)
         self.gextra = np.zeros(self.nextra)
         self.hextra = np.zeros(self.nextra)
@@ -41,11 +40,10 @@ class LineSearchMin(Minimizer):
 
     def _start(self):
         """(f.h, max |h|) at the origin, which is stored in x0."""
-        fh = float((self.f * self.h).sum())
+        fh, hmax = self.vec.reduce((DOT, "f", "h"), (ABSMAX, "h", None))
         for k in range(self.nextra):
             fh += self.fextra[k] * self.hextra[k]
         fh = self._per_atom(fh)
-        hmax = float(np.abs(self.h).max()) if self.h.size else 0.0
         return fh, hmax
 
     def _alpha_limit(self, alpha_cap, hmax):
@@ -67,7 +65,7 @@ class LineSearchMin(Minimizer):
     def _store(self):
         """The line search's origin: positions, and the box of the extra dof's fixes."""
         st = self.sim.state
-        self.x0 = st.x.copy()
+        self.vec.copy("x0", "x")
         if self.nextra:
             b = st.box
             self.box_store = dataclasses.replace(b, lo=np.array(b.lo, dtype=np.float64),
@@ -82,58 +80,45 @@ class LineSearchMin(Minimizer):
             self.ecurrent = self.energy_force(True)
 
     def _extra_step(self, alpha):
-        """Move the extra dof to origin + alpha hextra (box/relax: box and atoms)."""
-        sim, st = self.sim, self.sim.state
-        sim.backend.sync_from_host(st)
+        """Move the extra dof to origin + alpha hextra (box/relax: box and atoms, through the
+        backend's box_set: on the device where the atoms are)."""
+        sim = self.sim
         k = 0
         for fix in self.extra_fixes:
             n = fix.min_dof()
             fix.min_step(sim, alpha, self.hextra[k:k + n], move_atoms=alpha > 0.0)
             k += n
-        sim.backend.sync_to_host(st)
 
     def alpha_step(self, alpha, resetflag):
         """Move to x0 + alpha h and evaluate (one force evaluation)."""
-        st = self.sim.state
+        vec = self.vec
         if self.nextra:
             # as LAMMPS: the box back to the origin, x = x0, then box and x0 strained
             # together, then the atoms' step
             self._extra_step(0.0)
-            st.x = self.x0.copy()
+            vec.copy("x", "x0")
             if alpha > 0.0:
                 self._extra_step(alpha)
-                st.x = st.x + alpha * self.h
+                vec.lincomb("x", 1.0, "x", alpha, "h")
+        elif alpha > 0.0:
+            vec.lincomb("x", 1.0, "x0", alpha, "h")
         else:
-            st.x = self.x0 + alpha * self.h if alpha > 0.0 else self.x0.copy()
+            vec.copy("x", "x0")
         self.neval += 1
         return self.energy_force(resetflag)
 
     def dir_deriv(self):
         """(f.f, f.h) at the current positions, per atom when normalised."""
-        f = self.f
-        ff, fh = float((f * f).sum()), float((f * self.h).sum())
+        ff, fh = self.vec.reduce((DOT, "f", "f"), (DOT, "f", "h"))
         for k in range(self.nextra):
             ff += self.fextra[k] * self.fextra[k]
             fh += self.fextra[k] * self.hextra[k]
         return self._per_atom(ff), self._per_atom(fh)
 
     def reset_coords(self):
-        # x0 keeps the image of the atoms' unwrapped positions: shift it where a wrap moved x
-        # (by the images of the box at the line search's origin, as LAMMPS's store_box).
-        st = self.sim.state
-        box = self.box_store if self.nextra else st.box
-        d = self.x0 - st.x
-        if box.triclinic:  # a wrap moved x by a combination of the edge vectors
-            self.x0 = st.x + box.minimum_image(d)
-            return
-        for k in range(3):
-            if not box.periodic[k]:
-                continue
-            L = box.lengths[k]
-            shift = np.round(d[:, k] / L)
-            moved = shift != 0.0
-            if moved.any():
-                self.x0[moved, k] = st.x[moved, k] + (d[moved, k] - shift[moved] * L)
+        # x0 keeps the image of the atoms' unwrapped positions, by the images of the box at
+        # the line search's origin (LAMMPS's store_box)
+        self.vec.reset_x0(self.box_store if self.nextra else self.sim.state.box)
 
     # --- backtrack ----------------------------------------------------------------------
     def linemin_backtrack(self, eoriginal):

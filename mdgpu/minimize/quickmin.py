@@ -3,16 +3,16 @@ force, zeroed when it points uphill (LAMMPS's MinQuickMin); Euler steps limited 
 As LAMMPS's, it does not stop at maxeval."""
 from __future__ import annotations
 
-import numpy as np
-
+from ..backends.host_min_vectors import ABSMAX, DOT
 from .base import ETOL, FTOL, MAXITER, Minimizer, min_style
 
 DELAYSTEP = 5  # iterations after a velocity reset before the energy tolerance is checked
 
 
-def limited_dt(dt, v, dmax):
-    """The step, shortened so that no coordinate moves more than dmax."""
-    vmax = float(np.abs(v).max()) if v.size else 0.0
+def limited_dt(dt, vec, dmax):
+    """The step, shortened so that no coordinate moves more than dmax (``vec``: the
+    minimisation's vectors, whose v is read)."""
+    vmax = vec.reduce((ABSMAX, "v", None))[0]
     return dmax / vmax if dt * vmax > dmax else dt
 
 
@@ -27,23 +27,18 @@ class MinQuickMin(Minimizer):
         self.sim.state.v[:] = 0.0
 
     def iterate(self, maxiter):
-        sim = self.sim
-        ftm2v = sim.units.ftm2v
+        sim, vec = self.sim, self.vec
         for _ in range(maxiter):
             step = self.next_iteration()
-            st = sim.state
-            v, f = st.v, st.f
-            vdotf = float((v * f).sum())
+            vdotf, fdotf = vec.reduce((DOT, "v", "f"), (DOT, "f", "f"))
             if vdotf < 0.0:
                 self.last_negative = step
-                v[:] = 0.0
+                vec.zero("v")
             else:
-                fdotf = float((f * f).sum())
-                v[:] = (vdotf / fdotf if fdotf != 0.0 else 0.0) * f
-            dtv = limited_dt(self.dt, v, self.settings.dmax)
-            dtfm = (dtv * ftm2v / st.per_atom_mass())[:, None]
-            st.x = st.x + dtv * v
-            v += dtfm * f
+                vec.lincomb("v", 0.0, "v", vdotf / fdotf if fdotf != 0.0 else 0.0, "f")
+            dtv = limited_dt(self.dt, vec, self.settings.dmax)
+            vec.lincomb("x", 1.0, "x", dtv, "v")
+            vec.force_step(dtv, True)
             self.eprevious = self.ecurrent
             self.ecurrent = self.energy_force(False)
             self.neval += 1

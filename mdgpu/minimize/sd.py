@@ -10,7 +10,7 @@ from .base import min_style
 class MinSD(DescentMin):
 
     def first_direction(self):
-        self.h = self.sim.state.f.copy()
+        self.vec.copy("h", "f")
         self.hextra = self.fextra.copy()
 
     def next_direction(self):

@@ -99,6 +99,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.list_growths = 0
         self.n = 0
         self.origin = np.zeros(3)
+        # callables (gate, order) a build calls before its reorder, so that vectors kept beside
+        # the state (a minimisation's: min_vectors.py) are permuted with the atoms
+        self.reorder_followers = []
 
     # --- helpers ---------------------------------------------------------------------------
     def _launch(self, kernel, nblocks, *args):
@@ -265,6 +268,11 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self.tri_old = cuda.to_device(np.zeros(9))
             self.corners_hold = cuda.to_device(box_change_host.corners(box).reshape(-1) - np.tile(self.origin, 8))
 
+    def min_vectors(self, sim):
+        """A minimisation's vectors on the device (Backend.min_vectors; min_vectors.py)."""
+        from .min_vectors import DeviceMinVectors
+        return DeviceMinVectors(self, sim)
+
     @staticmethod
     def _host_mask(state):
         m = getattr(state, "mask", None)
@@ -295,6 +303,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                          self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
         self.cells.run(self.ctl, gate, self.cell_of)
         if self.reorder_every > 0:
+            for follow in self.reorder_followers:
+                follow(reorder_gate, self.cells.cell_atoms)
             s = self.scratch
             self._launch(k.gather_atoms, blocks(n), self.ctl, reorder_gate, self.cells.cell_atoms, n, self.x, self.v,
                          self.image, self.types, self.ids, self.mask, self.cell_of, *s)
