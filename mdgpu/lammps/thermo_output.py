@@ -258,11 +258,15 @@ class LammpsThermo(Reporter):
             sim.output.print(text)
 
     def min_start(self, sim, mz):
+        from .commands.computes import thermo_computes
         from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        thermo_computes(sim)  # made before the set-up's init: rows reduce on the backend, as in a run
+        sim._computes_live = True
         min_start(sim, mz)
 
     def min_end(self, sim, mz):
         from .min_output import min_end
+        sim._computes_live = False
         self.footer(sim)
         min_end(sim, mz)
 
