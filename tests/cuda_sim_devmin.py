@@ -179,3 +179,25 @@ def test_reordering_builds_permute_the_vectors(monkeypatch):
     assert_same(cpu, gpu)
     assert len(orders) >= 2
     assert any(not np.array_equal(a, b) for a, b in orders), "no build changed the storage order"
+
+
+def test_wrapped_atoms_shift_x0_on_a_prism(monkeypatch):
+    """A prism with atoms crossing its faces between builds: the line search's origin x0 is
+    shifted on the device by the periodic image of the wrap (LAMMPS's reset_coords, through the
+    tilted edges), and the minimisation equals the cpu backend's."""
+    from mdgpu.backends.cuda.min_vectors import DeviceMinVectors
+    shifts = []
+    orig = DeviceMinVectors.reset_x0
+
+    def reset_x0(self, box):
+        before = self.host("x0")
+        orig(self, box)
+        shifts.append(float(np.abs(self.host("x0") - before).max()))
+    monkeypatch.setattr(DeviceMinVectors, "reset_x0", reset_x0)
+    text = CRYSTAL.format(cut=2.5, skin=0.02).replace(
+        "region box block 0 2 0 2 0 2", "region box prism 0 2 0 2 0 2 0.3 0.2 0.1").replace(
+        "0.1 0.1 0.1 2024", "0.15 0.15 0.15 99")
+    cpu, gpu = run_both(text, MinSettings(style="cg"), maxiter=12)
+    assert gpu[0].state.box.triclinic
+    assert_same(cpu, gpu)
+    assert max(shifts) > 3.0  # some atom's x0 moved by a box edge (2 lattice lengths, 3.36)
