@@ -265,6 +265,7 @@ class LammpsThermo(Reporter):
     def min_start(self, sim, mz):
         from .commands.computes import thermo_computes
         from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        self.layout = None  # as at a run's start: the current thermo_style decides the set-up's demand
         thermo_computes(sim)  # made before the set-up's init: rows reduce on the backend, as in a run
         sim._computes_live = True
         min_start(sim, mz)
