@@ -258,11 +258,14 @@ class Backend:
         """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
         raise NotImplementedError
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero) -> None:
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None) -> None:
         """LAMMPS's fix langevin force: f += gfactor1[type] v + gfactor2[type] tsqrt (u - 0.5)
         per component, u drawn from the RanMars state ``rng`` (Values, RanMars.vector layout)
         3 per atom in stream order: ``slots`` (Values, int32) maps atom id -> stream slot
-        (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force."""
+        (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force.
+        ``bias``: a per-atom velocity bias (host N x 3, or the device buffer of
+        bias_streaming / bias_components / bias_uniform): the drag acts on u = v - bias, a
+        component with u == 0 gets no random force, and v is rewritten as u + bias."""
         raise NotImplementedError
 
     # --- statistics ---------------------------------------------------------------------

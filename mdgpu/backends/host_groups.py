@@ -102,7 +102,7 @@ class HostGroupOps:
         d = state.unwrapped()[sel] - xcm
         state.v[sel] = state.v[sel] - np.cross(omega, d)
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None):
         table = slots.data
         ids = state.ids
         k = table[ids] if len(ids) else np.zeros(0, dtype=np.int32)
@@ -116,7 +116,14 @@ class HostGroupOps:
         gamma1 = gfactor1.data[types]
         gamma2 = gfactor2.data[types] * tsqrt
         fran = gamma2[:, None] * (rnd.reshape(-1, 3)[k[order]] - 0.5)
-        fdrag = gamma1[:, None] * state.v[order]
+        if bias is None:
+            fdrag = gamma1[:, None] * state.v[order]
+        else:  # LAMMPS's remove_bias, drag and masked kick, restore_bias (v rewritten as LAMMPS)
+            b = bias[order]
+            u = state.v[order] - b
+            fdrag = gamma1[:, None] * u
+            fran[u == 0.0] = 0.0
+            state.v[order] = u + b
         state.f[order] += fdrag + fran
         if zero and len(order):
             state.f[order] -= fran.sum(axis=0) / len(order)

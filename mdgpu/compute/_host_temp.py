@@ -60,14 +60,26 @@ class HostBiasTemp(TempCompute):
     def tensor_into(self, sim, sc, base, be=None):
         self._host(sc)[base + KE_TENSOR:base + KE_TENSOR + 6] = self.compute_vector(sim) / sim.units.mvv2e
 
+    def langevin_bias(self, sim):
+        """The bias fix langevin removes (LAMMPS's compute_scalar then remove_bias), host N x 3."""
+        if self.sc is not None and not self.sc.on_host:
+            raise NotSupportedError(f"fix langevin with compute {self.style} is not supported by mdgpu on a "
+                                    "device backend")
+        self._thermal(sim)
+        return self._last_bias
+
+    def scale_bias(self, sim):
+        """The bias scale_v removes and restores: the one of the last temperature evaluation
+        (temp/profile's bins, temp/ramp at unchanged positions)."""
+        b = getattr(self, "_last_bias", None)
+        return self.bias(sim) if b is None else b
+
     def scale_v(self, sim, bit, sc, factor_slot, base, be=None):
         factor = self._host(sc)[factor_slot]
         if factor == 1.0:  # temp/rescale with no rescale due leaves v untouched, as LAMMPS
             return
         st = sim.state
-        b = getattr(self, "_last_bias", None)
-        if b is None:
-            b = self.bias(sim)
+        b = self.scale_bias(sim)
         grp = st.in_group(self.bit)
         st.v[grp] -= b[grp]
         st.v[st.in_group(bit)] *= factor

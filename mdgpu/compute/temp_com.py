@@ -61,6 +61,15 @@ class ComputeTempCOM(TempCompute):
         be.group_scale_v(sim.state, bit, sc, factor_slot)
         be.group_add(sim.state, bit, "v", sc, base + RESTORE)
 
+    def langevin_bias(self, sim):
+        """Every atom's bias for fix langevin: the group's vcm (LAMMPS's compute_scalar then
+        remove_bias), reduced on the backend; host N x 3, or the device buffer."""
+        be, st = sim.backend, sim.state
+        self._vcm(sim, self.sc, 0, be)
+        if not self.sc.on_host:
+            return be.bias_uniform(st, self.sc, VCM)
+        return np.tile(self.sc.data[VCM:VCM + 3], (len(st.v), 1))
+
     def bias_all(self, sim):
         """The group's centre-of-mass velocity for each of its atoms (host state)."""
         st = sim.state

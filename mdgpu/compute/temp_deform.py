@@ -4,9 +4,15 @@ h_rate l + h_ratelo (h_rate = rates of lx ly lz yz xz xy, h_ratelo = rates of th
 bounds, both set by fix deform; zero without one); dof as compute temp.
 
 Evaluated on the host copy of the state in float64, atoms summed in storage order as
-LAMMPS's loop (see _host_temp). For a thermostat on a device backend (fix nvt/sllod on cuda)
-the temperature and tensor are reduced on the device instead (``deform_thermal_into``: the
-box and rates are fix deform's host values, passed to the kernels), so a step copies nothing."""
+LAMMPS's loop (see _host_temp). For a thermostat on a device backend (fix nvt, nvt/sllod,
+temp/rescale, temp/berendsen, temp/csvr on cuda) the temperature and tensor are reduced on
+the device instead (``deform_thermal_into``: the box and rates are fix deform's host values,
+passed to the kernels), and the scale v = b + factor (v - b) is one device kernel
+(``deform_scale_v``, the factor read from the fix's device scalar), so a step copies nothing.
+
+The bias a thermostat removes and restores is the streaming velocity at the moment of the
+scaling (LAMMPS's remove_bias_all evaluates it then, after fix deform may have moved the box
+since the temperature), and fix langevin's is every atom's (its per-atom remove_bias)."""
 from __future__ import annotations
 
 import numpy as np
@@ -88,3 +94,17 @@ class ComputeTempDeform(HostBiasTemp):
         if not self._on_device(sim, sc):
             return super().tensor_into(sim, sc, base, be)
         sim.backend.deform_thermal_into(sim.state, self.bit, sc, base + KE_TENSOR, tensor=True)
+
+    def scale_bias(self, sim):
+        return self.bias(sim)  # at the current x and box, as LAMMPS's remove_bias_all
+
+    def scale_v(self, sim, bit, sc, factor_slot, base, be=None):
+        if not self._on_device(sim, sc):
+            return super().scale_v(sim, bit, sc, factor_slot, base, be)
+        sim.backend.deform_scale_v(sim.state, self.bit, bit, sc, factor_slot)
+
+    def langevin_bias(self, sim):
+        st = sim.state
+        if self.sc is not None and not self.sc.on_host and hasattr(sim.backend, "bias_streaming"):
+            return sim.backend.bias_streaming(st)
+        return streaming_velocity(st.box, st.x)

@@ -68,6 +68,19 @@ class ComputeTempPartial(TempCompute):
         be.scalar_program(partial_factors, sc, factor_slot, self.code + 8 * base)
         be.group_scale_v3(sim.state, bit, sc, base + FACTORS)
 
+    def langevin_bias(self, sim):
+        """Every atom's bias for fix langevin (LAMMPS's remove_bias: the unflagged components
+        of v) on the backend: host N x 3, or the device buffer."""
+        st = sim.state
+        keep = [not f for f in self.flags]
+        if self.sc is not None and not self.sc.on_host:
+            return sim.backend.bias_components(st, keep)
+        b = np.zeros_like(st.v)
+        for d, k in enumerate(keep):
+            if k:
+                b[:, d] = st.v[:, d]
+        return b
+
     # --- the velocity command's bias (host state) ---------------------------------------
     def bias_all(self, sim):
         """The unflagged components of the group's velocities (LAMMPS's remove_bias_all)."""

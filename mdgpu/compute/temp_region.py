@@ -85,6 +85,18 @@ class ComputeTempRegion(TempCompute):
         inside = st.in_group(bit) & self.region.contains(st.x)
         st.v[inside] *= data[factor_slot]
 
+    def langevin_bias(self, sim):
+        """Every atom's bias for fix langevin: the whole velocity outside the region (LAMMPS's
+        remove_bias), host state only."""
+        if self.sc is not None and not self.sc.on_host:
+            raise NotSupportedError("fix langevin with compute temp/region is not supported by mdgpu on a "
+                                    "device backend")
+        st = sim.state
+        out = ~self.region.contains(st.x)
+        b = np.zeros_like(st.v)
+        b[out] = st.v[out]
+        return b
+
     def bias_all(self, sim):
         """The whole velocity of the group's atoms outside the region (host state)."""
         st = sim.state

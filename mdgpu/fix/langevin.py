@@ -54,16 +54,19 @@ class FixLangevin(Fix):
 
     def modify_temp(self, sim, cid):
         """fix_modify ID temp CID: LAMMPS uses the compute only for its bias (and tally, not
-        modelled), so a compute without bias changes nothing."""
+        modelled), so a compute without bias changes nothing; with one (temp/partial, com,
+        region, deform, ramp, profile) the bias is removed from v before the drag and the
+        random force (a component whose thermal velocity is 0 gets no kick) and restored
+        after, as FixLangevin's BIAS path."""
         from . import _temp_compute as tc
         tc.modify_temp(self, sim, cid, "Could not find fix_modify temperature compute ID: {id}",
                        "Fix_modify temperature compute {id} does not compute temperature",
                        "Group for fix_modify temp != fix group", lambda c: c.bit != self.bit)
-        if sim.computes[cid].tempbias:
-            raise NotSupportedError("fix langevin with a temperature compute that has a velocity bias "
-                                    "is not supported by mdgpu")
 
     def setup(self, sim):
+        from . import _temp_compute as tc
+        comp = tc.temperature(self, sim)
+        self.bias = comp if comp is not None and comp.tempbias else None
         be, st, u = sim.backend, sim.state, sim.units
         mass = st.mass
         g1 = np.zeros(len(mass))
@@ -92,13 +95,17 @@ class FixLangevin(Fix):
     def post_force(self, sim):
         self._refresh_slots(sim)
         tsqrt = math.sqrt(ramp_target(sim, self.t_start, self.t_stop))
+        bias = None if self.bias is None else self.bias.langevin_bias(sim)
         sim.backend.group_langevin(sim.state, self.bit, self.rng, self.slots, len(self._stream_ids),
-                                   self.gfactor1, self.gfactor2, tsqrt, self.zero)
+                                   self.gfactor1, self.gfactor2, tsqrt, self.zero, bias=bias)
 
     def segment_ops(self, sim):
         """Its compiled path in a cpu run segment (mdgpu/backends/cpu/segments.py): the draw
         and the forces of group_langevin, with the atoms in stream order as it orders them
-        (storage order does not change inside a segment: sorts and lost atoms end one)."""
+        (storage order does not change inside a segment: sorts and lost atoms end one);
+        None with a biased temperature compute, whose bias has no compiled path."""
+        if getattr(self, "bias", None) is not None:
+            return None
         self._refresh_slots(sim)
         st = sim.state
         k = self.slots.data[st.ids] if st.natoms else np.zeros(0, dtype=np.int32)

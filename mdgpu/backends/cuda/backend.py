@@ -801,6 +801,35 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      int(slot), float(dthalf), int(bool(psllod)), *self._stream_args(state.box),
                      *(float(v) for v in h2))
 
+    def deform_scale_v(self, state, cbit, bit, sc, slot):
+        """v = b + sc[slot] (v - b), b the streaming velocity removed over group ``cbit`` and
+        the factor applied over group ``bit`` (a thermostat through compute temp/deform)."""
+        self._launch(self.k.deform_scale, blocks(self.n), self.x, self.v, self.mask, int(cbit), int(bit), self.n,
+                     sc.data, int(slot), *self._stream_args(state.box))
+
+    def _bias_out(self):
+        if getattr(self, "_bias", None) is None or self._bias.shape[1] != max(self.n, 1):
+            self._bias = cuda.device_array((3, max(self.n, 1)), dtype=np.float64)
+        return self._bias
+
+    def bias_streaming(self, state):
+        """The (3, N) device buffer of every atom's streaming velocity (velocity units)."""
+        out = self._bias_out()
+        self._launch(self.k.bias_streaming, blocks(self.n), self.x, self.n, *self._stream_args(state.box), out)
+        return out
+
+    def bias_components(self, state, keep):
+        """The (3, N) device buffer of v's components d with keep[d] (the others zero)."""
+        out = self._bias_out()
+        self._launch(self.k.bias_components, blocks(self.n), self.v, self.n, *(int(bool(k)) for k in keep), out)
+        return out
+
+    def bias_uniform(self, state, sc, slot):
+        """The (3, N) device buffer with sc[slot:slot+3] for every atom."""
+        out = self._bias_out()
+        self._launch(self.k.bias_uniform, blocks(self.n), self.n, sc.data, int(slot), out)
+        return out
+
     def virial_into(self, state, sc, slot):
         self._launch(self.k.virial_copy, 1, self.sums, sc.data, int(slot))
 
@@ -828,15 +857,20 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self._shifted:
             self._shift_sc(sc, slot + 3, 1.0)
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None):
         if self._rnd is None or self._rnd.shape[0] < 3 * max(nslots, 1):
             self._rnd = cuda.device_array(3 * max(nslots, 1), dtype=np.float64)
         if self._fran is None:
             self._fran = cuda.device_array((3, max(self.n, 1)), dtype=np.float64)
             self._fran_sum = cuda.device_array(3, dtype=np.float64)
         self._launch(self.k.ranmars_draw, 1, rng.data, self._rnd, 3 * nslots)
-        self._launch(self.k.langevin_forces, blocks(self.n), self.v, self.f, self.types, self.ids, self.n,
-                     slots.data, self._rnd, gfactor1.data, gfactor2.data, float(tsqrt), self._fran)
+        if bias is None:
+            self._launch(self.k.langevin_forces, blocks(self.n), self.v, self.f, self.types, self.ids, self.n,
+                         slots.data, self._rnd, gfactor1.data, gfactor2.data, float(tsqrt), self._fran)
+        else:
+            self._launch(self.k.langevin_bias_forces, blocks(self.n), self.v, self.f, self.types, self.ids,
+                         self.n, slots.data, self._rnd, gfactor1.data, gfactor2.data, float(tsqrt), self._fran,
+                         bias)
         if zero and nslots:
             nb = min(REDUCE_BLOCKS, blocks(self.n))
             self._launch(self.k.rows_partial, nb, self._fran, 3, self.n, self.group_partials)

@@ -1,11 +1,15 @@
-"""The streaming velocity of a deforming box on the device: compute temp/deform's thermal
-sums and fix nvt/sllod's velocity update (LAMMPS's compute temp/deform, FixNVTSllod::nh_v_temp).
+"""Velocity biases on the device: the streaming velocity of a deforming box (compute
+temp/deform's thermal sums, its remove/scale/restore for a thermostat, fix nvt/sllod's
+velocity update: LAMMPS's compute temp/deform, FixNVTSllod::nh_v_temp), and a per-atom bias
+buffer (temp/deform, temp/partial, temp/com) that fix langevin removes from v before its
+drag and random force (LAMMPS's FixLangevin with a biased temperature compute).
 
 The bias of an atom is b = h_rate lamda + h_ratelo with lamda = h_inv (x - lo), in the host
 formula's order (compute/temp_deform.py streaming_velocity). The box and the rates are fix
 deform's host float64 values, passed as launch arguments (``geo``: lo (device frame) 3,
 h_inv 6, h_rate 6, h_ratelo 3), so nothing is copied per step.
-Layout: x, v (3, N) storage dtype; mask (N,) int32; ``partial`` (GROUP_ROWS, REDUCE_BLOCKS)
+Layout: x, v, f (3, N) storage dtype; mask (N,) int32; ids (N,) int64; ``bias`` (3, N)
+float64 (every atom, not only a group's: LAMMPS's remove_bias(i) acts on any atom); ``partial`` (GROUP_ROWS, REDUCE_BLOCKS)
 float64; ``sc`` a fix's float64 scalars. Sums in float64 (block-stride slices, a shared tree:
 fixed order); per-atom updates in the storage dtype, the factor rounded to it.
 """
@@ -102,7 +106,100 @@ def make_streaming_kernels(prec):
         v[1, i] = S(w1 + b1)
         v[2, i] = S(w2 + b2)
 
-    _CACHE[prec.mode] = {"deform_thermal_partial": deform_thermal_partial, "sllod_scale": sllod_scale}
+    def deform_scale(x, v, mask, cbit, bit, n, sc, slot, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+                     r0, r1, r2, r3, r4, r5, q0, q1, q2):
+        """A thermostat's scale through compute temp/deform (group ``cbit``): v -= b over the
+        compute's group, v *= sc[slot] over the fix's (``bit``), v += b over the compute's
+        (LAMMPS's remove_bias_all, scale, restore_bias_all; b at the current x and box), in
+        float64; a factor of exactly 1 leaves v untouched (temp/rescale with nothing due)."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        factor = sc[slot]
+        if factor == 1.0:
+            return
+        inc = (mask[i] & cbit) != 0
+        inf = (mask[i] & bit) != 0
+        if not (inc or inf):
+            return
+        w0 = float64(v[0, i])
+        w1 = float64(v[1, i])
+        w2 = float64(v[2, i])
+        b0 = b1 = b2 = 0.0
+        if inc:
+            b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+            w0 -= b0
+            w1 -= b1
+            w2 -= b2
+        if inf:
+            w0 *= factor
+            w1 *= factor
+            w2 *= factor
+        if inc:
+            w0 += b0
+            w1 += b1
+            w2 += b2
+        v[0, i] = S(w0)
+        v[1, i] = S(w1)
+        v[2, i] = S(w2)
+
+    def bias_streaming(x, n, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2, out):
+        """out = the streaming velocity of every atom (compute temp/deform's remove_bias)."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+        out[0, i] = b0
+        out[1, i] = b1
+        out[2, i] = b2
+
+    def bias_components(v, n, k0, k1, k2, out):
+        """out = the components of v with k_d != 0, zero for the others (temp/partial's
+        remove_bias: the unflagged components)."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        out[0, i] = float64(v[0, i]) if k0 != 0 else 0.0
+        out[1, i] = float64(v[1, i]) if k1 != 0 else 0.0
+        out[2, i] = float64(v[2, i]) if k2 != 0 else 0.0
+
+    def bias_uniform(n, sc, slot, out):
+        """out = sc[slot:slot+3] for every atom (temp/com's remove_bias: the group's vcm)."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        for d in range(3):
+            out[d, i] = sc[slot + d]
+
+    def langevin_bias_forces(v, f, types, ids, n, slots, rnd, g1, g2, tsqrt, fran, b):
+        """groups.langevin_forces with a velocity bias b (LAMMPS's FixLangevin, BIAS): u = v - b
+        (float64), f += gfactor1 u + fran with fran of a component where u == 0 set to 0
+        (computes that mask atoms by a zero thermal velocity), then v = u + b as LAMMPS's
+        restore_bias writes it back."""
+        i = cuda.grid(1)
+        if i >= n:
+            return
+        k = slots[ids[i]]
+        if k < 0:
+            for d in range(3):
+                fran[d, i] = 0.0
+            return
+        t = types[i]
+        gamma1 = g1[t]
+        gamma2 = g2[t] * tsqrt
+        for d in range(3):
+            fr = gamma2 * (rnd[3 * k + d] - 0.5)
+            u = float64(v[d, i]) - b[d, i]
+            if u == 0.0:
+                fr = 0.0
+            f[d, i] = S(float64(f[d, i]) + (gamma1 * u + fr))
+            v[d, i] = S(u + b[d, i])
+            fran[d, i] = fr
+
+    _CACHE[prec.mode] = {"deform_thermal_partial": deform_thermal_partial, "sllod_scale": sllod_scale,
+                         "deform_scale": deform_scale, "bias_streaming": bias_streaming,
+                         "bias_components": bias_components, "bias_uniform": bias_uniform,
+                         "langevin_bias_forces": langevin_bias_forces}
     return _CACHE[prec.mode]
 
 
@@ -110,6 +207,12 @@ def signatures(S1, S2, I1, i64):
     from numba import types
     f64 = types.float64
     F1, F2 = types.Array(f64, 1, "C"), types.Array(f64, 2, "C")
+    L1 = types.Array(types.int64, 1, "C")
     geo = (f64,) * 18
     return {"deform_thermal_partial": [(i64, S2, S2, I1, S1, I1, i64, i64, *geo, F2)],
-            "sllod_scale": [(S2, S2, I1, i64, i64, F1, i64, f64, i64, *geo, *(f64,) * 6)]}
+            "sllod_scale": [(S2, S2, I1, i64, i64, F1, i64, f64, i64, *geo, *(f64,) * 6)],
+            "deform_scale": [(S2, S2, I1, i64, i64, i64, F1, i64, *geo)],
+            "bias_streaming": [(S2, i64, *geo, F2)],
+            "bias_components": [(S2, i64, i64, i64, i64, F2)],
+            "bias_uniform": [(i64, F1, i64, F2)],
+            "langevin_bias_forces": [(S2, S2, I1, L1, i64, I1, F1, F1, F1, f64, F2, F2)]}
