@@ -4,6 +4,10 @@ reduced into a float64 scalar array on the backend, the style's scalar program f
 velocity factor and the energy exchanged from it (on cuda: on the device), and the group's
 velocities are scaled by that factor, so a step reads nothing back. The energy tallied is
 the fix's ecouple and f_ID.
+
+``fix_modify ID temp CID`` (LAMMPS's modify_param of both styles): the compute's temperature
+and dof replace the group's (fix/_temp_compute.py), and a compute with a velocity bias has
+it removed around the scaling (on cuda on the device for temp/com, temp/partial, temp/deform).
 """
 from __future__ import annotations
 
@@ -33,15 +37,36 @@ class RescaleThermostat(Fix):
     energy) in the scalar array ``sc``, which persists across runs."""
     programs: tuple = ()
     slots: tuple = ()
+    #: LAMMPS's fix_modify temp messages: (no such compute, not a temperature) with {id}
+    temp_errors = ("Could not find fix_modify temperature compute {id}",
+                   "Fix_modify temperature compute {id} does not compute temperature")
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, scalars):
         super().__init__(fix_id, group, bit)
         self.t_start, self.t_stop, self.t_period = t_start, t_stop, t_period
         self.sc = scalars
+        self.core = len(scalars.values())  # the style's own slots; a compute's scratch follows
+        self.temperature = None
+
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID."""
+        from . import _temp_compute as tc
+        comp = getattr(sim, "computes", {}).get(cid)
+        warning = "Group for fix_modify temp != fix group"
+        if self.temp_warning_groups and comp is not None:
+            warning += f": {self.group} vs {comp.group}"
+        tc.modify_temp(self, sim, cid, *self.temp_errors, warning, lambda c: c.bit != self.bit)
+
+    temp_warning_groups = True  # LAMMPS's warning names the two groups (not csvr's)
 
     def setup(self, sim):
-        _, self.dof, tfactor = group_dof(sim, self.bit)
-        s = np.array(self.sc.values(), dtype=np.float64)
+        from . import _temp_compute as tc
+        self.temperature = comp = tc.temperature(self, sim)
+        if comp is None:
+            _, self.dof, tfactor = group_dof(sim, self.bit)
+        else:
+            self.dof, tfactor = comp.dof, 1.0  # the compute's T goes to the sum slot as it is
+        s = tc.with_scratch(self.sc.values(), self.core, comp)
         self._check(s)
         tf, dof, boltz, dt_tau = self.slots[:4]
         s[[tf, dof, boltz, dt_tau]] = (tfactor, self.dof, sim.units.boltz, sim.dt / self.t_period)
@@ -52,12 +77,25 @@ class RescaleThermostat(Fix):
         if self.dof < 1:
             return
         be = sim.backend
+        comp = self.temperature
         mvv, factor = self.slots[4], self.slots[5]
-        be.group_reduce(sim.state, self.bit, "mvv", self.sc, mvv)
+        if comp is None:
+            be.group_reduce(sim.state, self.bit, "mvv", self.sc, mvv)
+        else:
+            from . import _temp_compute as tc
+            tc.reduce_temperature(comp, sim, self.sc, self.core, mvv)
+            if comp.dof_changes and self.sc.on_host:  # LAMMPS takes the dof with every temperature
+                self.dof = comp.dof
+                self.sc.data[self.slots[1]] = comp.dof
+                if self.dof < 1:
+                    return
         be.scalar_program(self.programs[0], self.sc, ramp_target(sim, self.t_start, self.t_stop))
         if self.sc.on_host:  # on a device: reported when the scalars are next read
             self._check(self.sc.data)
-        be.group_scale_v(sim.state, self.bit, self.sc, factor)
+        if comp is None:
+            be.group_scale_v(sim.state, self.bit, self.sc, factor)
+        else:
+            comp.scale_v(sim, self.bit, self.sc, factor, self.core)
 
     def _check(self, s):
         """The style's refusal of what its program flagged in ``s`` (none by default)."""

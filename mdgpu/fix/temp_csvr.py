@@ -106,6 +106,9 @@ csvr_step.device_calls = (mars_uniform, mars_gaussian, csvr_gamdev, csvr_sumnois
 class FixTempCSVR(RescaleThermostat):
     programs = (csvr_step,)
     slots = (TFACTOR, DOF, BOLTZ, DT_OVER_TAU, MVV, FACTOR, ENERGY)
+    temp_errors = ("Could not find fix_modify temperature ID {id}",
+                   "Fix_modify temperature ID {id} does not compute temperature")
+    temp_warning_groups = False
 
     def __init__(self, fix_id, group, bit, t_start, t_stop, t_period, seed):
         s = np.zeros(SIZE)
