@@ -37,6 +37,7 @@ class RescaleThermostat(Fix):
     energy) in the scalar array ``sc``, which persists across runs."""
     programs: tuple = ()
     slots: tuple = ()
+    extscalar = True  # f_ID, the energy exchanged, is extensive (thermo norm divides it), as LAMMPS's
     #: LAMMPS's fix_modify temp messages: (no such compute, not a temperature) with {id}
     temp_errors = ("Could not find fix_modify temperature compute {id}",
                    "Fix_modify temperature compute {id} does not compute temperature")
