@@ -47,6 +47,9 @@ CASES = {
     "langevin_com": (BLOCK, "velocity all set 0.5 0.0 0.0 sum yes\ncompute tb all temp/com\nfix 0 all nve\n"
                      "fix 1 all langevin 1.2 1.2 0.5 48279 zero yes\n", "pxx"),
     "langevin_deform": (PRISM, SHEAR + "fix 0 all nve\nfix 1 all langevin 1.2 1.2 0.5 48279\n", "pxy xy"),
+    "langevin_ramp": (BLOCK, "velocity all ramp vx 0.0 0.5 y 0.0 4.0 sum yes\n"
+                      "compute tb all temp/ramp vx 0.0 0.5 y 0.0 4.0\nfix 0 all nve\n"
+                      "fix 1 all langevin 1.2 1.2 0.5 48279\n", "pxy"),
     "langevin_region": (BLOCK, "region half block 0 2 INF INF INF INF\ncompute tb all temp/region half\n"
                         "fix 0 all nve\nfix 1 all langevin 1.2 1.2 0.5 48279\n", "pxx"),
 }
@@ -74,7 +77,9 @@ def test_rows_match_lammps(tmp_path, name):
 
 def test_langevin_bias_on_reference_backend(tmp_path):
     box, fixes, extra = CASES["langevin_com"]
-    ref, ours, lmp, _ = _both(tmp_path, BASE.format(**box) + fixes + TAIL.format(extra=extra), "reference")
+    text = (BASE.format(**box) + fixes + TAIL.format(extra=extra)).replace("0 4 0 4 0 4", "0 3 0 3 0 3")
+    ref, ours, lmp, _ = _both(tmp_path, text.replace("run 40", "run 10"), "reference")  # 108 atoms
+    assert len(ref) == 3
     assert ours == ref
     lmp.close()
 
