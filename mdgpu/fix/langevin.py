@@ -8,6 +8,12 @@ atom the same kick. The generator state, the per-type factors and an atom id -> 
 table live on the backend; on cuda the stream is drawn on the device and atoms find their
 numbers through the id table (ids travel with atoms when the device reorders storage), so a
 step uploads nothing unless the stream order itself changed.
+
+With ``fix_modify ID temp CID`` of a compute with a velocity bias, the compute gives every
+atom's bias b (``langevin_bias``: host N x 3, or a device buffer for temp/partial, temp/com
+and temp/deform on cuda); the drag acts on v - b, a component whose v - b is exactly 0 gets no
+random force (how temp/partial and temp/region mask components), and v is rewritten as
+(v - b) + b, LAMMPS's remove_bias / restore_bias around each atom. The draw is unchanged.
 """
 from __future__ import annotations
 
