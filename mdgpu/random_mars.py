@@ -144,3 +144,14 @@ def mars_gaussian(vec, save):
 
 register_jitable(mars_uniform)
 register_jitable(mars_gaussian)
+
+
+def gaussian_fill(vec, save, out, count):
+    """Draw ``count`` RanMars gaussians into out[0:count] in sequence (fix langevin gjf), the
+    pending second deviate kept at vec[save], vec[save + 1] (see :func:`mars_gaussian`)."""
+    for n in range(count):
+        out[n] = mars_gaussian(vec, save)
+
+
+register_jitable(gaussian_fill)
+_gaussian_host = njit(cache=True)(gaussian_fill)

@@ -176,9 +176,9 @@ NEW_COMMAND_ERRORS = [
     ("fix 1 all nvt temp 1 1 -0.5\n", "fix", "Tdamp must be positive"),
     ("fix 1 nogroup nvt temp 1 1 0.5\n", "fix", "could not find group ID nogroup"),
     ("fix 1 all langevin 1 1 0.5\n", "fix", "missing arguments (usage: fix ID GROUP langevin TSTART TSTOP DAMP SEED "
-                                          "[zero yes|no])"),
+                                          "[zero yes|no] [scale TYPE RATIO] [tally yes|no] [gjf no|vhalf|vfull])"),
     ("fix 1 all langevin 1 1 0.5 0\n", "fix", "random seed must be in 1..900000000, got 0"),
-    ("fix 1 all langevin 1 1 0.5 5 tally yes\n", "fix", "fix langevin keyword tally is not supported by mdgpu"),
+    ("fix 1 all langevin 1 1 0.5 5 angmom 3\n", "fix", "fix langevin keyword angmom is not supported by mdgpu"),
     ("fix 1 all temp/rescale 10 1 1 0.1 1.5\n", "fix", "fraction must be between 0 and 1, got 1.5"),
     ("fix 1 all momentum 0 linear 1 1 1\n", "fix", "N must be a positive integer"),
     ("fix 1 all momentum 10\n", "fix", "fix momentum needs linear or angular"),

@@ -265,6 +265,32 @@ class Backend:
         (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force."""
         raise NotImplementedError
 
+    # fix langevin tally / gjf (LAMMPS's FixLangevin with tallyflag, gjfflag): per-id tables
+    # ``tables`` = (lv, franprev, flangevin), Values float64 3 id + d; ``esc`` the tally scalars
+    # (energy, last step's sum, the energy a query at the run's first step resets to).
+    def group_langevin_gjf_setup(self, state, bit, lv, dtf, gjfa, gjfsib, after) -> None:
+        """gjf set-up around the first post_force: before, v = (v - dtf/m f) / (gjfa
+        gjfsib^2); ``after``: v += dtf/m f, lv[id] = v (dtf = ftm2v dt / 2)."""
+        raise NotImplementedError
+
+    def group_langevin_gjf_start(self, state, bit, lv, gjfa) -> None:
+        """gjf's initial_integrate (before fix nve's): f /= gjfa, v = lv[id]."""
+        raise NotImplementedError
+
+    def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                           keep_flangevin) -> None:
+        """group_langevin's force with gjf = (gjfa, gjfsib) (RanMars gaussians, the GJF force
+        and lv, franprev updates) or gjf None (uniforms, plain force); ``keep_flangevin``:
+        the thermostat force into tables[2] (mean removed with ``zero``)."""
+        raise NotImplementedError
+
+    def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode) -> None:
+        """``tally``: esc[1] = sum flangevin . v (lv with gjf), esc[0] += esc[1] dt (mode
+        "reset": esc[2] + esc[1] dt; "setup": esc[2] = +-esc[1] dt / 2 only); gjf (mode
+        "step"/"reset"): v = lv (vhalf) or the vfull estimate, lv = the old v. dtf =
+        ftm2v dt / 2."""
+        raise NotImplementedError
+
     # --- statistics ---------------------------------------------------------------------
     def neighbor_count(self) -> int:
         return 0

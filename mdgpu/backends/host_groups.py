@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .. import groupmath
-from . import box_change
+from . import box_change, host_langevin
 from ..random_mars import _fill_host
 from ..wallmath import wall_terms
 from ..indentmath import indent_host
@@ -120,6 +120,21 @@ class HostGroupOps:
         state.f[order] += fdrag + fran
         if zero and len(order):
             state.f[order] -= fran.sum(axis=0) / len(order)
+
+    # --- langevin2: fix langevin tally and gjf (host_langevin.py) --------------------------
+    def group_langevin_gjf_setup(self, state, bit, lv, dtf, gjfa, gjfsib, after):
+        host_langevin.gjf_setup(state, bit, lv, dtf, gjfa, gjfsib, after)
+
+    def group_langevin_gjf_start(self, state, bit, lv, gjfa):
+        host_langevin.gjf_start(state, bit, lv, gjfa)
+
+    def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                           keep_flangevin):
+        host_langevin.langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                                   keep_flangevin)
+
+    def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode):
+        host_langevin.langevin_end(state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode)
 
     # --- fixes14: viscous, gravity, spring, spring/self, recenter, walls ----------------------
     def group_drag(self, state, bit, gamma):
