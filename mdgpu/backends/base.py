@@ -267,7 +267,8 @@ class Backend:
 
     # fix langevin tally / gjf (LAMMPS's FixLangevin with tallyflag, gjfflag): per-id tables
     # ``tables`` = (lv, franprev, flangevin), Values float64 3 id + d; ``esc`` the tally scalars
-    # (energy, last step's sum, the energy a query at the run's first step resets to).
+    # (energy, last step's sum, the energy a query at the run's first step resets to, the
+    # set-up's sum).
     def group_langevin_gjf_setup(self, state, bit, lv, dtf, gjfa, gjfsib, after) -> None:
         """gjf set-up around the first post_force: before, v = (v - dtf/m f) / (gjfa
         gjfsib^2); ``after``: v += dtf/m f, lv[id] = v (dtf = ftm2v dt / 2)."""
@@ -286,7 +287,8 @@ class Backend:
 
     def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode) -> None:
         """``tally``: esc[1] = sum flangevin . v (lv with gjf), esc[0] += esc[1] dt (mode
-        "reset": esc[2] + esc[1] dt; "setup": esc[2] = +-esc[1] dt / 2 only); gjf (mode
+        "reset": esc[2] + esc[1] dt; "setup": esc[3] = the sum, esc[2] = +-esc[3] dt / 2
+        only); gjf (mode
         "step"/"reset"): v = lv (vhalf) or the vfull estimate, lv = the old v. dtf =
         ftm2v dt / 2."""
         raise NotImplementedError

@@ -14,8 +14,8 @@ import numpy as np
 from ..random_mars import STATE_SIZE, _fill_host, _gaussian_host
 
 # tally scalars (``esc``): accumulated energy, the last step's sum, the energy a query at the
-# run's first step resets to (LAMMPS's compute_scalar at beginstep)
-ENERGY, ONESTEP, PENDING = 0, 1, 2
+# run's first step resets to (LAMMPS's compute_scalar at beginstep) and the set-up's sum
+ENERGY, ONESTEP, PENDING, ONESTEP0 = 0, 1, 2, 3
 
 
 def _stream(state, slots):
@@ -99,10 +99,11 @@ def langevin_end(state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, 
         vel = lv[ids] if gjf is not None else state.v[sel]
         fl = flang[ids]
         onestep = float(((fl[:, 0] * vel[:, 0] + fl[:, 1] * vel[:, 1]) + fl[:, 2] * vel[:, 2]).sum())
-        s[ONESTEP] = onestep
         if mode == "setup":
+            s[ONESTEP0] = onestep
             s[PENDING] = (-0.5 if gjf is not None else 0.5) * onestep * dt
         else:
+            s[ONESTEP] = onestep
             s[ENERGY] = (s[PENDING] if mode == "reset" else s[ENERGY]) + onestep * dt
     if gjf is None or mode == "setup":
         return

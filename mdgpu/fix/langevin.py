@@ -182,7 +182,7 @@ class FixLangevin(Fix):
         size = 3 * (int(st.ids.max()) + 1 if st.natoms else 1)
         old = self._tables or (None, None, None)
         self._tables = tuple(be.scalars(_grown(t, size)) for t in old)  # lv, franprev persist
-        self.esc = be.scalars(self.esc.values() if self.esc is not None else np.zeros(3))
+        self.esc = be.scalars(self.esc.values() if self.esc is not None else np.zeros(4))
         self._dt, self._dtf = sim.dt, sim.units.ftm2v * 0.5 * sim.dt
         if gjf:
             be.group_langevin_gjf_setup(st, self.bit, self._tables[0], self._dtf, *gjf, False)
@@ -215,11 +215,11 @@ class FixLangevin(Fix):
         step it restarts the sum there, as LAMMPS's does."""
         if not self.tally or self.esc is None:
             return 0.0
-        s = self.esc.values()
+        s = self.esc.values()  # energy, last step's sum, reset energy, set-up's sum
         if self._at_begin:
             self._reset = True
-        energy = s[2] if self._at_begin else s[0]
-        return float(-(energy - 0.5 * s[1] * self._dt))
+            return float(-(s[2] - 0.5 * s[3] * self._dt))
+        return float(-(s[0] - 0.5 * s[1] * self._dt))
 
     def compute_scalar(self, sim=None):
         return self.ecouple()
