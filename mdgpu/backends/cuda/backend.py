@@ -37,6 +37,7 @@ from .box_extent import face_codes
 from .grid import SAFETY as GRID_SAFETY, DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, DevCompDeviceOps, Fix14DeviceOps, program_kernel
 from .indent import IndentDeviceOps
+from .langevin_ext import LangevinDeviceOps
 from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
@@ -60,7 +61,8 @@ DEFAULT_LAUNCH = "numba"
 NEVER = C.NCTL - 1  # a control slot that stays 0: the gate of launches that must not run
 
 
-class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, Backend):
+class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallDeviceOps, LangevinDeviceOps,
+                  Backend):
     name = "cuda"
     decides_rebuild_on_device = True
     remaps_velocity = True  # the wrap kernels apply fix deform remap v (cell_index.py)
