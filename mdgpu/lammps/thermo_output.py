@@ -38,7 +38,7 @@ DEVICE_KEYWORDS = frozenset(("step", "elapsed", "elaplong", "dt", "time", "cpu",
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
 # not supported rather than with LAMMPS's "does not compute" message).
-FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "langevin": "scalar", "wall/reflect": "",
+FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "wall/reflect": "",
                            "momentum": ""}
 
 
