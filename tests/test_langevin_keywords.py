@@ -85,9 +85,13 @@ def test_langevin_keywords_rows_equal_lammps(tmp_path, name):
     assert ours == ref
     np.testing.assert_allclose(sim.velocities, lammps_by_id(lmp, "v"), rtol=0, atol=1e-11)
     np.testing.assert_allclose(sim.positions, lammps_by_id(lmp, "x"), rtol=0, atol=1e-11)
-    if "tally" in name:  # the tally is not trivially zero, and econserve = etotal + ecouple
+    if "tally" in name:  # the tally is not trivially zero, f_2 is ecouple, and econserve holds
         assert abs(sim.thermo["Ecouple"][-1]) > 1e-3
         assert sim.thermo["f_2"][-1] == sim.thermo["Ecouple"][-1]
+        drift = np.abs(sim.thermo["Econserve"] - sim.thermo["Econserve"][0]).max()
+        if "vhalf" not in name:  # vhalf's rows show half-step velocities: its KE is not the step's
+            assert drift < 0.1 * np.abs(sim.thermo["Ecouple"]).max(), drift
+        assert sim.fixes[1 if sim.fixes[0].style == "nve" else 0].conserves_energy
     else:
         assert np.all(sim.thermo["Ecouple"] == 0.0) and np.all(sim.thermo["f_2"] == 0.0)
 

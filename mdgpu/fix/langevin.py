@@ -143,6 +143,7 @@ class FixLangevin(Fix):
     # --- scale, tally and gjf (LAMMPS's ratio, tallyflag, gjfflag/osflag) -----------------------
     def _init_keywords(self, tally, gjf, scale):
         self.tally, self.gjf, self.vfull, self.ratio = tally, gjf != "no", gjf == "vfull", dict(scale)
+        self.conserves_energy = tally  # the tallied work makes econserve a conserved quantity
         self.esc = self._tables = None
         self._at_begin = self._reset = False
         if self.gjf:  # RanMars::gaussian's pending second deviate rides after the generator
