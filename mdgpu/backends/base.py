@@ -288,10 +288,18 @@ class Backend:
     def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode) -> None:
         """``tally``: esc[1] = sum flangevin . v (lv with gjf), esc[0] += esc[1] dt (mode
         "reset": esc[2] + esc[1] dt; "setup": esc[3] = the sum, esc[2] = +-esc[3] dt / 2
-        only); gjf (mode
-        "step"/"reset"): v = lv (vhalf) or the vfull estimate, lv = the old v. dtf =
-        ftm2v dt / 2."""
+        only); gjf (mode "step"/"reset"): v = lv (vhalf) or the vfull estimate, lv = the
+        old v. dtf = ftm2v dt / 2."""
         raise NotImplementedError
+
+    # --- minimisation ------------------------------------------------------------------------
+    def min_vectors(self, sim):
+        """The per-atom vectors of one minimisation of ``sim`` and their algebra (copies,
+        linear combinations, reductions to host scalars, the rebuild check), kept where this
+        backend keeps the state: host numpy arrays here (host_min_vectors.py), device
+        arrays on cuda."""
+        from .host_min_vectors import HostMinVectors
+        return HostMinVectors(sim)
 
     # --- statistics ---------------------------------------------------------------------
     def neighbor_count(self) -> int:
