@@ -169,7 +169,12 @@ class FixLangevin(Fix):
         return (1.0 - h) / (1.0 + h), math.sqrt(1.0 + h)
 
     def _setup_keywords(self, sim):
+        from . import _temp_compute as tc
         be, st = sim.backend, sim.state
+        comp = tc.temperature(self, sim)
+        if comp is not None and comp.tempbias:  # LAMMPS removes the bias inside these too: not modelled
+            raise NotSupportedError("fix langevin tally or gjf with a temperature compute that has a velocity "
+                                    "bias is not supported by mdgpu")
         gjf = None
         if self.gjf:
             if self.t_period * 2 == sim.dt:
