@@ -159,3 +159,15 @@ def test_gjf_without_fix_nve_and_no_keywords_run(tmp_path):
     plain = BASE.format(fix="fix 1 all nve\nfix 2 all langevin 1.0 1.0 0.5 48279 angmom no omega no gjf no tally no")
     lmp, sim, ref, ours = both(tmp_path, plain)
     assert ours == ref
+
+
+@pytest.mark.parametrize("fix", [CASES["tally_zero"], CASES["gjf_vfull_zero_tally"]])
+def test_tally_across_run_0_and_an_unread_start(tmp_path, fix):
+    """A restart of the sum read at a run 0 holds for a later run that does not read it at its
+    first step (run ... start 0): f_2 at the end equals LAMMPS's extract_fix (raw energy)."""
+    text = BASE.format(fix=fix).replace("run 50\n", "run 10\nrun 0\nthermo_style custom step temp\nrun 5\n"
+                                        "thermo_style custom step f_2\nrun 5 start 0\n")
+    lmp = lammps_run(text)
+    sim = mdgpu_run(tmp_path, text)
+    fix2 = next(f for f in sim.fixes if f.id == "2")
+    assert fix2.compute_scalar() == pytest.approx(lmp.extract_fix("2", 0, 0), rel=1e-12)

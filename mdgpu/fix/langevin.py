@@ -152,7 +152,8 @@ class FixLangevin(Fix):
         if self.gjf or self.tally:  # only such a fix has these per-step hooks (see the docstring)
             self.end_of_step = self._end_of_step_keywords
 
-    def at_definition(self, sim, scale):
+    def at_definition(self, sim, lattice_scale):
+        """LAMMPS checks the scale types when the fix is defined."""
         ntypes = sim.state.ntypes if sim.state is not None else 0
         if any(not 1 <= t <= ntypes for t in self.ratio):
             raise MdgpuError("Illegal fix langevin command")
@@ -188,7 +189,10 @@ class FixLangevin(Fix):
         size = 3 * (int(st.ids.max()) + 1 if st.natoms else 1)
         old = self._tables or (None, None, None)
         self._tables = tuple(be.scalars(_grown(t, size)) for t in old)  # lv, franprev persist
-        self.esc = be.scalars(self.esc.values() if self.esc is not None else np.zeros(4))
+        esc = np.array(self.esc.values(), dtype=np.float64) if self.esc is not None else np.zeros(4)
+        if self._reset:  # read at the last run's first step and no step since (run 0): keep that restart
+            esc[0], esc[1] = esc[2], esc[3]
+        self.esc = be.scalars(esc)
         self._dt, self._dtf = sim.dt, sim.units.ftm2v * 0.5 * sim.dt
         if gjf:
             be.group_langevin_gjf_setup(st, self.bit, self._tables[0], self._dtf, *gjf, False)
@@ -232,7 +236,7 @@ class FixLangevin(Fix):
 
 
 def _grown(values, size):
-    """A per-id table's values padded with zeros to ``size`` (new atoms start at rest)."""
+    """A per-id table's values padded with zeros to ``size`` (ids new since the last run)."""
     out = np.zeros(size)
     if values is not None:
         old = values.values()
