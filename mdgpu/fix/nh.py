@@ -33,12 +33,13 @@ from .. import parse
 from ..backends.base import Values, has_box_flip
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
+from ..flipmath import flip_tilts
 from .base import Fix, group_dof, half_dtf
 
 ISO, ANISO, TRICLINIC = 0, 1, 2
 COUPLE_NONE, COUPLE_XYZ, COUPLE_XY, COUPLE_YZ, COUPLE_XZ = range(5)
 COUPLES = {"none": COUPLE_NONE, "xyz": COUPLE_XYZ, "xy": COUPLE_XY, "yz": COUPLE_YZ, "xz": COUPLE_XZ}
-DELTAFLIP, TILTMAX = 0.1, 1.5  # LAMMPS's flip hysteresis and per-step tilt limit (fractions of a length)
+TILTMAX = 1.5  # LAMMPS's per-step tilt limit (a fraction of a length)
 
 # --- scalar layout (float64) ---------------------------------------------------------------
 # Six-component blocks are in LAMMPS's Voigt order: xx yy zz yz xz xy (p_flag, omega, sigma,
@@ -941,37 +942,11 @@ class FixNH(Fix):
 
 
 def _flips(box):
-    """((flipxy, flipxz, flipyz), (yz, xz, xy) after the flip) of FixNH::pre_exchange: yz
-    first (its flip moves xz by the current xy), then xz and xy; a non-periodic y never flips
-    yz, a non-periodic x never flips xz or xy; ``>=`` on the upper side as LAMMPS."""
-    L = box.lengths
-    xprd, yprd = float(L[0]), float(L[1])
-    xmax, ymax = (0.5 + DELTAFLIP) * xprd, (0.5 + DELTAFLIP) * yprd
-    yz, xz, xy = float(box.yz), float(box.xz), float(box.xy)
-    fxy = fxz = fyz = 0
-    per = box.periodic
-    if per[1]:
-        if yz < -ymax:
-            yz += yprd
-            xz += xy
-            fyz = 1
-        elif yz >= ymax:
-            yz -= yprd
-            xz -= xy
-            fyz = -1
-    if per[0]:
-        if xz < -xmax:
-            xz += xprd
-            fxz = 1
-        elif xz >= xmax:
-            xz -= xprd
-            fxz = -1
-        if xy < -xmax:
-            xy += xprd
-            fxy = 1
-        elif xy >= xmax:
-            xy -= xprd
-            fxy = -1
+    """((flipxy, flipxz, flipyz), (yz, xz, xy) after the flip) of FixNH::pre_exchange on the
+    host box (mdgpu.flipmath.flip_tilts, the device's nh_flip decides with it too)."""
+    L, per = box.lengths, box.periodic
+    fxy, fxz, fyz, yz, xz, xy = flip_tilts(float(L[0]), float(L[1]), float(box.yz), float(box.xz),
+                                           float(box.xy), per[0], per[1])
     return (fxy, fxz, fyz), (yz, xz, xy)
 
 

@@ -16,16 +16,17 @@ import math
 
 from numba import cuda
 
+from ...flipmath import flip_tilts
+
 _FLIP = {}
-DELTAFLIP = 0.1  # FixNH's flip hysteresis (a fraction of the length), as fix/nh.py
+_flip_tilts = cuda.jit(device=True, inline=True)(flip_tilts)
 
 
 def nh_flip(ctl, gate, sc, slot, h, hinv, flips, px, py):
     """One thread, on a reneighbouring step (``ctl[gate]``): FixNH::pre_exchange's decision
-    on the barostat's box sc[slot:slot+9] (lo, hi, yz xz xy; float64, as fix/nh.py _flips):
-    yz first (its flip moves xz by xy), then xz and xy, each past (0.5 + DELTAFLIP) of its
-    length. A flip writes the new tilts into sc and h, h_inv as Box.h_inv forms it, and
-    ``flips`` = (flipxy, flipxz, flipyz) for flip_atoms_dev; no flip leaves ``flips`` 0."""
+    on the barostat's box sc[slot:slot+9] (lo, hi, yz xz xy; float64), by the host's own
+    function (mdgpu.flipmath.flip_tilts, inlined). A flip writes the new tilts into sc and h,
+    h_inv as Box.h_inv forms it, and ``flips`` = (flipxy, flipxz, flipyz) for flip_atoms_dev; no flip leaves ``flips`` 0."""
     if cuda.grid(1) != 0:
         return
     flips[0] = 0
@@ -33,38 +34,8 @@ def nh_flip(ctl, gate, sc, slot, h, hinv, flips, px, py):
     flips[2] = 0
     if ctl[gate] == 0:
         return
-    xprd = sc[slot + 3] - sc[slot]
-    yprd = sc[slot + 4] - sc[slot + 1]
-    xmax = (0.5 + DELTAFLIP) * xprd
-    ymax = (0.5 + DELTAFLIP) * yprd
-    yz = sc[slot + 6]
-    xz = sc[slot + 7]
-    xy = sc[slot + 8]
-    fxy = 0
-    fxz = 0
-    fyz = 0
-    if py != 0:
-        if yz < -ymax:
-            yz += yprd
-            xz += xy
-            fyz = 1
-        elif yz >= ymax:
-            yz -= yprd
-            xz -= xy
-            fyz = -1
-    if px != 0:
-        if xz < -xmax:
-            xz += xprd
-            fxz = 1
-        elif xz >= xmax:
-            xz -= xprd
-            fxz = -1
-        if xy < -xmax:
-            xy += xprd
-            fxy = 1
-        elif xy >= xmax:
-            xy -= xprd
-            fxy = -1
+    fxy, fxz, fyz, yz, xz, xy = _flip_tilts(sc[slot + 3] - sc[slot], sc[slot + 4] - sc[slot + 1],
+                                            sc[slot + 6], sc[slot + 7], sc[slot + 8], px, py)
     if fxy == 0 and fxz == 0 and fyz == 0:
         return
     sc[slot + 6] = yz
