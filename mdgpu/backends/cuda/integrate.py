@@ -19,6 +19,7 @@ blocks(n) <= REDUCE_BLOCKS); reduce.py's ``reduce_program`` finishes the sum on 
 """
 from numba import cuda, float64
 
+from .block_tree import tree_sum
 from .control import MOVED
 from .precision import BLOCK
 
@@ -100,12 +101,7 @@ def make_integrate_kernels(prec):
             vx, vy, vz = float64(v[0, i]), float64(v[1, i]), float64(v[2, i])
             term = m * (vx * vx + vy * vy + vz * vz)
         sh[t] = term
-        h = BLOCK // 2
-        while h > 0:
-            cuda.syncthreads()
-            if t < h:
-                sh[t] += sh[t + h]
-            h //= 2
+        tree_sum(sh, t)
         if t == 0:
             partial[0, cuda.blockIdx.x] = sh[0]
 

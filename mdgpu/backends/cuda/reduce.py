@@ -19,6 +19,7 @@ import functools
 import numpy as np
 from numba import cuda, from_dtype
 
+from .block_tree import rows_tree_sum, tree_sum
 from .precision import BLOCK
 
 REDUCE_BLOCKS = 64
@@ -42,13 +43,7 @@ def make_reduce_kernel(prec):
             for k in range(cuda.blockIdx.x * BLOCK + t, n, stride):
                 acc += data[r, k]
             s[r, t] = acc
-        h = BLOCK // 2
-        while h > 0:
-            cuda.syncthreads()
-            if t < h:
-                for r in range(nrows):
-                    s[r, t] += s[r, t + h]
-            h //= 2
+        rows_tree_sum(s, t, nrows)
         if t == 0:
             for r in range(nrows):
                 partial[r, cuda.blockIdx.x] = s[r, 0]
@@ -73,12 +68,7 @@ def reduce_program_kernel(program):
         for k in range(t, nb, BLOCK):
             acc += partial[0, k]
         sh[t] = acc
-        h = BLOCK // 2
-        while h > 0:
-            cuda.syncthreads()
-            if t < h:
-                sh[t] += sh[t + h]
-            h //= 2
+        tree_sum(sh, t)
         if t == 0:
             sc[slot] = sh[0]
             dev(sc, a, b)
