@@ -9,6 +9,24 @@ and the caller rebuilds with a larger stride, so no pair is ever dropped.
 """
 import numpy as np
 from numba import njit, prange
+from numba.extending import register_jitable
+
+
+@register_jitable(inline="always")
+def _keep(k, xi, yi, zi, ti, xs, ts, os_, cell_atoms, cutneighsq, base, n, stride, nbr, nbro):
+    """The pair test of both scans: sorted atom k within the type pair's neighbour cutoff of
+    atom i (at xi yi zi, type ti) is entry n of i's row (written while the row has room,
+    counted either way); returns the row's new count. A plain function inlined into the
+    jitted scans (numba's cache keeps a module-level helper by reference)."""
+    dx = xi - xs[k, 0]
+    dy = yi - xs[k, 1]
+    dz = zi - xs[k, 2]
+    if dx * dx + dy * dy + dz * dz <= cutneighsq[ti, ts[k]]:
+        if n < stride:
+            nbr[base + n] = cell_atoms[k]
+            nbro[base + n] = os_[k]
+        n += 1
+    return n
 
 
 @njit(parallel=True, cache=True)
@@ -34,14 +52,7 @@ def _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, ro
                 k_begin = cell_start[c + row_lo[r]]
                 k_end = cell_start[c + row_hi[r] + 1]
             for k in range(k_begin, k_end):
-                dx = xi - xs[k, 0]
-                dy = yi - xs[k, 1]
-                dz = zi - xs[k, 2]
-                if dx * dx + dy * dy + dz * dz <= cutneighsq[ti, ts[k]]:
-                    if n < stride:
-                        nbr[base + n] = cell_atoms[k]
-                        nbro[base + n] = os_[k]
-                    n += 1
+                n = _keep(k, xi, yi, zi, ti, xs, ts, os_, cell_atoms, cutneighsq, base, n, stride, nbr, nbro)
         count[i] = n
 
 
@@ -89,14 +100,7 @@ def _scan_rows(xs, ts, os_, kx, cell_atoms, row_start, rank, cell_of, nlocal, ro
             for k in range(k_begin, k_end):
                 if abs(kx[k] - cx) > reach_x:
                     continue
-                dx = xi - xs[k, 0]
-                dy = yi - xs[k, 1]
-                dz = zi - xs[k, 2]
-                if dx * dx + dy * dy + dz * dz <= cutneighsq[ti, ts[k]]:
-                    if n < stride:
-                        nbr[base + n] = cell_atoms[k]
-                        nbro[base + n] = os_[k]
-                    n += 1
+                n = _keep(k, xi, yi, zi, ti, xs, ts, os_, cell_atoms, cutneighsq, base, n, stride, nbr, nbro)
         count[i] = n
 
 
