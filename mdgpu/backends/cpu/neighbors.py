@@ -13,6 +13,13 @@ from numba.extending import register_jitable
 
 
 @register_jitable(inline="always")
+def _own(i, cell_of, rank, xs, ts):
+    """Local atom i's cell, sorted position, position and type, as both scans start a row."""
+    k0 = rank[i]
+    return cell_of[i], k0, xs[k0, 0], xs[k0, 1], xs[k0, 2], ts[k0]
+
+
+@register_jitable(inline="always")
 def _keep(k, xi, yi, zi, ti, xs, ts, os_, cell_atoms, cutneighsq, base, n, stride, nbr, nbro):
     """The pair test of both scans: sorted atom k within the type pair's neighbour cutoff of
     atom i (at xi yi zi, type ti) is entry n of i's row (written while the row has room,
@@ -33,12 +40,7 @@ def _keep(k, xi, yi, zi, ti, xs, ts, os_, cell_atoms, cutneighsq, base, n, strid
 def _scan(xs, ts, os_, cell_atoms, cell_start, rank, cell_of, nlocal, row_lo, row_hi, reach_x, cutneighsq,
           stride, nbr, nbro, count):
     for i in prange(nlocal):
-        c = cell_of[i]
-        k0 = rank[i]
-        xi = xs[k0, 0]
-        yi = xs[k0, 1]
-        zi = xs[k0, 2]
-        ti = ts[k0]
+        c, k0, xi, yi, zi, ti = _own(i, cell_of, rank, xs, ts)
         n = 0
         base = i * stride
         # Own row: the rest of the own cell, then the reach_x cells after it - one
@@ -83,12 +85,7 @@ def _scan_rows(xs, ts, os_, kx, cell_atoms, row_start, rank, cell_of, nlocal, ro
             run_b[nrun] = d
             nrun += 1
     for i in prange(nlocal):
-        c = cell_of[i]
-        k0 = rank[i]
-        xi = xs[k0, 0]
-        yi = xs[k0, 1]
-        zi = xs[k0, 2]
-        ti = ts[k0]
+        c, k0, xi, yi, zi, ti = _own(i, cell_of, rank, xs, ts)
         crow = c // nx
         cx = c - crow * nx
         n = 0
