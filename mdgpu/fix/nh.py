@@ -34,6 +34,7 @@ from ..backends.base import Values, has_box_flip
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
 from ..flipmath import flip_tilts
+from ._nhchain import CHAIN_CALLS, chain_down, chain_forces, chain_masses, chain_up, temp_chain
 from .base import Fix, group_dof, half_dtf
 
 ISO, ANISO, TRICLINIC = 0, 1, 2
@@ -325,55 +326,13 @@ def nh_remap_tri(s, unused_a, unused_b):
 
 
 def nhc_temp(s, final, unused):
-    """nhc_temp_integrate; ``final`` = 1 after the second Verlet half, where the current
-    temperature is the fresh reduction. The velocity factor of the step goes to FACTOR."""
-    m = int(s[M])
-    nc = int(s[NCT])
-    e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
-    boltz, tdof, t_target = s[BOLTZ], s[TDOF], s[TTARGET]
-    dthalf, dt4, dt8, tdrag = s[DTHALF], s[DT4], s[DT8], s[TDRAG]
+    """nhc_temp_integrate (_nhchain.temp_chain); ``final`` = 1 after the second Verlet half,
+    where the current temperature is the fresh reduction. The velocity factor of the step
+    goes to FACTOR."""
     if final > 0.5:
         s[TCUR] = s[MVV] * s[TFACTOR]
-    ke_target = s[KETARGET]
-    f2 = s[TFREQ] * s[TFREQ]
-    s[em] = tdof * boltz * t_target / f2
-    for k in range(1, m):
-        s[em + k] = boltz * t_target / f2
-    t_current = s[TCUR]
-    kecurrent = tdof * boltz * t_current
-    s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
-    ncfac = 1.0 / nc
-    total = 1.0
-    for _ in range(nc):
-        for k in range(m - 1, 0, -1):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= tdrag
-            s[ed + k] *= expfac
-        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= tdrag
-        s[ed] *= expfac
-        factor_eta = math.exp(-ncfac * dthalf * s[ed])
-        total *= factor_eta
-        t_current *= factor_eta * factor_eta
-        kecurrent = tdof * boltz * t_current
-        s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
-        for k in range(m):
-            s[e + k] += ncfac * dthalf * s[ed + k]
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= expfac
-        for k in range(1, m):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= expfac
-    s[TCUR] = t_current
-    s[FACTOR] = total
+    s[TCUR], s[FACTOR] = temp_chain(s, CHAIN, int(s[M]), int(s[NCT]), s[TDOF], s[BOLTZ], s[TTARGET], s[KETARGET],
+                                    s[TFREQ], s[TCUR], s[DTHALF], s[DT4], s[DT8], s[TDRAG])
 
 
 def nhc_press(s, unused_a, unused_b):
@@ -395,17 +354,7 @@ def nhc_press(s, unused_a, unused_b):
     nc = int(s[NCP])
     ncfac = 1.0 / nc
     for _ in range(nc):
-        for k in range(mp - 1, 0, -1):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= pdrag
-            s[ed + k] *= expfac
-        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= pdrag
-        s[ed] *= expfac
+        expfac = chain_down(s, ed, edd, mp, ncfac, dt4, dt8, pdrag)
         for k in range(mp):
             s[e + k] += ncfac * dthalf * s[ed + k]
         factor_etap = math.exp(-ncfac * dthalf * s[ed])
@@ -417,15 +366,7 @@ def nhc_press(s, unused_a, unused_b):
             if s[PFLAG + i] > 0.5:
                 kecurrent += s[OMEGAMASS + i] * s[OMEGADOT + i] * s[OMEGADOT + i]
         s[edd] = (kecurrent - lkt_press) / s[em]
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= expfac
-        for k in range(1, mp):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - s[BOLTZ] * s[TTARGET]) / s[em + k]
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= expfac
+        chain_up(s, ed, edd, em, mp, ncfac, dt4, dt8, expfac, kt)
 
 
 def nh_setup_masses(s, unused_a, unused_b):
@@ -434,13 +375,10 @@ def nh_setup_masses(s, unused_a, unused_b):
     boltz = s[BOLTZ]
     m = int(s[M]) if s[TSTAT] > 0.5 else 0
     if s[TSTAT] > 0.5:
-        e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
+        ed, edd, em = CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
         f2 = s[TFREQ] * s[TFREQ]
-        s[em] = s[TDOF] * boltz * t_target / f2
-        for k in range(1, m):
-            s[em + k] = boltz * t_target / f2
-        for k in range(1, m):
-            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+        chain_masses(s, em, m, s[TDOF] * boltz * t_target / f2, boltz * t_target, f2)
+        chain_forces(s, ed, edd, em, m, boltz * t_target)
     if s[PSTAT] > 0.5:
         kt = boltz * t_target
         nkt = (s[NATOMS] + 1.0) * kt
@@ -452,11 +390,8 @@ def nh_setup_masses(s, unused_a, unused_b):
             base = CHAIN + 4 * m + 1 if s[TSTAT] > 0.5 else CHAIN
             ed, edd, em = base + mp, base + 2 * mp + 1, base + 3 * mp + 1
             fm2 = s[PFREQMAX] * s[PFREQMAX]
-            s[em] = boltz * t_target / fm2
-            for k in range(1, mp):
-                s[em + k] = boltz * t_target / fm2
-            for k in range(1, mp):
-                s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
+            chain_masses(s, em, mp, boltz * t_target / fm2, boltz * t_target, fm2)
+            chain_forces(s, ed, edd, em, mp, boltz * t_target)
 
 
 # helpers called from the programs: jit-callable where the programs are compiled
@@ -465,6 +400,10 @@ for _helper in (_h, _sigma, _deviatoric, _tilt_half):
 
 PROGRAMS = (nh_temperature, nh_pressure, nh_temp_target, nh_press_target, nh_omega_dot,
             nh_remap_factors, nh_remap_tri, nhc_temp, nhc_press, nh_setup_masses)
+
+
+for _program in (nhc_temp, nhc_press, nh_setup_masses):
+    _program.device_calls = CHAIN_CALLS
 
 
 def _size(mtchain, mpchain):

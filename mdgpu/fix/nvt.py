@@ -13,8 +13,6 @@ program, scaled nve, forces, nve + block sums, sum + program, scale (6 launches)
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .. import parse
@@ -22,6 +20,7 @@ from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
 from . import _temp_compute as tc
+from ._nhchain import CHAIN_CALLS, chain_forces, chain_masses, temp_chain
 from .base import Fix, group_dof, half_dtf, ramp_target
 
 # Scalar layout: constants written at set-up, then the per-step values, then the chain.
@@ -40,67 +39,25 @@ def nvt_setup(s, t_target, unused):
     s[TTARGET] = t_target
     s[KETARGET] = s[TDOF] * s[BOLTZ] * t_target
     f2 = s[TFREQ] * s[TFREQ]
-    s[em] = s[TDOF] * s[BOLTZ] * t_target / f2
-    for k in range(1, m):
-        s[em + k] = s[BOLTZ] * t_target / f2
-    for k in range(1, m):
-        s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - s[BOLTZ] * t_target) / s[em + k]
+    chain_masses(s, em, m, s[TDOF] * s[BOLTZ] * t_target / f2, s[BOLTZ] * t_target, f2)
+    chain_forces(s, ed, edd, em, m, s[BOLTZ] * t_target)
 
 
 def nvt_half_step(s, t_target, final):
-    """One chain half step (LAMMPS's nhc_temp_integrate); ``final`` = 1 after the second Verlet
-    half, where the temperature is the freshly reduced one. Leaves the velocity factor of
-    the step in s[FACTOR] (the product over the tloop sub-steps)."""
-    m = int(s[M])
-    nc = int(s[NC])
-    e, ed, edd, em = CHAIN, CHAIN + m, CHAIN + 2 * m + 1, CHAIN + 3 * m + 1
-    boltz, tdof = s[BOLTZ], s[TDOF]
-    dthalf, dt4, dt8, tdrag = s[DTHALF], s[DT4], s[DT8], s[TDRAG]
+    """One chain half step (LAMMPS's nhc_temp_integrate, _nhchain.temp_chain); ``final`` = 1
+    after the second Verlet half, where the temperature is the freshly reduced one. Leaves
+    the velocity factor of the step in s[FACTOR] (the product over the tloop sub-steps)."""
     if final > 0.5:
         s[TCUR] = s[MVV] * s[TFACTOR]
     s[TTARGET] = t_target
-    ke_target = tdof * boltz * t_target
+    ke_target = s[TDOF] * s[BOLTZ] * t_target
     s[KETARGET] = ke_target
-    f2 = s[TFREQ] * s[TFREQ]
-    # Masses follow the (possibly ramped) target so the chain keeps its frequency.
-    s[em] = tdof * boltz * t_target / f2
-    for k in range(1, m):
-        s[em + k] = boltz * t_target / f2
-    t_current = s[TCUR]
-    kecurrent = tdof * boltz * t_current
-    s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
-    ncfac = 1.0 / nc
-    total = 1.0
-    for _ in range(nc):
-        for k in range(m - 1, 0, -1):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= tdrag
-            s[ed + k] *= expfac
-        expfac = math.exp(-ncfac * dt8 * s[ed + 1])
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= tdrag
-        s[ed] *= expfac
-        factor_eta = math.exp(-ncfac * dthalf * s[ed])
-        total *= factor_eta
-        t_current *= factor_eta * factor_eta
-        kecurrent = tdof * boltz * t_current
-        s[edd] = (kecurrent - ke_target) / s[em] if s[em] > 0.0 else 0.0
-        for k in range(m):
-            s[e + k] += ncfac * dthalf * s[ed + k]
-        s[ed] *= expfac
-        s[ed] += s[edd] * ncfac * dt4
-        s[ed] *= expfac
-        for k in range(1, m):
-            expfac = math.exp(-ncfac * dt8 * s[ed + k + 1])
-            s[ed + k] *= expfac
-            s[edd + k] = (s[em + k - 1] * s[ed + k - 1] * s[ed + k - 1] - boltz * t_target) / s[em + k]
-            s[ed + k] += s[edd + k] * ncfac * dt4
-            s[ed + k] *= expfac
-    s[TCUR] = t_current
-    s[FACTOR] = total
+    s[TCUR], s[FACTOR] = temp_chain(s, CHAIN, int(s[M]), int(s[NC]), s[TDOF], s[BOLTZ], t_target, ke_target,
+                                    s[TFREQ], s[TCUR], s[DTHALF], s[DT4], s[DT8], s[TDRAG])
+
+
+nvt_setup.device_calls = CHAIN_CALLS
+nvt_half_step.device_calls = CHAIN_CALLS
 
 
 @fix_style("nvt")
