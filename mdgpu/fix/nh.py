@@ -34,12 +34,12 @@ from ..backends.base import Values, has_box_flip
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
 from ..flipmath import flip_tilts
+from ._couple import COUPLES, couple_pressure
+from ._couple import NONE as COUPLE_NONE, XY as COUPLE_XY, XYZ as COUPLE_XYZ, XZ as COUPLE_XZ, YZ as COUPLE_YZ
 from ._nhchain import CHAIN_CALLS, chain_down, chain_forces, chain_masses, chain_up, temp_chain
 from .base import Fix, group_dof, half_dtf
 
 ISO, ANISO, TRICLINIC = 0, 1, 2
-COUPLE_NONE, COUPLE_XYZ, COUPLE_XY, COUPLE_YZ, COUPLE_XZ = range(5)
-COUPLES = {"none": COUPLE_NONE, "xyz": COUPLE_XYZ, "xy": COUPLE_XY, "yz": COUPLE_YZ, "xz": COUPLE_XZ}
 TILTMAX = 1.5  # LAMMPS's per-step tilt limit (a fraction of a length)
 
 # --- scalar layout (float64) ---------------------------------------------------------------
@@ -123,24 +123,7 @@ def nh_pressure(s, unused_a, unused_b):
             w = s[VIR + k] + tail if k < 3 else s[VIR + k]
             s[PVEC + k] = (s[MVV6 + k] * s[MVV2E] + w) * inv_volume * s[NKTV2P]
     t0, t1, t2 = s[PVEC], s[PVEC + 1], s[PVEC + 2]
-    c = int(s[PCOUPLE])
-    if c == COUPLE_XYZ:
-        ave = 1.0 / 3.0 * (t0 + t1 + t2)
-        s[PCUR] = s[PCUR + 1] = s[PCUR + 2] = ave
-    elif c == COUPLE_XY:
-        ave = 0.5 * (t0 + t1)
-        s[PCUR] = s[PCUR + 1] = ave
-        s[PCUR + 2] = t2
-    elif c == COUPLE_YZ:
-        ave = 0.5 * (t1 + t2)
-        s[PCUR + 1] = s[PCUR + 2] = ave
-        s[PCUR] = t0
-    elif c == COUPLE_XZ:
-        ave = 0.5 * (t0 + t2)
-        s[PCUR] = s[PCUR + 2] = ave
-        s[PCUR + 1] = t1
-    else:
-        s[PCUR], s[PCUR + 1], s[PCUR + 2] = t0, t1, t2
+    s[PCUR], s[PCUR + 1], s[PCUR + 2] = couple_pressure(int(s[PCOUPLE]), t0, t1, t2)
     if int(s[PSTYLE]) == TRICLINIC:  # tensor xy xz yz -> Voigt yz xz xy
         s[PCUR + 3] = s[PVEC + 5]
         s[PCUR + 4] = s[PVEC + 4]
@@ -404,6 +387,7 @@ PROGRAMS = (nh_temperature, nh_pressure, nh_temp_target, nh_press_target, nh_ome
 
 for _program in (nhc_temp, nhc_press, nh_setup_masses):
     _program.device_calls = CHAIN_CALLS
+nh_pressure.device_calls = (couple_pressure,)
 
 
 def _size(mtchain, mpchain):

@@ -22,11 +22,10 @@ from ..backends.base import Values
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
 from ..styles import fix_style
+from ._couple import COUPLES, NONE, XY, XYZ, XZ, YZ, couple_pressure
 from .base import Fix, group_dof
 
 ISO, ANISO = 0, 1
-NONE, XYZ, XY, YZ, XZ = range(5)
-COUPLES = {"none": NONE, "xyz": XYZ, "xy": XY, "yz": YZ, "xz": XZ}
 
 # --- scalar layout (float64) ---------------------------------------------------------------
 DIM, PSTYLE, PCOUPLE = 0, 1, 2
@@ -73,24 +72,7 @@ def pb_dilation(s, delta, unused):
                 w = s[VIR + k] + tail if k < 3 else s[VIR + k]
                 s[PVEC + k] = (s[MVV6 + k] * s[MVV2E] + w) * inv_volume * s[NKTV2P]
         t0, t1, t2 = s[PVEC], s[PVEC + 1], s[PVEC + 2]
-        c = int(s[PCOUPLE])
-        if c == XYZ:
-            ave = 1.0 / 3.0 * (t0 + t1 + t2)
-            s[PCUR] = s[PCUR + 1] = s[PCUR + 2] = ave
-        elif c == XY:
-            ave = 0.5 * (t0 + t1)
-            s[PCUR] = s[PCUR + 1] = ave
-            s[PCUR + 2] = t2
-        elif c == YZ:
-            ave = 0.5 * (t1 + t2)
-            s[PCUR + 1] = s[PCUR + 2] = ave
-            s[PCUR] = t0
-        elif c == XZ:
-            ave = 0.5 * (t0 + t2)
-            s[PCUR] = s[PCUR + 2] = ave
-            s[PCUR + 1] = t1
-        else:
-            s[PCUR], s[PCUR + 1], s[PCUR + 2] = t0, t1, t2
+        s[PCUR], s[PCUR + 1], s[PCUR + 2] = couple_pressure(int(s[PCOUPLE]), t0, t1, t2)
     for i in range(3):
         s[BOXF + i] = 1.0
         s[FIXED + i] = 0.5 * (s[BOXLO + i] + s[BOXHI + i])
@@ -99,6 +81,7 @@ def pb_dilation(s, delta, unused):
             s[BOXF + i] = math.pow(1.0 - s[DT] / s[PPERIOD + i] * (target - s[PCUR + i]) / s[BULK], 1.0 / 3.0)
 
 
+pb_dilation.device_calls = (couple_pressure,)
 ILLEGAL = "Illegal fix press/berendsen command"
 
 
