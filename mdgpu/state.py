@@ -219,6 +219,10 @@ class State:
     # Per-type masses, index 0 unused so that mass[type] works with LAMMPS's 1-based types.
     mass: np.ndarray = None
     mass_set: np.ndarray = None
+    # Custom per-atom properties (fix property/atom: "i_name"/"d_name" -> N or N x cols array,
+    # int32 or float64), in storage order. Host-only: every permutation, removal and addition
+    # below applies to them; a device backend that reorders on its own calls follow_ids.
+    custom: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.mass is None:
@@ -242,6 +246,8 @@ class State:
         self.ids = np.concatenate([self.ids, np.arange(start, start + n, dtype=np.int64)])
         self.image = np.concatenate([self.image, np.zeros((n, 3), dtype=np.int32)])
         self.mask = np.concatenate([self.mask, np.ones(n, dtype=np.int32)])
+        for k, a in self.custom.items():  # new atoms start at zero, as LAMMPS's grow
+            self.custom[k] = np.concatenate([a, np.zeros((n,) + a.shape[1:], dtype=a.dtype)])
 
     def per_atom_mass(self) -> np.ndarray:
         return self.mass[self.types]
@@ -250,12 +256,27 @@ class State:
         """Reorder atom storage (e.g. into cell order); ids travel with their atoms."""
         for name in ("x", "v", "f", "types", "ids", "image", "mask"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+        for k, a in self.custom.items():
+            self.custom[k] = np.ascontiguousarray(a[order])
+
+    def follow_ids(self, new_ids: np.ndarray) -> None:
+        """Reorder the custom properties for a storage order a backend made elsewhere (the
+        cuda backend reorders on the device and reports only the new ids): ``new_ids`` are
+        the same atoms' ids in their new order; call before ``ids`` is replaced."""
+        if not self.custom or len(new_ids) != len(self.ids) or np.array_equal(new_ids, self.ids):
+            return
+        sorter = np.argsort(self.ids, kind="stable")
+        order = sorter[np.searchsorted(self.ids, new_ids, sorter=sorter)]
+        for k, a in self.custom.items():
+            self.custom[k] = np.ascontiguousarray(a[order])
 
     def remove(self, drop: np.ndarray) -> None:
         """Delete the atoms where ``drop`` is True; the others keep their storage order."""
         keep = ~np.asarray(drop, dtype=bool)
         for name in ("x", "v", "f", "types", "ids", "image", "mask"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
+        for k, a in self.custom.items():
+            self.custom[k] = np.ascontiguousarray(a[keep])
 
     def in_group(self, bit: int) -> np.ndarray:
         return (self.mask & bit) != 0

@@ -2,6 +2,8 @@
 a single attribute gives a per-atom vector). Distances in box units; 0 outside the group."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ..errors import MdgpuError, NotSupportedError
@@ -17,8 +19,27 @@ OTHER_STYLES = ("mol", "proc", "q", "mux", "muy", "muz", "mu", "radius", "diamet
                 "xsu", "ysu", "zsu", "nbonds", "buckling", "quatw", "quati", "quatj", "quatk")
 
 
+CUSTOM = re.compile(r"^([id])(2?)_([A-Za-z0-9_]+?)(?:\[(\d+)\])?$")
+
+
+def custom_attribute(state, name):
+    """A fix property/atom value of every atom: i_name, d_name, i2_name[k], d2_name[k]."""
+    m = CUSTOM.match(name)
+    kind, is_array, prop, col = m.group(1), m.group(2), m.group(3), m.group(4)
+    arr = state.custom.get(f"{kind}_{prop}")
+    if arr is None or (arr.ndim == 2) != bool(is_array):
+        raise MdgpuError(f"Compute property/atom property {prop} does not exist")
+    if is_array and col is None:
+        raise MdgpuError(f"Compute property/atom custom array {prop} is not indexed")
+    if is_array:
+        return arr[:, int(col) - 1].astype(np.float64)
+    return arr.astype(np.float64)
+
+
 def attribute(state, name):
     """One attribute of every atom (storage order), as float64."""
+    if CUSTOM.match(name):
+        return custom_attribute(state, name)
     box = state.box
     if name == "id":
         return state.ids.astype(np.float64)
@@ -59,6 +80,12 @@ class ComputePropertyAtom(Compute):
             raise MdgpuError("Illegal compute property/atom command")
         for w in args:
             if w in SUPPORTED:
+                continue
+            if CUSTOM.match(w):  # fix property/atom values: checked against the state now
+                if sim is not None and sim.state is not None and sim.state.natoms == 0:
+                    continue
+                if sim is not None and sim.state is not None:
+                    custom_attribute(sim.state, w)
                 continue
             if w in OTHER_STYLES or w.startswith(("i_", "d_", "i2_", "d2_")):
                 raise NotSupportedError(f"compute property/atom {w} is not supported by mdgpu")

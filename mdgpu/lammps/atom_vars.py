@@ -47,6 +47,27 @@ def atom_vector(sim, word, mode, error):
     return np.array(getattr(st, arr)[:, d], dtype=np.float64)
 
 
+def custom_vector(sim, word, bracket, mode, error):
+    """A fix property/atom value in a formula: i_name / d_name (per-atom, atom-style only),
+    i2_name[k] / d2_name[k] (column k); i_name[ID] needs LAMMPS's atom map, which mdgpu lacks."""
+    is_array = word[1] == "2"
+    name = word[3:] if is_array else word[2:]
+    st = host_state(sim)
+    arr = st.custom.get(f"{word[0]}_{name}")
+    if arr is None or (arr.ndim == 2) != is_array or (is_array and not bracket):
+        raise error(f"Invalid custom atom property reference {word} in variable formula")
+    if bracket and not is_array or bracket and bracket.count("[") > 1:
+        raise MdgpuError("Referenced custom atom property in variable formula without atom map")
+    if mode != "atom":
+        raise error("Invalid syntax in variable formula")
+    if is_array:
+        col = int(bracket.strip("[]"))
+        if not 1 <= col <= arr.shape[1]:
+            raise error(f"Invalid custom atom property reference {word} in variable formula")
+        return arr[:, col - 1].astype(np.float64)
+    return arr.astype(np.float64)
+
+
 def peratom_source(src, sim, index, what, mode, error):
     """Column ``index`` (0: the vector) of a per-atom compute or fix, in an atom-style formula."""
     if mode != "atom":

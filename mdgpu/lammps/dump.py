@@ -131,6 +131,7 @@ def _field(state, name, order):
 
 
 REFERENCE = re.compile(r"^([cfv])_([^\[\]]+)(?:\[(\d+|\*)\])?$")
+CUSTOM = re.compile(r"^([id])(2?)_([A-Za-z0-9_]+?)(?:\[(\d+)\])?$")
 THRESH_OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
               "==": operator.eq, "!=": operator.ne, "|^": lambda a, b: (a != 0) ^ (b != 0)}
 
@@ -147,6 +148,16 @@ class Column:
 
     def __init__(self, word, sim):
         self.name = word
+        c = CUSTOM.match(word)
+        if c is not None:  # a fix property/atom value: i_name d_name i2_name[k] d2_name[k]
+            self.kind, self.ref, self.index = "custom", f"{c.group(1)}_{c.group(3)}", c.group(4)
+            st = getattr(sim, "state", None)
+            arr = None if st is None else st.custom.get(self.ref)
+            if arr is None or (arr.ndim == 2) != bool(c.group(2)):
+                raise MdgpuError(f"Could not find custom per-atom property ID: {c.group(3)}")
+            if arr.ndim == 2 and (self.index is None or not 1 <= int(self.index) <= arr.shape[1]):
+                raise MdgpuError(f"Invalid attribute {word} in dump custom command")
+            return
         m = REFERENCE.match(word)
         self.kind, self.ref, self.index = (None, None, None) if m is None else \
             (m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3)))
@@ -184,9 +195,13 @@ class Column:
 
     @property
     def integer(self):
+        if self.kind == "custom":
+            return self.ref.startswith("i_")
         return self.kind is None and self.name in INT_FIELDS
 
     def demand(self, sim):
+        if self.kind == "custom":
+            return NOTHING
         if self.kind == "v":
             vs = getattr(sim, "variables", None)
             return vs.demand(self.ref) if vs is not None else NOTHING
@@ -195,6 +210,11 @@ class Column:
     def values(self, sim, state, order):
         if self.kind is None:
             return _field(state, self.name, order)
+        if self.kind == "custom":
+            arr = state.custom.get(self.ref)
+            if arr is None:  # unfixed since the dump was defined
+                raise MdgpuError(f"Could not find custom per-atom property ID: {self.ref[2:]}")
+            return arr[order] if self.index is None else arr[order, int(self.index) - 1]
         if self.kind == "v":
             vs = sim.variables
             if not vs.exists(self.ref):  # checked when written: LAMMPS's dump init

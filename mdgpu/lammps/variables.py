@@ -658,6 +658,8 @@ class Variables:
                 _indices(w.group(2), 1)
                 raise MdgpuError("Indexed per-atom vector in variable formula without atom map")
             return atom_vars.atom_vector(sim, name, self._mode, self._error)
+        if w and re.match(r"^[id]2?_", name):  # fix property/atom values
+            return atom_vars.custom_vector(self._need_sim(), w.group(1), w.group(2), self._mode, self._error)
         if self.thermo is not None:
             return self.thermo(name)
         raise MdgpuError(f"invalid thermo keyword {name!r} in variable formula")

@@ -884,7 +884,9 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         state.f = np.ascontiguousarray(self.f.copy_to_host()[:, :n].T, dtype=np.float64)
         state.image = np.ascontiguousarray(self.image.copy_to_host()[:, :n].T, dtype=np.int32)
         state.types = self.types.copy_to_host()[:n].astype(np.int32)
-        state.ids = self.ids.copy_to_host()[:n].astype(np.int64)
+        ids = self.ids.copy_to_host()[:n].astype(np.int64)
+        state.follow_ids(ids)  # host-only custom properties take the device's reorder
+        state.ids = ids
         state.mask = self.mask.copy_to_host()[:n].astype(np.int32)
 
     def sync_from_host(self, state):

@@ -43,6 +43,9 @@ class FixCommands:
         _check_args(args, 1, "unfix ID")
         illegal(args, 1, 1, "unfix")
         n = len(self.sim.fixes)
+        for f in self.sim.fixes:
+            if f.id == args[0] and hasattr(f, "on_unfix"):
+                f.on_unfix(self.sim)  # fix property/atom takes its per-atom properties with it
         self.sim.fixes = [f for f in self.sim.fixes if f.id != args[0]]
         if len(self.sim.fixes) == n:
             raise MdgpuError(f"could not find fix ID {args[0]} to delete")

@@ -127,8 +127,12 @@ class SetCommands:
             key = args[k]
             if key in NOT_ATOMIC:
                 raise MdgpuError(f"cannot set attribute {key} for atom style atomic")
-            if key.startswith(("i_", "d_", "i2_", "d2_")):
-                raise NotSupportedError(f"set custom property {key} is not supported by mdgpu")
+            if key.startswith(("i_", "d_", "i2_", "d2_")):  # fix property/atom values
+                if k + 1 >= len(args):
+                    raise MdgpuError(f"missing values for set keyword {key}")
+                actions.append((key, self._set_custom(key, args[k + 1], st)))
+                k += 2
+                continue
             if key not in NVALUES:
                 raise MdgpuError(f"unrecognized set keyword {key}")
             vals = args[k + 1:k + 1 + NVALUES[key]]
@@ -140,6 +144,46 @@ class SetCommands:
             actions.append((key, self._set_action(key, vals, st)))
             k += 1 + NVALUES[key]
         return actions
+
+    def _set_custom(self, key, word, st):
+        """set i_name / d_name / i2_name[k] / d2_name[k] VALUE (a number or v_ atom-style
+        variable), with LAMMPS's checks of the property's kind and shape."""
+        import re
+        m = re.match(r"^([id])(2?)_([A-Za-z0-9_]+?)(?:\[(\d+)\])?$", key)
+        if m is None:
+            raise MdgpuError(f"Set keyword or custom property {key} does not exist")
+        kind, is_array, name, col = m.groups()
+        what = "integer" if kind == "i" else "double"
+        arr = st.custom.get(f"{kind}_{name}")
+        if arr is None:
+            other = st.custom.get(f"{'d' if kind == 'i' else 'i'}_{name}")
+            if other is None:
+                raise MdgpuError(f"Set keyword or custom property {name} does not exist")
+            raise MdgpuError(f"Set command custom property {name} is not {what}")
+        if is_array and arr.ndim == 1:
+            raise MdgpuError(f"Set command custom {what} property {name} is not an array")
+        if not is_array and arr.ndim == 2:
+            raise MdgpuError(f"Set command custom {what} property {name} is not a vector")
+        if is_array and (col is None or not 1 <= int(col) <= arr.shape[1]):
+            raise MdgpuError(f"Set command per-atom custom {what} array {name} is accessed out-of-range")
+        index = (slice(None), int(col) - 1) if is_array else (slice(None),)
+        if word.startswith("v_"):
+            vname = word[2:]
+            if not self.vars.exists(vname):
+                raise MdgpuError(f"Variable name {word} for set command does not exist")
+            if not self.vars.is_atom_style(vname):
+                raise MdgpuError(f"Variable {word} for set command is invalid style")
+
+            def apply(sel):
+                vals = np.asarray(self.vars.evaluate_atom(vname), dtype=np.float64)[sel]
+                col_view = st.custom[f"{kind}_{name}"][index]
+                col_view[sel] = vals.astype(np.int32) if kind == "i" else vals
+            return apply
+        value = _int(word, "custom property") if kind == "i" else _finite(word, f"set {key}")
+
+        def apply(sel):
+            st.custom[f"{kind}_{name}"][index][sel] = value
+        return apply
 
     def _set_action(self, key, vals, st):
         def new_type(word):
