@@ -478,6 +478,10 @@ class Simulation:
         self.tables = self.pair.tables(counts)
         st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
         memory.check_run(self)  # refuse a run that cannot fit before the backend allocates
+        if resume is None:  # LAMMPS's setup_pre_exchange: before the set-up build (fix balance)
+            for fix in self.fixes:
+                if hasattr(fix, "setup_pre_exchange"):
+                    fix.setup_pre_exchange(self)
         self.backend.attach(st, self.tables, self.neighbor.skin)
         if resume is None:
             self._rebuild(setup=True)

@@ -20,6 +20,7 @@ THERMO_KEYWORDS = {
     "xy": ("Xy", False), "xz": ("Xz", False), "yz": ("Yz", False), "cella": ("Cella", False),
     "cellb": ("Cellb", False), "cellc": ("Cellc", False), "cellalpha": ("CellAlpha", False),
     "cellbeta": ("CellBeta", False), "cellgamma": ("CellGamma", False),
+    "xlat": ("Xlat", False), "ylat": ("Ylat", False), "zlat": ("Zlat", False),
     "pxx": ("Pxx", False), "pyy": ("Pyy", False), "pzz": ("Pzz", False),
     "pxy": ("Pxy", False), "pxz": ("Pxz", False), "pyz": ("Pyz", False),
     "tpcpu": ("T/CPU", False), "spcpu": ("S/CPU", False), "enthalpy": ("Enthalpy", False),

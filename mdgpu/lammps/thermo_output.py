@@ -33,7 +33,7 @@ DEVICE_KEYWORDS = frozenset(("step", "elapsed", "elaplong", "dt", "time", "cpu",
                              "temp", "ke", "pe", "press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "etotal",
                              "evdwl", "epair", "ecouple", "econserve", "etail", "enthalpy", "vol", "density",
                              "lx", "ly", "lz", "xy", "xz", "yz", "xlo", "xhi", "ylo", "yhi", "zlo", "zhi",
-                             *CELL_KEYWORDS, *ZERO_KEYWORDS))
+                             "xlat", "ylat", "zlat", *CELL_KEYWORDS, *ZERO_KEYWORDS))
 # c_ID, c_ID[I], c_ID[I][J] (f_ likewise): LAMMPS's thermo references to computes and fixes
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
@@ -370,6 +370,9 @@ class ThermoContext:
             return float(getattr(st.box, k))
         if k in CELL_KEYWORDS:
             return cell_parameters(st.box)[CELL_KEYWORDS.index(k)]
+        if k in ("xlat", "ylat", "zlat"):  # the current lattice's spacings (LAMMPS's default: 1)
+            lattice = getattr(sim, "lattice", None)
+            return float(lattice.spacing["xyz".index(k[0])]) if lattice is not None else 1.0
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])

@@ -14,6 +14,7 @@ from .change_box import ChangeBoxCommands
 from .common import LAMMPS_COMMANDS, LAMMPS_FIXES, type_bounds  # noqa: F401
 from .computes import ComputeCommands
 from .data import DataCommands
+from .decomposition import DecompositionCommands
 from .delete import DeleteCommands
 from .fixes import FixCommands
 from .geometry import GeometryCommands
@@ -28,7 +29,8 @@ from .settings import SettingsCommands
 
 class Commands(SettingsCommands, GeometryCommands, AtomCommands, InteractionCommands, FixCommands,
                OutputCommands, RunCommands, DataCommands, SetCommands,
-               DeleteCommands, MinimizeCommands, ComputeCommands, RestartCommands, ChangeBoxCommands):
+               DeleteCommands, MinimizeCommands, ComputeCommands, RestartCommands, ChangeBoxCommands,
+               DecompositionCommands):
     """Holds what the script set up so far; ``sim.state`` is None until ``create_box``."""
 
     def __init__(self, sim: Simulation, variables, skip_runs=False, protect=()):

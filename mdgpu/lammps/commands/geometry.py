@@ -29,6 +29,7 @@ class GeometryCommands(RegionShapes):
     def cmd_lattice(self, args):
         lj = getattr(self.sim.units, "name", "lj") == "lj"
         self.lattice = Lattice.from_args(args, dimension=self.sim.dimension, lj=lj)
+        self.sim.lattice = self.lattice  # thermo xlat/ylat/zlat read its spacings
         if self.lattice.style != "none":  # LAMMPS prints nothing for style none
             s = self.lattice.spacing
             self.out.print(f"Lattice spacing in x,y,z = {s[0]:.8g} {s[1]:.8g} {s[2]:.8g}")
