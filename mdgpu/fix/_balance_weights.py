@@ -41,6 +41,8 @@ class BalanceWeights:
                 if k + 1 >= len(args):
                     raise MdgpuError("Illegal balance weight command")
                 kind, rest = args[k + 1], args[k + 2:]
+                if kind not in ("group", "time", "neigh", "var", "store"):
+                    raise MdgpuError(f"Unknown (fix) balance weight method: {kind}")
                 if kind == "group":
                     if len(rest) < 3:
                         raise MdgpuError("Illegal balance weight command")
@@ -67,10 +69,7 @@ class BalanceWeights:
                         raise MdgpuError("Illegal balance weight command")
                     methods.append(("time", f))
                 elif kind == "neigh":
-                    f = number(rest[0])
-                    if not 0.0 <= f <= 1.0:
-                        raise MdgpuError("Illegal balance weight command")
-                    methods.append(("neigh", f))
+                    methods.append(("neigh", number(rest[0])))  # LAMMPS takes any factor here
                 elif kind == "var":
                     if not variables.exists(rest[0]):
                         raise MdgpuError("Variable name for balance weight does not exist")

@@ -68,7 +68,9 @@ class FixBalance(Fix):
         imbnow, self.maxload = imbalance(self.weights.compute(sim, sim.variables))
         if imbnow > self.thresh:
             self.imbprev = imbnow
-            if self.lbstyle == "shift":  # one pass per dimension: one process is balanced at once
+            # one pass per dimension: LAMMPS's fix gives its shift the fix's threshold as the
+            # stop threshold, so (1 > thresh here) every dimension is passed
+            if self.lbstyle == "shift":
                 self.itercount = len(self.bstr) if sim.state.natoms else 0
             self.imbfinal = 1.0  # what the one process holds after any rebalance
         if self.nevery:

@@ -151,7 +151,9 @@ class DecompositionCommands:
                 layout = "uniform" if uniform else "nonuniform"
         elif style == "shift":
             layout = "nonuniform"
-            niter = len(bstr) if st.natoms else 0  # one pass per dimension on one process
+            # one pass balances a dimension on one process, and the stop threshold (>= 1)
+            # is met after the first dimension
+            niter = 1 if st.natoms else 0
         elif style == "rcb":
             layout = "tiled"
         self.sim.comm_layout = layout

@@ -162,7 +162,7 @@ class SetCommands:
             raise MdgpuError(f"Set command custom property {name} is not {what}")
         if is_array and arr.ndim == 1:
             raise MdgpuError(f"Set command custom {what} property {name} is not an array")
-        if not is_array and arr.ndim == 2:
+        if (not is_array and arr.ndim == 2) or (is_array and col is None):
             raise MdgpuError(f"Set command custom {what} property {name} is not a vector")
         if is_array and (col is None or not 1 <= int(col) <= arr.shape[1]):
             raise MdgpuError(f"Set command per-atom custom {what} array {name} is accessed out-of-range")
