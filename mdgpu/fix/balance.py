@@ -19,6 +19,8 @@ class FixBalance(Fix):
     vector_flag = True
     size_vector = 3
     global_freq = 1
+    # LAMMPS marks it BOX_CHANGE_DOMAIN (sub-domains move): thermo one then adds Volume
+    box_change = True
 
     def __init__(self, fix_id, group, bit, nevery, thresh, style, bstr, rest):
         super().__init__(fix_id, group, bit)
