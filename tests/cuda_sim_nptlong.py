@@ -1,7 +1,7 @@
 """cuda backend under the CUDA simulator (run by test_cuda_simulator.py): a barostat that
-shrinks a dilute box by a third, far past the 13% the cell grid made at set-up allows, is
-re-gridded by the host at its syncs (thermo steps) and matches the cpu backend; a shrink
-between two syncs past what the grid's image codes hold (its one cell along z) is refused."""
+shrinks a dilute box by a third, its z length below the list cutoff, matches the cpu backend
+with thermo every 2 steps and with thermo at the run's ends only (the device re-grids at
+every build; the host widens the image codes at a sync where the box came near them)."""
 import os
 
 import numpy as np
@@ -40,21 +40,24 @@ def test_shrinking_box_regrids_and_matches_cpu(tmp_path):
     cpu = mdgpu.Simulation.from_lammps(str(path), backend="cpu")
     gpu = mdgpu.Simulation.from_lammps(str(path), backend="cuda")
     shrink = cpu.box.lengths / cpu.thermo["Lx"][0]
-    assert shrink[0] < 0.75, shrink  # far past the 1/1.15 the first grid allows
-    assert gpu.backend.regrids >= 1
+    assert shrink[0] < 0.75, shrink
+    assert gpu.backend.grid_changes >= 1 and gpu.backend.grid.smax >= 2
     assert tuple(gpu.backend.grid.nc) != (3, 2, 1)
     for key in cpu.thermo:
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
 
 
-def test_too_fast_a_shrink_between_syncs_is_refused(tmp_path):
-    """The re-grid happens at host syncs only (no per-step read-back); between them the device
-    widens the stencil, but z's single cell would need a second image shift: the run stops."""
+def test_a_fast_shrink_between_syncs_runs_on_the_device(tmp_path):
+    """Refused before the device re-grid (regrid.py): thermo at steps 0 and 20 only, z's
+    single cell falls below the list cutoff in between. The image codes made at set-up hold
+    a shrink to half the lengths, and the device re-grids at every build: no host re-grid."""
     path = tmp_path / "in.gas"
     path.write_text(GAS.replace("thermo 2", "thermo 20"))
-    with pytest.raises(mdgpu.MdgpuError) as err:
-        mdgpu.Simulation.from_lammps(str(path), backend="cuda")
-    assert str(err.value).endswith("the box shrank by more than the cell grid's image shifts allow between two "
-                                   "host syncs: print thermo more often or split the run")
-
+    cpu = mdgpu.Simulation.from_lammps(str(path), backend="cpu")
+    gpu = mdgpu.Simulation.from_lammps(str(path), backend="cuda")
+    assert cpu.box.lengths[2] < 2.3  # shorter than the list cutoff
+    assert gpu.backend.regrids == 0 and gpu.backend.grid_changes >= 1
+    for key in cpu.thermo:
+        np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)

@@ -34,6 +34,7 @@ from .cell_list import VARIANTS, CellList
 from .. import box_change as box_change_host
 from .box_change import REGRID
 from .box_extent import face_codes
+from . import grid as G
 from .grid import SAFETY as GRID_SAFETY, DeviceGrid
 from .groups import GROUP_ROWS, QUANTITY, DevCompDeviceOps, Fix14DeviceOps, program_kernel
 from .indent import IndentDeviceOps
@@ -44,14 +45,22 @@ from .precision import BLOCK, PRECISION, blocks
 from . import records as R
 from .records import GeomRecord
 from .reduce import REDUCE_BLOCKS
+from .regrid import CLAMPED, GRID_CHANGES
 
 FORCE_PATHS = ("list", "cells")
-# A barostat's box: cells are made this much longer than the list cutoff; a box that shrinks
-# further between two host syncs gets a wider cell stencil on the device at its next build
-# (box_change.stencil_reach; REGRID only when the image codes cannot hold that stencil); at a
-# sync where half of the headroom is used up, or the box grew enough for another cell, the
-# host re-grids (``_regrid``).
-GROW = 1.15
+# A changing box (barostat, fix deform) is re-gridded on the device at every list build
+# (regrid.py): cells exactly >= the list cutoff from the box as it is then, so no headroom
+# (the former GROW = 1.15 longer cells) is needed for correctness. What stays fixed between
+# host syncs is sized here: the cell arrays hold the cells of the box grown by CAP_GROW per
+# periodic side (a growing box past it keeps coarser cells, correct, until the host enlarges
+# the arrays at the next sync: 1.5 covers an equilibration from a lattice start many times
+# over, and at LJ liquid densities the cell arrays stay a few percent of the list's memory),
+# and the image codes hold the stencil of the box shrunk to SHIFT_SHRINK of its lengths (1
+# shift a side unless a length then falls below the cutoff; the host widens the codes at a
+# sync that finds them short for a shrink to sqrt(SHIFT_SHRINK): ``_grid_short``).
+CAP_GROW = 1.5
+SHIFT_SHRINK = 0.5
+SMAX_LIMIT = 7  # (2 smax + 1)^3 codes in the 12 image bits of a list entry
 # auto: prepared launches (and graph segments) where the driver API is usable (a GPU; never
 # the simulator), else numba. The default stays numba until device_check has passed on a GPU
 # (the prepared and graph paths have not run on hardware yet); MDGPU_CUDA_LAUNCH overrides.
@@ -125,13 +134,30 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self.launch_path, self.launch_fallback = "numba", f"{type(e).__name__}: {e}"
             kernel[nblocks, BLOCK](*args)
 
-    def _grid_args(self):
-        return self.grid.int_params()
-
     def _geom_record(self):
         """The pair / list kernels' geometry record (records.py), current with the grid and stride."""
         g = self.grid
-        return self.geom.get(self.n, self.stride, g.bits, g.int_params(), g.smax)
+        return self.geom.get(self.n, self.stride, g.bits, g.int_params(), g.smax, self.cap)
+
+    def _new_grid(self, box):
+        """(grid, cells per side the arrays hold) for the host box ``box``: cells at least the
+        list cutoff (lamda cells of its lamda reach when triclinic). A changing box gets image
+        codes for a shrink to SHIFT_SHRINK of its lengths (fewer when the atoms' index bits
+        need them) and arrays for a growth by CAP_GROW (the device re-grids within both)."""
+        per = box.image_periodic
+        if self.triclinic:
+            lo, L, cut, h = np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max), box.h
+        else:
+            lo, L, cut, h = box.lo, box.lengths, self.cutneigh_max, None
+        smin = min(G.shift_need(L * SHIFT_SHRINK, cut, per), SMAX_LIMIT) if self.box_change else 0
+        g = DeviceGrid(lo, L, cut, per, h=h, smax_min=smin)
+        if self.n >= g.max_atoms() and smin:  # the shrink's image codes cost bits the atom index needs
+            g = DeviceGrid(lo, L, cut, per, h=h)
+        if self.n >= g.max_atoms():
+            raise MdgpuError(f"{self.n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
+                             "with this box's image shifts")
+        cap = G.capacity(L, cut, per, g.nc, CAP_GROW) if self.box_change else g.nc.copy()
+        return g, cap
 
     def _vec(self, a, dtype):
         """Host (N, 3) -> device (3, N)."""
@@ -183,22 +209,16 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.cutneigh_max = tables.cut_max + skin
         # No images along z in 2-D; non-periodic dimensions keep the cells made here while
         # the box shrink-wraps (atoms beyond them land in the edge cells: see cell_index).
-        # A barostat changes the box without a host round trip: cells get headroom so they stay
-        # longer than the cutoff while the box shrinks by up to 1/GROW (checked on the device).
+        # A barostat changes the box without a host round trip: the device re-grids at each
+        # build (regrid.py) within the capacity and image codes made here (_new_grid).
         self.box_change = box_change_host.checks_box(box)
-        grow = GROW if self.box_change else 1.0
-        self.regrids = 0
+        self.regrids = 0  # host re-grids (capacity or image codes short at a sync)
+        self.grid_changes = 0  # builds that changed the grid on the device (ctl[GRID_CHANGES] at the last sync)
         self._box = box  # fix deform's remap v group and rates are read from it at each build
+        self.grid, self.cap = g, cap = self._new_grid(box)
         if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
-            self.grid = g = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * grow),
-                                       box.image_periodic, h=box.h)
             self.h = cuda.to_device(box.h.astype(S))
             self.hinv = cuda.to_device(box.h_inv.astype(S))
-        else:
-            self.grid = g = DeviceGrid(box.lo, box.lengths, self.cutneigh_max * grow, box.image_periodic)
-        if n >= g.max_atoms():
-            raise MdgpuError(f"{n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
-                             "with this box's image shifts")
         self.x = self._vec(self._rel(state.x), S)
         self.v = self._vec(state.v, S)
         self.f = cuda.to_device(np.zeros((3, max(n, 1)), dtype=prec.acc))
@@ -229,11 +249,11 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                      cuda.to_device(np.ascontiguousarray(tables.cutsq, dtype=P)))
         self.k.set_pair(tables.evaluate, tables.params)
         self.ctl = cuda.to_device(C.new_control())
-        self.geom = GeomRecord()
+        self.geom = GeomRecord(device_cells=self.box_change)
         self._ago_slot = self.ctl[C.AGO:C.AGO + 1]
         self.cell_of = cuda.device_array(nn, dtype=np.int32)
         self.xhold = cuda.to_device(np.zeros((3, nn), dtype=S))
-        self.cells = CellList(self._launch, self.k, n, g.ncells, self.sort)
+        self.cells = CellList(self._launch, self.k, n, int(np.prod(cap)), self.sort)
         # First guess at the row length: 1.3x the expected full-list count at this density.
         rho = n / box.volume if n else 0.0
         self.stride = int(1.3 * rho * 4.0 / 3.0 * math.pi * self.cutneigh_max ** 3) + 16
@@ -281,18 +301,22 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     def _enqueue_build(self, gate, reorder_gate):
         """The whole rebuild, every launch gated: wrap + cell index, cell sort, reorder,
         list, xhold."""
-        n, k, g = self.n, self.k, self.grid
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
+        n, k = self.n, self.k
+        geom = self._geom_record()
         if self.shrink:
             self._launch(k.shrink_wrap, 1, self.ctl, gate, self.x, n, self.lo, self.hi, self.L, self.pad,
                          self.min_lo, self.min_hi, self.faces)
+        if self.box_change:  # the grid of the box as it is now, on the device (regrid.py)
+            self._launch(k.regrid_cells, 1, self.ctl, gate, geom, self.lo, self.hi, self.size, self.box_old,
+                         self.hinv if self.triclinic else self.size, int(self.triclinic),
+                         float(self.cutneigh_max * GRID_SAFETY))
         vremap = self._vremap_args()
         if self.triclinic:
             self._launch(k.wrap_and_index_tri, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.h,
-                         self.hinv, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
+                         self.hinv, geom, self.cell_of, *vremap)
         else:
             self._launch(k.wrap_and_index, blocks(n), self.ctl, gate, self.x, self.image, n, self.lo, self.hi,
-                         self.L, self.size, ncx, ncy, ncz, px, py, pz, self.cell_of, *vremap)
+                         self.L, self.size, geom, self.cell_of, *vremap)
         self.cells.run(self.ctl, gate, self.cell_of)
         if self.reorder_every > 0:
             s = self.scratch
@@ -332,14 +356,14 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.force_path != "list":
             return
         c = self.cells
-        geom = self._geom_record()
-        self._enqueue_reach(gate, geom)
+        geom = self._geom_record()  # (a changing box's cells and reach: regrid_cells at the build)
         self._launch(self.k.build_full_list, blocks(self.n), self.ctl, gate, self.x, self.types, self.cell_of,
                      geom, c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, self.nbr, self.count)
 
     def _enqueue_reach(self, gate, geom):
-        """A changing box: the stencil reach in the device's geometry record follows the box
-        (box_change.stencil_reach), after any upload of the host's record."""
+        """A changing box on the cells force path: between builds the stencil reach in the
+        device's geometry record follows the box (box_change.stencil_reach) over the cells
+        of the last build, after any upload of the host's record."""
         if self.box_change:
             self._launch(self.k.stencil_reach, 1, self.ctl, gate, geom, self.size,
                          self.hinv if self.triclinic else self.size, int(self.triclinic),
@@ -671,8 +695,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         g = self.grid
         self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
                      int(g.ncodes))
-        if self._built and not self._tri_grid_fits(box):
-            self._regrid_tri(box)
+        if self._built and self._grid_short(box):
+            self._host_regrid(box)
             self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
 
     def box_flip(self, state, flips, tilt):
@@ -695,8 +719,8 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         per = [int(bool(q)) for q in box.periodic]
         self._launch(self.k.flip_atoms_tri, blocks(self.n), self.x, self.image, self.n, m, nf, p, self.lo,
                      self.h, self.hinv, *per)
-        if self._built and not self._tri_grid_fits(box):
-            self._regrid_tri(box)  # the forced build that follows bins in the new grid
+        if self._built and self._grid_short(box):
+            self._host_regrid(box)  # the forced build that follows bins in the new grid
 
     def watch_flips(self, sc, slot):
         """FixNH::pre_exchange on the device (box_flip.nh_flip): at every neighbour build the
@@ -750,30 +774,48 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self._launch(self.k.group_shear, blocks(self.n), self.v, self.mask, int(bit), self.n, sc.data, int(slot),
                      float(dthalf))
 
-    def _tri_grid_fits(self, box, margin=1.0) -> bool:
-        """The lamda cells still reach the list cutoff in every periodic dimension."""
-        g = self.grid
-        need = np.asarray(box.lamda_cutoff(self.cutneigh_max * margin), dtype=np.float64) * GRID_SAFETY
-        reach = g.size * g.reach
-        return not any(p and need[d] > reach[d] for d, p in enumerate(g.periodic))
+    def _smax_allowed(self) -> int:
+        """The largest image shift whose codes leave the list entries enough bits for the atoms."""
+        s = SMAX_LIMIT
+        while s > 1 and self.n >= 1 << (31 - math.ceil(math.log2((2 * s + 1) ** 3))):
+            s -= 1
+        return s
 
-    def _regrid_tri(self, box):
-        """A new lamda cell grid for the triclinic box ``box`` (host values), with headroom."""
-        new = DeviceGrid(np.zeros(3), np.ones(3), box.lamda_cutoff(self.cutneigh_max * GROW), box.image_periodic,
-                         h=box.h)
-        if self.n >= new.max_atoms():
-            raise MdgpuError(f"{self.n} atoms exceed the {new.max_atoms()} a packed neighbour entry can address "
-                             "with this box's image shifts")
-        self.grid = new
+    def _grid_short(self, box, clamped=False) -> bool:
+        """A changing box needs what the device cannot re-grid into: more cells than the arrays
+        hold (``clamped``: ctl[CLAMPED] read at a sync), or image codes too few for a shrink of
+        the host box ``box`` to sqrt(SHIFT_SHRINK) of its lengths (where more are allowed)."""
+        if not self.box_change:
+            return False
+        if clamped:
+            return True
+        if self.triclinic:
+            L, cut = np.ones(3), box.lamda_cutoff(self.cutneigh_max)
+        else:
+            L, cut = np.asarray(box.lengths, dtype=np.float64), self.cutneigh_max
+        # hysteresis: a sync widens the codes once the box could no longer shrink to
+        # sqrt(SHIFT_SHRINK) (half the headroom, in log terms), not at every sync after a shrink
+        need = min(G.shift_need(L * math.sqrt(SHIFT_SHRINK), cut, box.image_periodic), self._smax_allowed())
+        return need > self.grid.smax
+
+    def _host_regrid(self, box):
+        """A new grid from the host box ``box`` (_new_grid) with its cell arrays, image-shift
+        table, sizes and a full geometry-record upload; the caller rebuilds. Only where
+        ``_grid_short`` says so: every other grid change happens on the device."""
+        g, cap = self._new_grid(box)
         S = self.prec.store
-        self.size.copy_to_device(new.size.astype(S))
-        tab = new.shift_table(S)
+        self.grid, self.cap = g, cap
+        self.size.copy_to_device(g.size.astype(S))
+        tab = g.shift_table(S)
         if tab.shape == self.shifts.shape:
             self.shifts.copy_to_device(tab)
         else:
             self.shifts = cuda.to_device(tab)
-        if new.ncells != self.cells.ncells:
-            self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
+        if int(np.prod(cap)) != self.cells.ncells:
+            self.cells = CellList(self._launch, self.k, self.n, int(np.prod(cap)), self.sort)
+        self.box_old.copy_to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
+        self.geom.reset()
+        self._launch(self.k.fill_int, 1, self.ctl, C.ALWAYS, self.ctl[CLAMPED:CLAMPED + 1], 0, 1)
         self.regrids += 1
 
     # --- the streaming velocity of fix deform (compute temp/deform, fix nvt/sllod) ------------
@@ -854,25 +896,28 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             # A complete rebuild before the copy (so host and device positions agree), not
             # counted as a scheduled build: the every/delay schedule is kept.
             self._enqueue_build(C.ALWAYS, NEVER)
+        clamped = False
         if self.box_change:
-            if int(self._read_control()[REGRID]):
+            h = self._read_control()
+            if int(h[REGRID]):
                 raise MdgpuError("the box shrank by more than the cell grid's image shifts allow between two host "
                                  "syncs: print thermo more often or split the run")
-            if self._built:  # the host's grid mirror takes the stencil the device widened
-                reach = self.geom.data.copy_to_host()[R.RX:R.RZ + 1]
-                self.grid.reach = np.array(reach, dtype=np.int64)
+            clamped = bool(h[CLAMPED])
+            self.grid_changes = int(h[GRID_CHANGES])
+            if self._built:  # the host's grid mirror takes the cells and stencil the device chose
+                rec = self.geom.data.copy_to_host()
+                self.grid.follow(rec[R.NCX:R.NCZ + 1], rec[R.RX:R.RZ + 1])
         if self.shrink or self.box_change:
             state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
         if self.box_change and self.triclinic:  # a barostat's tilts live on the device
             h = self.h.copy_to_host().astype(np.float64)
             state.box.yz, state.box.xz, state.box.xy = float(h[3]), float(h[4]), float(h[5])
-            # half the headroom used up: a new grid (and a full rebuild) now, on the host
-            if self._built and not self._tri_grid_fits(state.box, 1.0 + 0.5 * (GROW - 1.0)):
-                self._regrid_tri(state.box)
-                self._enqueue_build(C.ALWAYS, NEVER)
-        if self.box_change and not self.triclinic and self._built and self._regrid(state.box):
-            self._enqueue_build(C.ALWAYS, NEVER)  # cells and image codes changed: a full rebuild
+        if self._built and self._grid_short(state.box, clamped):
+            # the arrays or image codes, not the grid itself, fall short: a new grid (and a
+            # full rebuild) now, on the host
+            self._host_regrid(state.box)
+            self._enqueue_build(C.ALWAYS, NEVER)
 
     def sync_to_host(self, state):
         if self.n == 0:
@@ -902,48 +947,16 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.ids.copy_to_device(np.ascontiguousarray(state.ids, dtype=np.int64))
         self.mask.copy_to_device(self._host_mask(state))
 
-    def _regrid(self, box) -> bool:
-        """At a host sync of a barostatted orthogonal box: a new cell grid (cells GROW times
-        the list cutoff again, with its cell arrays, image-shift table and sizes) when the
-        cells came within half the headroom of the cutoff or the box grew by a cell; the
-        caller rebuilds. Nothing is read back for this beyond the box the sync copies anyway."""
-        g, L = self.grid, np.asarray(box.lengths, dtype=np.float64)
-        size = L / g.nc
-        new = DeviceGrid(box.lo, L, self.cutneigh_max * GROW, box.image_periodic)
-        near = bool((size[list(g.periodic)] < self.cutneigh_max * (1.0 + 0.5 * (GROW - 1.0))).any()) \
-            if any(g.periodic) else False
-        if not near and not (new.nc > g.nc).any():
-            return False
-        if self.n >= new.max_atoms():
-            raise MdgpuError(f"{self.n} atoms exceed the {new.max_atoms()} a packed neighbour entry can address "
-                             "with this box's image shifts")
-        S = self.prec.store
-        self.grid = new
-        # in place where the shape allows (the device L is current: box_new keeps it)
-        self.size.copy_to_device(new.size.astype(S))
-        tab = new.shift_table(S)
-        if tab.shape == self.shifts.shape:
-            self.shifts.copy_to_device(tab)
-        else:
-            self.shifts = cuda.to_device(tab)
-        if new.ncells != self.cells.ncells:
-            self.cells = CellList(self._launch, self.k, self.n, new.ncells, self.sort)
-        self.box_old.copy_to_device(np.concatenate([np.zeros(6), new.nc.astype(np.float64)]))
-        self.regrids += 1
-        return True
-
     def closest_pair(self, state):
         self.sync_to_host(state)  # storage order may have changed (reorder): host ids follow
         n = self.n
         if n == 0:
             return np.inf, -1, -1
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = self._grid_args()
         best = cuda.device_array(n, dtype=self.prec.store)
         bj = cuda.device_array(n, dtype=np.int32)
         c = self.cells
-        self._launch(self.k.closest_pair, blocks(n), self.x, self.types, self.cell_of, n, c.cell_start,
-                     c.cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz, self.grid.smax, self.shifts,
-                     self.cutneighsq, best, bj)
+        self._launch(self.k.closest_pair, blocks(n), self.x, self.types, self.cell_of, self._geom_record(),
+                     c.cell_start, c.cell_atoms, self.shifts, self.cutneighsq, best, bj)
         b, j = best.copy_to_host(), bj.copy_to_host()
         has = j >= 0
         if not has.any():

@@ -6,7 +6,10 @@ half-open interval [lo, hi) enforced against rounding. The cell index is
 floor((x - lo) / size) clamped to [0, nc - 1] (clamping keeps atoms outside a non-periodic
 face in the edge cell, which is safe: they are farther than a cell from the other cells).
 Layout: x (3, N) storage dtype, image (3, N) int32, cell_of (N,) int32, flat cell
-(cz * ncy + cy) * ncx + cx. Float arithmetic in the storage precision.
+(cz * ncy + cy) * ncx + cx. The cells per side and the periodic flags come from the int64
+geometry record ``geom`` (records.py), not from launch arguments: on a changing box the
+device re-grids just before this kernel (regrid.py), so the host does not know them. Float
+arithmetic in the storage precision.
 
 fix deform remap v: an atom of group ``vbit`` (0: none) whose image changes takes the box's
 streaming rate with it, v -= (image change) h_rate as State.wrap orders it (x, then y, then
@@ -15,6 +18,8 @@ z crossings); r0..r5 are LAMMPS's h_rate (the host box's, as storage-dtype launc
 import math
 
 from numba import cuda
+
+from . import records as R
 
 
 @cuda.jit(device=True, inline=True)
@@ -37,8 +42,8 @@ def remap_velocity(v, i, e0, e1, e2, r0, r1, r2, r3, r4, r5):
 def make_wrap_and_index(prec):
     S = prec.store
 
-    def wrap_and_index(ctl, gate, x, image, n, lo, hi, L, size, ncx, ncy, ncz, px, py, pz, cell_of,
-                       v, mask, vbit, r0, r1, r2, r3, r4, r5):
+    def wrap_and_index(ctl, gate, x, image, n, lo, hi, L, size, geom, cell_of, v, mask, vbit, r0, r1, r2, r3,
+                       r4, r5):
         if ctl[gate] == 0:
             return
         i = cuda.grid(1)
@@ -49,8 +54,8 @@ def make_wrap_and_index(prec):
         e2 = image[2, i]
         flat = 0
         for d in range(2, -1, -1):
-            periodic = px if d == 0 else (py if d == 1 else pz)
-            nc = ncx if d == 0 else (ncy if d == 1 else ncz)
+            periodic = geom[R.PX + d]
+            nc = geom[R.NCX + d]
             xd = x[d, i]
             if periodic != 0:
                 shift = int(math.floor((xd - lo[d]) / L[d]))
@@ -88,8 +93,8 @@ def make_wrap_and_index_tri(prec):
     ONE = S(1.0)
     ZERO = S(0.0)
 
-    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, ncx, ncy, ncz, px, py, pz, cell_of,
-                           v, mask, vbit, r0, r1, r2, r3, r4, r5):
+    def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, geom, cell_of, v, mask, vbit, r0, r1, r2, r3,
+                           r4, r5):
         if ctl[gate] == 0:
             return
         i = cuda.grid(1)
@@ -107,8 +112,8 @@ def make_wrap_and_index_tri(prec):
         lam[2] = hinv[2] * d2
         flat = 0
         for d in range(2, -1, -1):
-            periodic = px if d == 0 else (py if d == 1 else pz)
-            nc = ncx if d == 0 else (ncy if d == 1 else ncz)
+            periodic = geom[R.PX + d]
+            nc = geom[R.NCX + d]
             c = lam[d]
             if periodic != 0:
                 img = image[d, i]

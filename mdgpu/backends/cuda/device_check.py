@@ -163,12 +163,11 @@ def bench_size(natoms_target, results, quick):
         be = CUDABackend("double", sort=sort, reorder_every=0)
         be.attach(copy_state(st), params.tables(), 0.3)
         be.build_neighbors(st)
-        g = be.grid
-        ncx, ncy, ncz, rx, ry, rz, px, py, pz = g.int_params()
+        geom = be._geom_record()
 
         def cells():
             be._launch(be.k.wrap_and_index, (n + 127) // 128, be.ctl, C.ALWAYS, be.x, be.image, n, be.lo, be.hi,
-                       be.L, be.size, ncx, ncy, ncz, px, py, pz, be.cell_of)
+                       be.L, be.size, geom, be.cell_of, *be._vremap_args())
             be.cells.run(be.ctl, C.ALWAYS, be.cell_of)
         cb[sort] = timed(cells, 5 if quick else 10) * 1e6
         print(f"  cell build {sort:13s} {cb[sort]:9.1f} us", flush=True)

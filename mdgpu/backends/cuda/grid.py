@@ -10,6 +10,12 @@ per side (even one shorter than the cutoff) is handled like any other.
 
 A list entry packs the neighbour index and its image: ``(j << bits) | code`` with
 code = (sx + S) + B (sy + S) + B^2 (sz + S), B = 2 S + 1, S the largest |shift|.
+
+A changing box (a barostat, fix deform) keeps one ``DeviceGrid`` as the host's mirror while
+the device re-grids at every list build (regrid.py): the cells per side may then range up to
+a capacity (``capacity``: the cell arrays are allocated for it), and the image codes are sized
+for a box that shrinks between host syncs (``shift_need`` passed as ``smax_min``), so neither
+the cell arrays nor the codes change between syncs.
 """
 from __future__ import annotations
 
@@ -21,10 +27,11 @@ SAFETY = 1.0 + 1e-9
 
 
 class DeviceGrid:
-    def __init__(self, lo, L, cut, periodic=(True, True, True), h=None):
+    def __init__(self, lo, L, cut, periodic=(True, True, True), h=None, smax_min=0):
         """``cut``: the list cutoff, or per dimension its reach in the binned coordinates; a
         triclinic box is binned in fractional coordinates (lo 0, L 1) and ``h`` (LAMMPS's
-        lx ly lz yz xz xy) turns image codes into shifts."""
+        lx ly lz yz xz xy) turns image codes into shifts. ``smax_min``: image codes for at
+        least this largest |shift| (a box that may shrink before the host sees it again)."""
         self.lo = np.asarray(lo, dtype=np.float64)
         self.L = np.asarray(L, dtype=np.float64)
         self.h = None if h is None else np.asarray(h, dtype=np.float64)
@@ -40,12 +47,20 @@ class DeviceGrid:
             if self.periodic[d]:
                 r, n = int(self.reach[d]), int(self.nc[d])
                 smax = max(smax, -((-r) // n), (n - 1 + r) // n)
-        self.smax = smax
-        self.base = 2 * smax + 1
+        self.smax = max(smax, int(smax_min))
+        self.base = 2 * self.smax + 1
         self.ncodes = self.base ** 3
         self.bits = max(1, math.ceil(math.log2(self.ncodes)))
         if self.bits > 12:
             raise ValueError("box far shorter than the cutoff: too many periodic images per atom")
+
+    def follow(self, nc, reach):
+        """The host mirror takes the cells per side and the reach the device chose (a
+        changing box's re-grid at a build); image codes and their table stay."""
+        self.nc = np.asarray(nc, dtype=np.int64).copy()
+        self.reach = np.asarray(reach, dtype=np.int64).copy()
+        self.size = self.L / self.nc
+        self.ncells = int(np.prod(self.nc))
 
     def max_atoms(self) -> int:
         """Largest atom index an int32 list entry can hold with this many image bits."""
@@ -71,3 +86,24 @@ class DeviceGrid:
     def int_params(self):
         """(ncx, ncy, ncz, rx, ry, rz, px, py, pz) as int64 kernel arguments."""
         return tuple(int(v) for v in (*self.nc, *self.reach, *self.periodic))
+
+
+def capacity(L, cut, periodic, nc, grow) -> np.ndarray:
+    """Cells per side the cell arrays are allocated for: those of the lengths ``L`` grown by
+    ``grow`` per periodic dimension (``cut`` the list cutoff or its per-dimension reach, as
+    DeviceGrid takes it), never fewer than ``nc`` (the grid now); non-periodic sides keep nc."""
+    c = np.broadcast_to(np.asarray(cut, dtype=np.float64) * SAFETY, (3,))
+    big = np.maximum(1, np.floor(np.asarray(L, dtype=np.float64) * grow / c)).astype(np.int64)
+    return np.where(np.asarray(periodic, dtype=bool), np.maximum(big, nc), nc).astype(np.int64)
+
+
+def shift_need(L, cut, periodic) -> int:
+    """The largest |image shift| the stencil of an exact grid (cells >= the cutoff) needs for
+    the lengths ``L``: 1, or more where a periodic length is shorter than the cutoff (one cell
+    whose stencil reaches ceil(cut / L) images)."""
+    c = np.broadcast_to(np.asarray(cut, dtype=np.float64) * SAFETY, (3,))
+    need = 1
+    for d in range(3):
+        if periodic[d]:
+            need = max(need, math.ceil(c[d] / float(L[d])))
+    return need

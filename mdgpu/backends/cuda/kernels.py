@@ -13,7 +13,7 @@ from numba import cuda, from_dtype, types
 
 from . import box_change, box_extent, box_flip, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
-from . import indent, region_wall, streaming, tri_groups
+from . import indent, region_wall, regrid, streaming, tri_groups
 
 i32, i64 = types.int32, types.int64
 
@@ -31,7 +31,6 @@ def _signatures(prec):
     I1, I2, L1 = arr(i32), arr(i32, 2), arr(i64)
     S1, S2, P2, A2 = arr(S), arr(S, 2), arr(P, 2), arr(A, 2)
     ctl = (I1, i64)
-    grid9 = (i64,) * 9  # ncx ncy ncz rx ry rz px py pz
     tables = (arr(P, 3), P2)  # coeff (T+1, T+1, ncoeff), cutsq
     cells = (I1, I1, I1)  # cell_of cell_start cell_atoms
     geom = L1  # records.py: sizes and the cell grid
@@ -49,8 +48,8 @@ def _signatures(prec):
         "decide": [(I1, i64, i64, i64, i64)],
         "request_build": [(I1, i64)],
         "open_build": [(I1, i64, i64)],
-        "wrap_and_index": [(*ctl, S2, I2, i64, S1, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1, *vremap)],
-        "wrap_and_index_tri": [(*ctl, S2, I2, i64, S1, S1, S1, i64, i64, i64, i64, i64, i64, I1, *vremap)],
+        "wrap_and_index": [(*ctl, S2, I2, i64, S1, S1, S1, S1, geom, I1, *vremap)],
+        "wrap_and_index_tri": [(*ctl, S2, I2, i64, S1, S1, S1, geom, I1, *vremap)],
         "bucket_plain": [(*ctl, I1, i64, I1, I1)],
         "bucket_shared": [(*ctl, I1, i64, I1, I1)],
         "count_lists": [(*ctl, I1, I1, i64, I1)],
@@ -66,7 +65,7 @@ def _signatures(prec):
         "gather_atoms": [(*ctl, I1, i64, S2, S2, I2, I1, L1, I1, I1, S2, S2, I2, I1, L1, I1, I1)],
         "scatter_back": [(*ctl, i64, S2, S2, I2, I1, L1, I1, I1, S2, S2, I2, I1, L1, I1, I1, I1)],
         "build_full_list": [(*ctl, S2, I1, I1, geom, I1, I1, S2, S2, I2, I1)],
-        "closest_pair": [(S2, I1, I1, i64, I1, I1, *grid9, i64, S2, S2, S1, I1)],
+        "closest_pair": [(S2, I1, I1, geom, I1, I1, S2, S2, S1, I1)],
         "pair_list": [pair_list],
         "pair_list_ev": [pair_list],
         "pair_cells": [pair_cells],
@@ -95,6 +94,7 @@ def _signatures(prec):
         "group_shear": [(S2, I1, i64, i64, F1, i64, f64)],
         "box_remap_tri": [(S1, S1, S1, S1, S1, F1, F1, i64)],
         "stencil_reach": [(*ctl, L1, S1, S1, i64, f64)],
+        "regrid_cells": [(*ctl, L1, S1, S1, S1, F1, S1, i64, f64)],
         "save_box": [(*ctl, S1, S1, S1)],
         "box_moved": [(I1, S2, i64, S2, S1, S1, S1, types.float64)],
         "virial_copy": [(A2, arr(types.float64), i64)],
@@ -138,6 +138,7 @@ def pyfuncs(prec, pair=None) -> dict:
         "box_assign_tri": box_change.box_assign_tri, "update_shifts_tri": box_change.update_shifts_tri,
         "save_corners": box_change.save_corners, "box_remap_tri": box_change.box_remap_tri,
         "stencil_reach": box_change.stencil_reach, "nh_flip": box_flip.nh_flip,
+        "regrid_cells": regrid.regrid_cells,
     }
     if pair is not None:
         f.update(pair_kernels.make_pair_kernels(prec, *pair))

@@ -80,12 +80,22 @@ def build_full_list(ctl, gate, x, types, cell_of, geom, cell_start, cell_atoms, 
         cuda.atomic.max(ctl, NEED, m)
 
 
-def closest_pair(x, types, cell_of, n, cell_start, cell_atoms, ncx, ncy, ncz, rx, ry, rz, px, py, pz,
-                 smax, shifts, cutneighsq, best_rsq, best_j):
+def closest_pair(x, types, cell_of, geom, cell_start, cell_atoms, shifts, cutneighsq, best_rsq, best_j):
     """Per atom, the nearest other atom (or image) within the list cutoff; -1 when none."""
     i = cuda.grid(1)
+    n = geom[R.N]
     if i >= n:
         return
+    ncx = geom[R.NCX]
+    ncy = geom[R.NCY]
+    ncz = geom[R.NCZ]
+    rx = geom[R.RX]
+    ry = geom[R.RY]
+    rz = geom[R.RZ]
+    px = geom[R.PX]
+    py = geom[R.PY]
+    pz = geom[R.PZ]
+    smax = geom[R.SMAX]
     cx, cy, cz = decompose(cell_of[i], ncx, ncy)
     B = 2 * smax + 1
     self_code = smax * (1 + B + B * B)
