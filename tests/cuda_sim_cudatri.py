@@ -58,7 +58,7 @@ fix 1 all nph x 1.0 1.0 0.5 xy 0.0 0.2 0.5 xz 0.1 0.1 0.5 yz 0.0 0.0 0.5 flip no
 run 5
 """,
     # flip no past one box length: the lamda cells (2 along x) stop reaching the cutoff and
-    # the host, which knows the box, makes a new grid at the box change
+    # the device makes a new grid at the next build
     "deform_regrid": """
 units lj
 lattice fcc 0.2
@@ -112,15 +112,12 @@ def test_cuda_equals_cpu(tmp_path, name):
         np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
     np.testing.assert_allclose(gpu.velocities, cpu.velocities, rtol=0, atol=1e-10)
     if name == "deform_regrid":
-        # the re-grid rebuilds (and wraps) at the box change, the cpu at its next build: the
-        # same atoms, some a period apart
-        assert gpu.backend.regrids >= 1
-        unwrapped = [s.state.unwrapped()[np.argsort(s.state.ids)] for s in (gpu, cpu)]
-        np.testing.assert_allclose(unwrapped[0], unwrapped[1], rtol=0, atol=1e-10)
-    else:
-        np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
-        np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
-                                      cpu.state.image[np.argsort(cpu.state.ids)])
+        # the lamda cells narrowed below the cutoff's reach: the device re-grids at the next
+        # build (regrid.py), no host re-grid and no extra rebuild
+        assert gpu.backend.regrids == 0 and gpu.backend.grid_changes >= 1
+    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(gpu.state.image[np.argsort(gpu.state.ids)],
+                                  cpu.state.image[np.argsort(cpu.state.ids)])
     if name == "npt_shrink":
         # the set-up grid's 2 cells a side are narrower than the 2.3 list cutoff by the only
         # later sync (step 10): the builds in between had to widen the stencil

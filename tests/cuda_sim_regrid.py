@@ -6,7 +6,8 @@ orthogonal and triclinic (32 atoms, a short cutoff so that the box spans several
 thermo rows, positions and image flags equal the cpu backend's, the grid after the run is not
 the one of the first build, and the backend's counters say the device changed it
 (``grid_changes``) with no host re-grid (``regrids``). Also: the same in single and mixed
-precision (against the cpu backend's same mode), a growth past the cell arrays' capacity (the
+precision (against the cpu backend's same mode), the cells force path (no list: the stencil
+reach follows the box between builds), a growth past the cell arrays' capacity (the
 device keeps the capped grid, the host enlarges the arrays at its next sync), and the one
 refusal left: a box shrunk far below the cutoff between two syncs."""
 import os
@@ -51,10 +52,12 @@ CASES = {
 STEPS = 20
 
 
-def run(case, backend, precision="double"):
+def run(case, backend, precision="double", force_path="list"):
     """The case's 20 steps with thermo (the only host syncs) at steps 0 and 20; returns the
     simulation and the host's grid mirror after the first build (cells per side)."""
     sim = mdgpu.Simulation.from_string(SETUP.format(**case), backend=backend, precision=precision)
+    if backend == "cuda":
+        sim.backend.force_path = force_path  # (before the run's attach allocates the list)
     first = []
 
     def cb(s):
@@ -90,6 +93,18 @@ def test_device_regrid_equals_cpu(name):
     assert tuple(be.grid.nc) != nc0, (nc0, be.grid.nc)
     nc = np.array(be.grid.nc)
     assert (nc < nc0).any() if name.startswith("shrink") else (nc > nc0).any(), (nc0, nc)
+
+
+def test_cells_force_path_between_device_regrids():
+    """force_path cells (no list): each evaluation walks the stencil of the last build's cells,
+    its reach widened on the device as the box shrinks (stencil_reach); the builds re-grid."""
+    cpu, _ = run(CASES["shrink_tri"], "cpu")
+    gpu, nc0 = run(CASES["shrink_tri"], "cuda", force_path="cells")
+    assert gpu.backend.nbr is None
+    for key in cpu.thermo:
+        np.testing.assert_allclose(gpu.thermo[key], cpu.thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+    np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
+    assert gpu.backend.regrids == 0 and gpu.backend.grid_changes >= 1 and tuple(gpu.backend.grid.nc) != nc0
 
 
 @pytest.mark.parametrize("name,precision", [("shrink_ortho", "single"), ("grow_tri", "mixed")])

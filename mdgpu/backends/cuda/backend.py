@@ -754,7 +754,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     def box_remap(self, state, bit, sc, slot):
         """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,
         xy) = sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates; the image
-        shifts follow h; the stencil widens at the next build if the cells narrowed (stencil_reach)."""
+        shifts follow h; the device re-grids at the next build (regrid.py)."""
         g = self.grid
         if self._shifted:  # the new bounds into the device frame, and back after
             self._shift_sc(sc, slot, -1.0)
@@ -904,12 +904,13 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
                                  "syncs: print thermo more often or split the run")
             clamped = bool(h[CLAMPED])
             self.grid_changes = int(h[GRID_CHANGES])
-            if self._built:  # the host's grid mirror takes the cells and stencil the device chose
-                rec = self.geom.data.copy_to_host()
-                self.grid.follow(rec[R.NCX:R.NCZ + 1], rec[R.RX:R.RZ + 1])
         if self.shrink or self.box_change:
             state.box.lo = self._abs(self.lo.copy_to_host().astype(np.float64))
             state.box.hi = self._abs(self.hi.copy_to_host().astype(np.float64))
+        if self.box_change and self._built:  # the host's grid mirror takes what the device chose
+            rec = self.geom.data.copy_to_host()
+            self.grid.follow(rec[R.NCX:R.NCZ + 1], rec[R.RX:R.RZ + 1],
+                             None if self.triclinic else state.box.lengths)
         if self.box_change and self.triclinic:  # a barostat's tilts live on the device
             h = self.h.copy_to_host().astype(np.float64)
             state.box.yz, state.box.xz, state.box.xy = float(h[3]), float(h[4]), float(h[5])

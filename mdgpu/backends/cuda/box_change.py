@@ -267,7 +267,7 @@ def save_corners(ctl, gate, lo, h, hold):
 def box_remap_tri(lo, hi, L, h, hinv, old, sc, slot):
     """Backend.box_remap on the device: the box becomes lo, hi, (yz, xz, xy) = sc[slot:slot+9]
     (a barostat's scalars); ``old`` keeps the old lo and h_inv for the atoms' lamda round
-    trip; h_inv as Box.h_inv forms it. The stencil follows at the next build (stencil_reach)."""
+    trip; h_inv as Box.h_inv forms it. The cell grid follows at the next build (regrid.py)."""
     if cuda.grid(1) != 0:
         return
     for d in range(3):
@@ -297,9 +297,10 @@ def box_remap_tri(lo, hi, L, h, hinv, old, sc, slot):
 
 
 def stencil_reach(ctl, gate, geom, size, hinv, tri, cut):
-    """At a build of a changing box, the cell stencil's reach per periodic dimension from the
-    box as it is now (geometry record slots RX RY RZ; the cells and their count stay): a box
-    that shrank between host syncs gets a wider stencil instead of a new grid. ``cut``: the
+    """The cells force path's evaluation between builds of a changing box: the cell stencil's
+    reach per periodic dimension from the box as it is now (geometry record slots RX RY RZ;
+    the cells of the last build stay: regrid.py re-grids at builds), so a box that shrank
+    since the build gets a wider stencil. ``cut``: the
     list cutoff times grid.SAFETY; ``size`` the cell sizes (orthogonal; box_new keeps them),
     ``hinv`` the box's h_inv (triclinic: cells of 1 / nc in lamda, the cutoff's lamda reach
     as Box.lamda_cutoff). REGRID when a reach needs more image shifts than the codes hold."""

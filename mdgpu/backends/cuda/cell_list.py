@@ -7,6 +7,12 @@
 All yield ``cell_start`` (ncells + 1: first slot of each cell, N at the end) and
 ``cell_atoms`` (N: atoms in cell order). Every launch is gated by ``ctl[gate]``; buffers are
 allocated once per (N, ncells), so the same launches can be enqueued every step.
+
+``ncells`` is a capacity: on a changing box the device re-grids at every build (regrid.py)
+to any ncx * ncy * ncz up to it, which the host does not know. Flat cell indices stay below
+the live count and the cells above it are empty, so every pass (fill, count, scan, scatter,
+radix passes) simply runs over the capacity: cell_start[c] = N for every c past the live
+grid, and no launch argument depends on the live grid.
 """
 from __future__ import annotations
 

@@ -54,9 +54,12 @@ class DeviceGrid:
         if self.bits > 12:
             raise ValueError("box far shorter than the cutoff: too many periodic images per atom")
 
-    def follow(self, nc, reach):
+    def follow(self, nc, reach, L=None):
         """The host mirror takes the cells per side and the reach the device chose (a
-        changing box's re-grid at a build); image codes and their table stay."""
+        changing box's re-grid at a build) and the binned lengths ``L`` (default: those it
+        has; a triclinic grid's stay 1); image codes and their table stay."""
+        if L is not None:
+            self.L = np.asarray(L, dtype=np.float64).copy()
         self.nc = np.asarray(nc, dtype=np.int64).copy()
         self.reach = np.asarray(reach, dtype=np.int64).copy()
         self.size = self.L / self.nc
