@@ -17,6 +17,7 @@ from ..random_mars import _fill_host
 from ..wallmath import wall_terms
 from ..indentmath import indent_host
 from ..regionwall import region_wall_host
+from ..regionwall_compound import compound_wall_host
 
 
 @functools.lru_cache(maxsize=None)
@@ -102,7 +103,7 @@ class HostGroupOps:
         d = state.unwrapped()[sel] - xcm
         state.v[sel] = state.v[sel] - np.cross(omega, d)
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None):
         table = slots.data
         ids = state.ids
         k = table[ids] if len(ids) else np.zeros(0, dtype=np.int32)
@@ -116,7 +117,14 @@ class HostGroupOps:
         gamma1 = gfactor1.data[types]
         gamma2 = gfactor2.data[types] * tsqrt
         fran = gamma2[:, None] * (rnd.reshape(-1, 3)[k[order]] - 0.5)
-        fdrag = gamma1[:, None] * state.v[order]
+        if bias is None:
+            fdrag = gamma1[:, None] * state.v[order]
+        else:  # LAMMPS's remove_bias, drag and masked kick, restore_bias (v rewritten as LAMMPS)
+            b = bias[order]
+            u = state.v[order] - b
+            fdrag = gamma1[:, None] * u
+            fran[u == 0.0] = 0.0
+            state.v[order] = u + b
         state.f[order] += fdrag + fran
         if zero and len(order):
             state.f[order] -= fran.sum(axis=0) / len(order)
@@ -184,6 +192,9 @@ class HostGroupOps:
     def group_region_wall(self, state, bit, q, sc, slot):
         """fix wall/region (mdgpu.regionwall, parameters ``q``): f += the wall force; sc[slot]
         = energy, sc[slot+1:slot+4] = force on the wall, sc[slot+4] = atoms outside."""
+        if q.data.ndim == 2:  # a union/intersect region: one row a sub-region (mdgpu.regionwall_compound)
+            compound_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
+            return
         region_wall_host(state.x, state.f, state.mask, int(bit), q.data, sc.data, int(slot))
 
 

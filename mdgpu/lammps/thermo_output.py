@@ -182,6 +182,11 @@ class LammpsThermo(Reporter):
 
     def run_start(self, sim):
         from .commands.computes import thermo_computes
+        # The last run's layout goes: until this run's header makes the new one, ``needs``
+        # and ``reads_host_state`` read the current thermo_style (a set-up that asked for
+        # the old keywords' energies would take the energy kernel, whose force bits differ
+        # from the forces-only kernel's, and the run would depend on what ran before it).
+        self.layout = None
         thermo_computes(sim)
         sim._computes_live = True
         for k in sim.thermo_settings.keywords:
@@ -258,11 +263,16 @@ class LammpsThermo(Reporter):
             sim.output.print(text)
 
     def min_start(self, sim, mz):
+        from .commands.computes import thermo_computes
         from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        self.layout = None  # as at a run's start: the current thermo_style decides the set-up's demand
+        thermo_computes(sim)  # made before the set-up's init: rows reduce on the backend, as in a run
+        sim._computes_live = True
         min_start(sim, mz)
 
     def min_end(self, sim, mz):
         from .min_output import min_end
+        sim._computes_live = False
         self.footer(sim)
         min_end(sim, mz)
 
