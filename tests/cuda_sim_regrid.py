@@ -23,6 +23,7 @@ from mdgpu.backends.cuda import backend as cuda_backend  # noqa: E402
 
 SETUP = """
 units lj
+boundary {boundary}
 lattice fcc {rho}
 region box {region}
 create_box 1 box
@@ -33,7 +34,7 @@ pair_style lj/cut {cut}
 pair_coeff 1 1 1.0 1.0 {cut}
 neighbor 0.3 bin
 neigh_modify delay 0 every 1 check yes
-fix 1 all npt temp {temp} {temp} 0.1 {press} {p} {p} {pdamp}
+fix 1 all npt temp {temp} {temp} 0.1 {press} {p} {p} {pdamp}{press2}
 thermo_style custom step temp pe press vol lx ly lz xy xz yz ecouple econserve
 thermo 20
 """
@@ -41,13 +42,15 @@ CUBE = "block 0 2 0 2 0 2"
 PRISM = "prism 0 2 0 2 0 2 0.2 -0.1 0.1"
 # a dilute gas at P* 3 shrinks to ~0.58 of its lengths (3 cells a side of the 1.8 list
 # cutoff to 2); a hot dense liquid at P* 0 grows to ~1.5 times them (2 cells to 3)
-SHRINK = dict(rho=0.1, temp=2.0, cut=1.5, p=3.0, pdamp=0.05)
-GROW = dict(rho=0.8442, temp=5.0, cut=1.2, p=0.0, pdamp=0.05)
+SHRINK = dict(rho=0.1, temp=2.0, cut=1.5, p=3.0, pdamp=0.05, boundary="p p p", press2="")
+GROW = dict(rho=0.8442, temp=5.0, cut=1.2, p=0.0, pdamp=0.05, boundary="p p p", press2="")
 CASES = {
     "shrink_ortho": dict(SHRINK, region=CUBE, press="iso"),
     "shrink_tri": dict(SHRINK, region=PRISM, press="tri"),
     "grow_ortho": dict(GROW, region=CUBE, press="iso"),
     "grow_tri": dict(GROW, region=PRISM, press="tri", pdamp=0.07),
+    # x and y barostatted, z shrink-wrapped: its cells are re-gridded over the wrapped extent
+    "shrink_xy_wrap_z": dict(SHRINK, region=CUBE, boundary="p p s", press="x", press2=" y 3.0 3.0 0.05"),
 }
 STEPS = 20
 
@@ -77,6 +80,8 @@ def test_device_regrid_equals_cpu(name):
     cpu, _ = run(CASES[name], "cpu")
     gpu, nc0 = run(CASES[name], "cuda")
     ratio = lengths(cpu)[:, -1] / lengths(cpu)[:, 0]
+    if name == "shrink_xy_wrap_z":
+        ratio = ratio[:2]
     if name.startswith("shrink"):
         assert ratio.mean() < 0.62, ratio
     else:

@@ -159,7 +159,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         if self.n >= g.max_atoms():
             raise MdgpuError(f"{self.n} atoms exceed the {g.max_atoms()} a packed neighbour entry can address "
                              "with this box's image shifts")
-        cap = G.capacity(L, cut, per, g.nc, CAP_GROW) if self.box_change else g.nc.copy()
+        cap = G.capacity(L, cut, g.nc, CAP_GROW) if self.box_change else g.nc.copy()
         return g, cap
 
     def _vec(self, a, dtype):

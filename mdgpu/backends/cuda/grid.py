@@ -91,13 +91,13 @@ class DeviceGrid:
         return tuple(int(v) for v in (*self.nc, *self.reach, *self.periodic))
 
 
-def capacity(L, cut, periodic, nc, grow) -> np.ndarray:
+def capacity(L, cut, nc, grow) -> np.ndarray:
     """Cells per side the cell arrays are allocated for: those of the lengths ``L`` grown by
-    ``grow`` per periodic dimension (``cut`` the list cutoff or its per-dimension reach, as
-    DeviceGrid takes it), never fewer than ``nc`` (the grid now); non-periodic sides keep nc."""
+    ``grow`` (``cut`` the list cutoff or its per-dimension reach, as DeviceGrid takes it),
+    never fewer than ``nc`` (the grid now)."""
     c = np.broadcast_to(np.asarray(cut, dtype=np.float64) * SAFETY, (3,))
     big = np.maximum(1, np.floor(np.asarray(L, dtype=np.float64) * grow / c)).astype(np.int64)
-    return np.where(np.asarray(periodic, dtype=bool), np.maximum(big, nc), nc).astype(np.int64)
+    return np.maximum(big, nc).astype(np.int64)
 
 
 def shift_need(L, cut, periodic) -> int:

@@ -10,7 +10,10 @@ computes on the host: per periodic dimension nc = clamp(floor(extent / cut), 1, 
 cell size extent / nc and the stencil reach ceil(cut / size) (1 whenever the cells are at
 least the cutoff), where cut is the list cutoff times grid.SAFETY and extent the box length
 (orthogonal) or, for a triclinic box binned in lamda, extent 1 and cut the cutoff's lamda
-reach cut |row d of h_inv| (Box.lamda_cutoff). Non-periodic dimensions keep their cells.
+reach cut |row d of h_inv| (Box.lamda_cutoff). A non-periodic dimension (orthogonal boxes
+only) is re-gridded by the same rule over its current extent (shrink_wrap runs just before),
+so that its cells stay at least the cutoff while a shrink-wrapped extent contracts; it has no
+images, so its reach needs no image codes.
 
 Layout: ctl (NCTL,) int32 control block; geom (NGEOM,) int64 geometry record (records.py:
 NC*, R* written here; PX*, SMAX, CAP* read); lo, hi (3,) storage dtype (device frame); size
@@ -43,8 +46,7 @@ def regrid_cells(ctl, gate, geom, lo, hi, size, old, hinv, tri, cut):
     smax = geom[R.SMAX]
     changed = 0
     for d in range(3):
-        if geom[R.PX + d] == 0:
-            continue
+        periodic = geom[R.PX + d]
         if tri != 0:
             if d == 0:
                 i0 = float(hinv[0])
@@ -75,7 +77,7 @@ def regrid_cells(ctl, gate, geom, lo, hi, size, old, hinv, tri, cut):
             r = 1
         # the stencil's unwrapped u in [-r, n - 1 + r] has image shifts floor(u / n) within
         # [-ceil(r / n), (n - 1 + r) // n]: both within smax exactly when r <= smax n
-        if r > smax * n:
+        if periodic != 0 and r > smax * n:
             ctl[REGRID] = 1
             r = smax * n
         if n != geom[R.NCX + d]:
