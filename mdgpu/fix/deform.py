@@ -394,6 +394,12 @@ class FixDeform(Fix):
                 if sets[i].style:
                     tilt[i - 3] = sets[i].tilt_target
         bit = self.bit if self.remap == "x" else 0
+        owner = _box_owner(sim, self)
+        if owner is not None:
+            # a barostat on the dimensions left (fix npt/nph on a tilted box) holds its own copy
+            # of the box: the change goes through it, or its next remap would undo it
+            owner.take_box(sim, bit, lo, hi, np.array(tilt, dtype=np.float64), [s.style != NONE for s in sets])
+            return
         sim.backend.box_set(sim.state, bit, lo, hi, np.array(tilt, dtype=np.float64))
 
 
@@ -451,7 +457,18 @@ class FixDeform(Fix):
         t3, t4, t5 = self._tilt_flip
         self.set[3].tilt_target, self.set[4].tilt_target, self.set[5].tilt_target = t3, t4, t5
         sim.backend.box_flip(sim.state, self._flips, (t3, t4, t5))
+        owner = _box_owner(sim, self)
+        if owner is not None:
+            owner.take_tilt(sim, (t3, t4, t5))
         self.flip = False
+
+
+def _box_owner(sim, me):
+    """The fix whose own copy of the box must take this fix's changes (take_box), or None."""
+    for f in sim.fixes:
+        if f is not me and hasattr(f, "takes_box") and f.takes_box(sim):
+            return f
+    return None
 
 
 def _volume(box):

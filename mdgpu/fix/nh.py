@@ -865,6 +865,51 @@ class FixNH(Fix):
             raise NotSupportedError(f"fix {self.style} flipping a tilted box is not supported on the "
                                     f"{sim.backend.name} backend yet (the tilt passed 0.6 box lengths; use flip no)")
 
+    # --- another fix's box change (fix deform on the dimensions the barostat leaves) ----------
+    def takes_box(self, sim):
+        """Whether a box change of another fix goes through this barostat's box (take_box):
+        on a tilted box the barostat's remap starts from its own copy of the box, which must
+        hold the other fix's change as LAMMPS's remap reads domain's h."""
+        return bool(getattr(self, "tri", False))
+
+    def take_box(self, sim, bit, lo, hi, tilt, which):
+        """Fix deform's end_of_step with this barostat: the dimensions ``which`` (x y z yz xz
+        xy) take ``lo``/``hi``/``tilt`` (yz xz xy) in the barostat's box, the others keep its
+        values (the host box lags them on cuda), and the box becomes it with the atoms of
+        group ``bit`` remapped (Backend.box_remap, on the device on cuda)."""
+        st = sim.state
+        pairs = []
+        for i in range(3):
+            if which[i]:
+                pairs += [(BOXLO + i, float(lo[i])), (BOXHI + i, float(hi[i]))]
+        for k in range(3):
+            if which[3 + k]:
+                pairs.append((TILT + k, float(tilt[k])))
+        self._write_box(sim, pairs)
+        sim.backend.box_remap(st, bit, self.sc, BOXLO)
+        box = st.box  # the host box takes the other fix's values (it owns them)
+        for i in range(3):
+            if which[i]:
+                box.lo[i], box.hi[i] = float(lo[i]), float(hi[i])
+        if which[3]:
+            box.yz = float(tilt[0])
+        if which[4]:
+            box.xz = float(tilt[1])
+        if which[5]:
+            box.xy = float(tilt[2])
+
+    def take_tilt(self, sim, tilt):
+        """Another fix flipped the box (fix deform's pre_exchange): the barostat's tilts follow."""
+        self._write_box(sim, [(TILT + k, float(tilt[k])) for k in range(3)])
+
+    def _write_box(self, sim, pairs):
+        if self.sc.on_host:
+            for slot, value in pairs:
+                self.sc.data[slot] = value
+            return
+        for slot, value in pairs:  # one-thread launches: the box stays on the device
+            sim.backend.scalar_program(nh_set_slot, self.sc, float(slot), value)
+
     def pre_exchange(self, sim):
         """LAMMPS's FixNH::pre_exchange on a reneighbouring step: a tilt beyond (0.5 +
         DELTAFLIP) of its length (the margin keeps an oscillating tilt from flipping back at
@@ -980,4 +1025,9 @@ def _take_tcur(s, unused_a, unused_b):
     s[TCUR] = s[TSCALAR]
 
 
-FixNH.programs = PROGRAMS + (_take_tcur,)
+def nh_set_slot(s, slot, value):
+    """s[slot] = value (take_box: another fix's box value into the barostat's box)."""
+    s[int(slot)] = value
+
+
+FixNH.programs = PROGRAMS + (_take_tcur, nh_set_slot)
