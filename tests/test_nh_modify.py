@@ -44,3 +44,67 @@ run 50
     assert len(ref) == len(ours) == 51
     assert ours == ref
     assert sim.box.xy > 0.4 * sim.box.lengths[0] / 4  # the tilt grew with the deform
+
+
+BLOCK = """
+units lj
+lattice fcc 0.8442
+region box block 0 4 0 4 0 4
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 1.2 4711 loop geom
+velocity all set 0.5 NULL NULL sum yes
+pair_style lj/cut 2.5
+pair_coeff 1 1 1.0 1.0 2.5
+compute c1 all {comp}
+compute p1 all pressure c1
+group half id <= 100
+compute h half temp
+"""
+
+
+# a drift along x: temp/com's bias (and temp/partial's x) is kept out of both the thermostat's
+# and the barostat's velocity scaling, and out of the barostat's pressure
+@pytest.mark.parametrize("comp,fix,modify", [
+    ("temp/com", "npt temp 1.2 1.2 0.5 iso 1.0 1.0 2.0", "temp c1"),
+    ("temp/partial 0 1 1", "npt temp 1.2 1.2 0.5 iso 1.0 1.0 2.0", "temp c1 press p1"),
+    ("temp/com", "nph iso 1.0 1.0 2.0", "temp c1"),
+])
+def test_fix_modify_temp_press_matches_lammps(tmp_path, comp, fix, modify):
+    text = BLOCK.format(comp=comp) + f"""
+fix 1 all {fix}
+fix_modify 1 {modify}
+thermo_style custom step temp c_c1 pe press pxx pyy lx vol ecouple
+thermo 5
+run 50
+"""
+    ref, ours, _ = _rows(tmp_path, text)
+    assert len(ref) == len(ours) == 11
+    assert ours == ref
+
+
+@pytest.mark.parametrize("modify,message", [
+    ("temp nope", "Could not find fix_modify temperature ID nope"),
+    ("temp p1", "Fix_modify temperature ID p1 does not compute temperature"),
+    ("press nope", "Could not find fix_modify pressure ID nope"),
+    ("press c1", "Fix_modify pressure ID c1 does not compute pressure"),
+])
+def test_fix_modify_refusals(tmp_path, modify, message):
+    text = BLOCK.format(comp="temp/com") + f"""
+fix 1 all npt temp 1.2 1.2 0.5 iso 1.0 1.0 2.0
+fix_modify 1 {modify}
+run 0
+"""
+    from conftest import script_error
+    assert message in script_error(write(tmp_path, text))
+
+
+def test_fix_modify_temp_warns_for_a_group(tmp_path):
+    text = BLOCK.format(comp="temp/com") + """
+fix 1 all npt temp 1.2 1.2 0.5 iso 1.0 1.0 2.0
+fix_modify 1 temp h
+run 0
+"""
+    mdgpu.Simulation.from_lammps(str(write(tmp_path, text)), backend="cpu", log=str(tmp_path / "log.mdgpu")).close()
+    assert "WARNING: Temperature for fix modify is not for group all" in open(tmp_path / "log.mdgpu").read()

@@ -33,6 +33,7 @@ from .. import parse
 from ..backends.base import Values, has_box_flip
 from ..compute.base import Demand
 from ..errors import MdgpuError, NotSupportedError
+from . import _temp_compute as tc
 from .base import Fix, group_dof, half_dtf
 
 ISO, ANISO, TRICLINIC = 0, 1, 2
@@ -702,6 +703,43 @@ class FixNH(Fix):
             self.fixedpoint = list(o["fixedpoint"])
         self._defined = True
 
+    # --- fix_modify temp / press: LAMMPS's FixNH::modify_param -------------------------------
+    def modify_temp(self, sim, cid):
+        """fix_modify ID temp CID: the thermostat's temperature and the kinetic part of the
+        barostat's pressure (LAMMPS resets its pressure compute's temperature to CID)."""
+        tc.modify_temp(self, sim, cid, "Could not find fix_modify temperature ID {id}",
+                       "Fix_modify temperature ID {id} does not compute temperature",
+                       "Temperature for fix modify is not for group all", lambda c: c.group != "all")
+        press = getattr(sim, "computes", {}).get(getattr(self, "id_press", None))
+        if press is not None:
+            press.reset_extra_compute_fix(cid)
+
+    def modify_press(self, sim, pid):
+        """fix_modify ID press PID: the barostat's pressure from compute PID."""
+        comp = getattr(sim, "computes", {}).get(pid)
+        if comp is None:
+            raise MdgpuError(f"Could not find fix_modify pressure ID {pid}")
+        if not getattr(comp, "pressflag", False):
+            raise MdgpuError(f"Fix_modify pressure ID {pid} does not compute pressure")
+        self.id_press = pid
+
+    def _pressure_check(self, sim, temp):
+        """The pressure compute of fix_modify press, as far as the barostat models it: the full
+        pressure (ke, pair, fix virial) whose temperature is the
+        fix_modify temp compute."""
+        pid = getattr(self, "id_press", None)
+        if pid is None:
+            return
+        comp = sim.computes.get(pid)
+        if comp is None:
+            raise MdgpuError(f"Pressure ID {pid} for fix {self.id} does not exist")
+        full = getattr(comp, "keflag", False) and getattr(comp, "pairflag", False) and getattr(comp, "fixflag", False)
+        ptemp = sim.computes.get(getattr(comp, "id_temp", None) or "")
+        same = temp is not None and ptemp is temp
+        if not (full and same) or any(getattr(f, "thermo_virial", False) for f in sim.fixes):
+            raise NotSupportedError(f"fix_modify press of fix {self.style} with a pressure compute other than "
+                                    "the full pressure of the fix's temperature is not supported by mdgpu")
+
     # --- run set-up ------------------------------------------------------------------------------
     def demand_at(self, sim, step):
         return Demand(virial=True)  # the barostat reads the pressure on every step
@@ -728,6 +766,17 @@ class FixNH(Fix):
         box = st.box
         dim = box.dimension
         natoms, tdof, tfactor = group_dof(sim, 1)  # the fix's temperature compute is group all
+        self.temperature = comp = tc.temperature(self, sim)
+        self._pressure_check(sim, comp)
+        if comp is not None:
+            # the compute's T goes to MVV as it is (TFACTOR 1), its dof to TDOF; its tensor
+            # (bias removed, weighted) to MVV6
+            tdof, tfactor = comp.dof, 1.0
+            w = comp.tensor_weights()
+            self._tensor_flags = float(sum(1 << k for k in range(6) if w[k] != 0.0))
+            if getattr(comp, "tempbias", False) and self.pstyle != ISO:
+                raise NotSupportedError(f"fix {self.style} aniso/tri with a biased temperature compute "
+                                        "(fix_modify temp) is not supported by mdgpu")
         if tdof <= 0:
             raise MdgpuError(f"fix {self.id} {self.style}: no degrees of freedom")
         pf = o["p_flag"]
@@ -737,9 +786,11 @@ class FixNH(Fix):
         self.dilate_bit = 1 if o["dilate"] == "all" else sim.groups.bit(o["dilate"])
         lo = [float(v) for v in box.lo]
         hi = [float(v) for v in box.hi]
+        self.base = core = _size(self.mtchain, self.mpchain)
         s = np.array(self.sc.values(), dtype=np.float64)
-        if len(s) != _size(self.mtchain, self.mpchain):
-            s = np.zeros(_size(self.mtchain, self.mpchain))
+        if len(s) < core:
+            s = np.zeros(core)
+        s = tc.with_scratch(s, core, comp)
         if self.vol0 == 0.0:
             xprd, yprd, zprd = hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]
             self.vol0 = xprd * yprd * zprd if dim == 3 else xprd * yprd
@@ -807,9 +858,26 @@ class FixNH(Fix):
 
     def _reduce_temperature(self, sim):
         be = sim.backend
+        comp = getattr(self, "temperature", None)
+        if comp is not None:
+            tc.reduce_temperature(comp, sim, self.sc, self.base, MVV)
+            if comp.dof_changes and self.sc.on_host:  # LAMMPS takes the dof with every temperature
+                self.sc.data[TDOF] = comp.dof
+            if self.pstyle != ISO:
+                comp.tensor_into(sim, self.sc, self.base)
+                be.scalar_program(nh_take_tensor, self.sc, self.base, self._tensor_flags)
+            return
         be.group_reduce(sim.state, 1, "mvv", self.sc, MVV)
         if self.pstyle != ISO:
             be.group_reduce(sim.state, 1, "mvv6", self.sc, MVV6)
+
+    def _scale(self, sim):
+        """nh_v_temp: v *= factor over the group, a compute's bias removed and restored."""
+        comp = getattr(self, "temperature", None)
+        if comp is None:
+            sim.backend.group_scale_v(sim.state, self.bit, self.sc, FACTOR)
+        else:
+            comp.scale_v(sim, self.bit, self.sc, FACTOR, self.base)
 
     # --- the step -----------------------------------------------------------------------------
     def initial_integrate(self, sim):
@@ -820,7 +888,7 @@ class FixNH(Fix):
         if self.tstat:
             be.scalar_program(nh_temp_target, sc, delta)
             be.scalar_program(nhc_temp, sc, 0.0)
-            be.group_scale_v(st, self.bit, sc, FACTOR)
+            self._scale(sim)
         self._reduce_temperature(sim)
         be.scalar_program(nh_temperature, sc)
         be.scalar_program(nh_pressure, sc)
@@ -836,6 +904,12 @@ class FixNH(Fix):
     def _v_press(self, sim):
         """nh_v_press: v *= factor, the shear terms of a triclinic barostat, v *= factor."""
         be, st, sc = sim.backend, sim.state, self.sc
+        comp = getattr(self, "temperature", None)
+        if comp is not None and getattr(comp, "tempbias", False):
+            # LAMMPS's BIAS branch: the bias removed around both factors (iso: one factor)
+            comp.scale_v(sim, self.bit, sc, VFAC, self.base)
+            comp.scale_v(sim, self.bit, sc, VFAC, self.base)
+            return
         be.group_scale_v3(st, self.bit, sc, VFAC)
         if self.pstyle == TRICLINIC:
             be.group_shear_v(st, self.bit, sc, OMEGADOT, 0.5 * sim.dt)
@@ -942,7 +1016,7 @@ class FixNH(Fix):
         be.scalar_program(nh_omega_dot, sc)
         if self.tstat:
             be.scalar_program(nhc_temp, sc, 1.0)
-            be.group_scale_v(st, self.bit, sc, FACTOR)
+            self._scale(sim)
         if self.mpchain:
             be.scalar_program(nhc_press, sc)
 
@@ -1030,4 +1104,13 @@ def nh_set_slot(s, slot, value):
     s[int(slot)] = value
 
 
-FixNH.programs = PROGRAMS + (_take_tcur, nh_set_slot)
+def nh_take_tensor(s, base, flags):
+    """MVV6 = a temperature compute's tensor at s[base+1:base+7] (xx yy zz xy xz yz), the
+    components whose bit of ``flags`` is clear zero (temp/partial's weights)."""
+    b = int(base) + 1
+    f = int(flags)
+    for k in range(6):
+        s[MVV6 + k] = s[b + k] if (f >> k) & 1 else 0.0
+
+
+FixNH.programs = PROGRAMS + (_take_tcur, nh_set_slot, nh_take_tensor)
