@@ -35,6 +35,15 @@ fix 1 all nph aniso 1.0 1.0 0.5
 fix 2 all deform 1 xy erate 0.2
 run 10
 """,
+    "npt_temp_com": PRISM + """
+velocity all set 0.5 NULL NULL sum yes
+compute c1 all temp/com
+compute p1 all pressure c1
+fix 1 all npt temp 1.5 1.5 0.5 iso 1.0 1.0 0.5
+fix_modify 1 temp c1 press p1
+thermo_style custom step temp c_c1 pe press lx xy ecouple
+run 10
+""",
 }
 
 
@@ -54,4 +63,6 @@ def test_cuda_equals_cpu(tmp_path, name):
     np.testing.assert_allclose(gpu.positions, cpu.positions, rtol=0, atol=1e-10)
     xy = cpu.thermo[{k.lower(): k for k in cpu.thermo}["xy"]]
     lx = cpu.thermo[{k.lower(): k for k in cpu.thermo}["lx"]]
-    assert xy[-1] != xy[0] and lx[-1] != lx[0]  # both fixes changed the box
+    assert lx[-1] != lx[0]  # the barostat changed the box
+    if name == "nph_deform":
+        assert xy[-1] != xy[0]  # and the deform its tilt
