@@ -14,6 +14,7 @@ from numba import njit
 from .. import groupmath
 from . import box_change
 from ..random_mars import _fill_host
+from .. import wall_stochastic_math
 from ..wallmath import wall_terms
 from ..indentmath import indent_host
 from ..regionwall import region_wall_host
@@ -96,6 +97,13 @@ class HostGroupOps:
         past = state.in_group(bit) & ((x > coord) if hi else (x < coord))
         state.x[past, dim] = coord - (x[past] - coord) if hi else coord + (coord - x[past])
         state.v[past, dim] = -state.v[past, dim]
+
+    def group_reflect_stochastic(self, state, order, rng, mass, wall):
+        """One fix wall/reflect/stochastic wall on the atoms ``order`` (stream order); ``rng``:
+        the generator state (wall_stochastic_math.STATE_SIZE float64), ``wall``: (style, dim,
+        side, coord, kt, wvel, accom). Returns 0 or an error code (wall_stochastic_math.ERRORS)."""
+        fn = wall_stochastic_math.jitted() if self.jit_programs else wall_stochastic_math.reflect_stochastic
+        return fn(state.x, state.v, state.types, mass, order, rng, *wall)
 
     def group_remove_rotation(self, state, bit, sc, slot):
         sel = state.in_group(bit)
