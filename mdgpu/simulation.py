@@ -43,6 +43,8 @@ class NeighborSettings:
     every: int = 1
     delay: int = 0
     check: bool = True
+    #: type pairs (i, j) with no interaction and no list entry (neigh_modify exclude type)
+    exclude: tuple = ()
 
 
 @dataclass
@@ -475,6 +477,7 @@ class Simulation:
         st = self.state
         self.temp_count = st.natoms
         counts = np.bincount(st.types, minlength=st.ntypes + 1) if st.natoms else np.zeros(st.ntypes + 1)
+        self.pair.exclude = self.neighbor.exclude
         self.tables = self.pair.tables(counts)
         st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
         memory.check_run(self)  # refuse a run that cannot fit before the backend allocates

@@ -90,6 +90,8 @@ class PairStyle:
         self.mix = "geometric"
         self.shift = False
         self.tail = False
+        #: type pairs (i, j) left out of the neighbour list (neigh_modify exclude type)
+        self.exclude = ()
         if cut_global is not None:
             self.set_global_cut(cut_global)
         if ntypes is not None:
@@ -252,9 +254,25 @@ class PairStyle:
             counts = np.zeros(n) if type_counts is None else np.asarray(type_counts, dtype=float)
             etail, ptail = self.tail_correction(m, cut, counts)
         mod = type(self)
+        cut_max = float(cut[1:, 1:].max()) if n > 1 else 0.0
+        cut = self._excluded(cut)
         return PairTables(coeff=coeff, cutsq=cut * cut, cut=cut,
-                          cut_max=float(cut[1:, 1:].max()) if n > 1 else 0.0, etail=etail, ptail=ptail,
+                          cut_max=cut_max, etail=etail, ptail=ptail,
                           evaluate=mod.evaluate, params=mod.params, style=self.style)
+
+    def _excluded(self, cut):
+        """``cut`` with the excluded type pairs at 0: the backends leave a pair with no cutoff
+        out of their neighbour lists and kernels, so it has no force, energy or virial and
+        is not counted among the neighbours, as LAMMPS's exclusion. The tail correction and
+        the largest cutoff (ghosts, bins) still include it, as in LAMMPS."""
+        if not self.exclude:
+            return cut
+        cut = cut.copy()
+        for i, j in self.exclude:
+            if not (1 <= i <= self.ntypes and 1 <= j <= self.ntypes):
+                raise MdgpuError("Invalid atom type in neighbor exclusion list")
+            cut[i, j] = cut[j, i] = 0.0
+        return cut
 
     def data_lines(self):
         """(section title, rows) for write_data: Pair Coeffs when the like pairs carry

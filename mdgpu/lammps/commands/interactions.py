@@ -24,6 +24,7 @@ class InteractionCommands:
             old.settings(args[1:])
             return
         pair = cls()
+        pair.exclude = self.sim.neighbor.exclude
         pair.settings(args[1:])
         if self.sim.state is not None:
             pair.allocate(self.sim.state.ntypes)
@@ -66,11 +67,15 @@ class InteractionCommands:
         self.sim.neighbor.skin = skin
 
     def cmd_neigh_modify(self, args):
-        _check_args(args, 2, "neigh_modify every N delay N check yes|no")
+        if args != ["exclude"]:  # (LAMMPS's own message for a bare exclude)
+            _check_args(args, 2, "neigh_modify every N delay N check yes|no")
         nb = self.sim.neighbor
         k = 0
         while k < len(args):
             key = args[k]
+            if key == "exclude":
+                k = self._neigh_exclude(args, k + 1)
+                continue
             if k + 1 >= len(args):
                 raise MdgpuError(f"missing value for neigh_modify keyword {key}")
             val = args[k + 1]
@@ -86,8 +91,34 @@ class InteractionCommands:
                 nb.check = _yesno(val, key)
             elif key in ("page", "one", "binsize"):
                 _finite(val, key)  # memory/binning hints: mdgpu sizes its lists itself
-            elif key in ("once", "cluster", "include", "exclude", "collection/type", "collection/interval"):
+            elif key in ("once", "cluster", "include", "collection/type", "collection/interval"):
                 raise NotSupportedError(f"neigh_modify keyword {key} is not supported by mdgpu")
             else:
                 raise MdgpuError(f"unknown neigh_modify keyword {key}")
             k += 2
+
+    def _neigh_exclude(self, args, k):
+        """``exclude type M N`` | ``exclude none`` from args[k]; the index after it. Type
+        pairs are kept by the neighbour settings and the pair style (its tables leave them
+        out); LAMMPS checks the types when a run starts, so does the pair style."""
+        if k >= len(args):
+            raise MdgpuError("Illegal neigh_modify exclude command: missing argument(s)")
+        nb, how = self.sim.neighbor, args[k]
+        if how == "type":
+            if k + 3 > len(args):
+                raise MdgpuError("Illegal neigh_modify exclude type command: missing argument(s)")
+            pair = (_int(args[k + 1], "type"), _int(args[k + 2], "type"))
+            nb.exclude = (*nb.exclude, pair)
+            k += 3
+        elif how == "none":
+            nb.exclude = ()
+            k += 1
+        elif how in ("molecule/intra", "molecule/inter"):
+            raise MdgpuError("Neigh_modify exclude molecule requires atom attribute molecule")
+        elif how == "group":
+            raise NotSupportedError("neigh_modify exclude group is not supported by mdgpu")
+        else:
+            raise MdgpuError(f"Unknown neigh_modify exclude keyword: {how}")
+        if self.sim.pair is not None:
+            self.sim.pair.exclude = nb.exclude
+        return k
