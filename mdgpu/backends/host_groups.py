@@ -98,12 +98,17 @@ class HostGroupOps:
         state.x[past, dim] = coord - (x[past] - coord) if hi else coord + (coord - x[past])
         state.v[past, dim] = -state.v[past, dim]
 
-    def group_reflect_stochastic(self, state, order, rng, mass, wall):
-        """One fix wall/reflect/stochastic wall on the atoms ``order`` (stream order); ``rng``:
-        the generator state (wall_stochastic_math.STATE_SIZE float64), ``wall``: (style, dim,
-        side, coord, kt, wvel, accom). Returns 0 or an error code (wall_stochastic_math.ERRORS)."""
+    def group_reflect_stochastic(self, state, slots, nslots, rng, mass, wall):
+        """One fix wall/reflect/stochastic wall on the atoms of the id -> stream slot table
+        ``slots`` in slot order; ``rng``, ``mass`` (per type) and the wall's parameters are
+        float64 Values, ``wall`` = (style, dim, side, params) (wall_stochastic_math).
+        Returns 0 or an error code (wall_stochastic_math.ERRORS)."""
+        k = slots.data[state.ids] if len(state.ids) else np.zeros(0, dtype=np.int32)
+        member = np.flatnonzero(k >= 0)
+        order = member[np.argsort(k[member], kind="stable")]
+        style, dim, side, p = wall
         fn = wall_stochastic_math.jitted() if self.jit_programs else wall_stochastic_math.reflect_stochastic
-        return fn(state.x, state.v, state.types, mass, order, rng, *wall)
+        return fn(state.x, state.v, state.types, mass.data, order, rng.data, style, dim, side, p.data)
 
     def group_remove_rotation(self, state, bit, sc, slot):
         sel = state.in_group(bit)

@@ -6,15 +6,18 @@ RSTYLE and the args after each face's coordinate (EDGE or a number, in lattice s
 default): ``diffusive`` T vx vy vz; ``maxwell`` T vx vy vz accom; ``ccl`` T vx vy vz ax ay az
 (wall temperature, wall velocity, which must be tangential, accommodation coefficients).
 The draws are LAMMPS's RanMars(SEED) stream, taken wall by wall and atom by atom in LAMMPS's
-storage order (``sim.stream_order()``), so the same atoms get the same velocities. The
-serial, data-dependent draw runs on the host backends only.
+storage order (``sim.stream_order()``), so the same atoms get the same velocities. The draw
+is serial and data dependent: on cuda one device thread walks the atoms in stream order
+(backends/cuda/stochastic_wall.py), finding them through an atom id -> slot table as fix
+langevin does, so a step uploads nothing unless that order changed.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .. import parse
-from ..errors import MdgpuError, NotSupportedError
+from ..backends.base import Values
+from ..errors import MdgpuError
 from ..random_mars import RanMars
 from ..styles import fix_style
 from ..wall_stochastic_math import ERRORS, STATE_SIZE
@@ -35,9 +38,11 @@ class FixWallReflectStochastic(FixWallReflect):
         self.rstyle = rstyle
         if seed > 900000000:
             raise MdgpuError("Invalid seed for Marsaglia random # generator")
-        # RanMars's state plus its saved gaussian deviate; it persists across runs, as LAMMPS's
-        self.rng = np.zeros(STATE_SIZE)
-        self.rng[:101] = RanMars(seed).vec
+        # RanMars's state, its saved gaussian deviate and the device's error slot; it
+        # advances on the backend and persists across runs, as LAMMPS's
+        vec = np.zeros(STATE_SIZE)
+        vec[:101] = RanMars(seed).vec
+        self.rng = Values(vec)
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
@@ -98,21 +103,32 @@ class FixWallReflectStochastic(FixWallReflect):
         self.coords = wall_coords(box, self.walls, spacing, self.lattice_units)
 
     def setup(self, sim):
-        if not hasattr(sim.backend, "group_reflect_stochastic"):
-            raise NotSupportedError(f"fix wall/reflect/stochastic on the {sim.backend.name} backend "
-                                    "is not supported by mdgpu")
+        be, u = sim.backend, sim.units
         style = ("diffusive", "maxwell", "ccl").index(self.rstyle)
-        u = sim.units
-        self._walls = [(style, face // 2, face % 2, float(coord), u.boltz * temp / u.mvv2e,
-                        np.array(vel, dtype=np.float64), np.array(accom, dtype=np.float64))
+        self._walls = [(style, face // 2, face % 2,
+                        be.scalars([coord, u.boltz * temp, u.mvv2e, *vel, *accom]))
                        for (face, _, temp, vel, accom), coord in zip(self.walls, self.coords)]
+        self.mass = be.scalars(sim.state.mass)
+        self.rng = be.scalars(self.rng.values())
+        self._stream_ids = None
 
-    def post_integrate(self, sim):
+    def _refresh_slots(self, sim):
+        """The atom id -> stream slot table (group atoms in LAMMPS's storage order), rebuilt
+        (and uploaded) only when that order changed."""
         st = sim.state
         order = sim.stream_order()
-        order = np.ascontiguousarray(order[st.in_group(self.bit)[order]], dtype=np.int64)
-        mass = np.ascontiguousarray(st.mass, dtype=np.float64)
+        ids = st.ids[order[st.in_group(self.bit)[order]]]
+        if self._stream_ids is not None and np.array_equal(ids, self._stream_ids):
+            return
+        table = np.full(int(st.ids.max()) + 1 if st.natoms else 1, -1, dtype=np.int32)
+        table[ids] = np.arange(len(ids), dtype=np.int32)
+        self.slots = sim.backend.scalars(table, dtype=np.int32)
+        self._stream_ids = ids
+
+    def post_integrate(self, sim):
+        self._refresh_slots(sim)
         for wall in self._walls:
-            code = sim.backend.group_reflect_stochastic(st, order, self.rng, mass, wall)
+            code = sim.backend.group_reflect_stochastic(sim.state, self.slots, len(self._stream_ids), self.rng,
+                                                        self.mass, wall)
             if code:
                 raise MdgpuError(ERRORS[code])

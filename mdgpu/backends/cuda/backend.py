@@ -40,6 +40,7 @@ from .indent import IndentDeviceOps
 from .region_wall import RegionWallDeviceOps
 from .kernels import Kernels
 from .origin import shift3_kernel
+from ...wall_stochastic_math import ERROR
 from .precision import BLOCK, PRECISION, blocks
 from . import records as R
 from .records import GeomRecord
@@ -259,6 +260,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.group_partials = cuda.device_array((GROUP_ROWS, REDUCE_BLOCKS), dtype=np.float64)
         self._fran = None
         self._rnd = None
+        self._wall_inv = None
         self.box_hold = cuda.to_device(np.concatenate([self._rel(box.lo), self._rel(box.hi)]).astype(S))
         self.box_old = cuda.to_device(np.concatenate([np.zeros(6), g.nc.astype(np.float64)]))
         if self.triclinic:
@@ -842,6 +844,17 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._launch(self.k.rows_partial, nb, self._fran, 3, self.n, self.group_partials)
             self._launch(self.k.group_final, 1, self.group_partials, 3, nb, -1.0 / nslots, self._fran_sum, 0)
             self._launch(self.k.group_add, blocks(self.n), self.f, self.mask, int(bit), self.n, self._fran_sum, 0)
+
+    def group_reflect_stochastic(self, state, slots, nslots, rng, mass, wall):
+        """One fix wall/reflect/stochastic wall (stochastic_wall.py); returns its error code,
+        read back at once so that a run stops at the step LAMMPS stops (8 bytes a wall)."""
+        style, dim, side, p = wall
+        if self._wall_inv is None or self._wall_inv.shape[0] < max(nslots, 1):
+            self._wall_inv = cuda.device_array(max(nslots, 1), dtype=np.int32)
+        self._launch(self.k.slot_inverse, blocks(self.n), self.ids, slots.data, self.n, self._wall_inv)
+        self._launch(self.k.reflect_serial, 1, self.x, self.v, self.types, mass.data, self._wall_inv, int(nslots),
+                     rng.data, int(style), int(dim), int(side), p.data, float(self.origin[dim]))
+        return int(rng.data[ERROR:ERROR + 1].copy_to_host()[0])
 
     # --- host views -------------------------------------------------------------------------
     def sync_control(self, state):

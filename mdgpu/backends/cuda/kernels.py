@@ -13,7 +13,7 @@ from numba import cuda, from_dtype, types
 
 from . import box_change, box_extent, box_flip, bucket_sort, cell_index, control, counting_sort, fill, groups, integrate
 from . import list_to_array, neighbor_list, pair_kernels, radix_sort, reduce, reorder, scan
-from . import indent, region_wall, streaming, tri_groups
+from . import indent, region_wall, stochastic_wall, streaming, tri_groups
 
 i32, i64 = types.int32, types.int64
 
@@ -42,7 +42,8 @@ def _signatures(prec):
     group = {**groups.signatures(S, S1, S2, I1, I2, L1, i64), **groups.fix14_signatures(S, S1, S2, I1, I2, L1, i64),
              **indent.indent_signatures(S, S1, S2, I1, I2, L1, i64),
              **region_wall.region_wall_signatures(S, S1, S2, I1, I2, L1, i64),
-             **streaming.signatures(S1, S2, I1, i64), **tri_groups.signatures(S1, S2, I1, I2, i64)}
+             **streaming.signatures(S1, S2, I1, i64), **tri_groups.signatures(S1, S2, I1, I2, i64),
+             **stochastic_wall.signatures(S, S1, S2, I1, L1, i64)}
     return {
         **group,
         "fill_int": [(*ctl, I1, i64, i64)],
@@ -151,6 +152,7 @@ def pyfuncs(prec, pair=None) -> dict:
     f.update(groups.make_fix14_kernels(prec))
     f.update(indent.make_indent_kernels(prec))
     f.update(region_wall.make_region_wall_kernels(prec))
+    f.update(stochastic_wall.make_stochastic_wall_kernels(prec))
     return f
 
 
