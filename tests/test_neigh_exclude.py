@@ -109,3 +109,31 @@ def test_group_exclusion_not_supported(tmp_cwd):
     text = MIX.format(before="", after=line)
     assert script_error(write(tmp_cwd, text)).endswith(
         "neigh_modify: neigh_modify exclude group is not supported by mdgpu")
+
+
+def test_coord_atom_leaves_excluded_pairs_out_as_lammps(tmp_path):
+    """LAMMPS counts coordination through its neighbour list: excluded pairs are not counted."""
+    extra = ("neigh_modify exclude type 2 3\ncompute c all coord/atom cutoff 2.0 group all\n"
+             "compute cs all reduce sum c_c")
+    text = MIX.format(before="", after=extra).replace("pe etotal press pxx pyz", "pe c_cs")
+    log = str(tmp_path / "log.lammps")
+    lammps_run(text, log=log).close()
+    ours = tmp_path / "log.mdgpu"
+    mdgpu_run(tmp_path, text, log=str(ours)).close()
+    assert _thermo_rows(ours.read_text()) == _thermo_rows(open(log).read())
+    bare_log = str(tmp_path / "log.bare")
+    lammps_run(text.replace("neigh_modify exclude type 2 3", ""), log=bare_log).close()
+    last = [float(_thermo_rows(open(f).read())[-1].split()[-1]) for f in (log, bare_log)]
+    assert last[1] - last[0] > 1.0  # not vacuous: fewer neighbours counted with the exclusion
+
+
+@pytest.mark.parametrize("line,message", [
+    ("compute r all rdf 20 2 3\nfix a all ave/time 10 1 10 c_r[1] mode vector",
+     "run: compute rdf with neigh_modify exclude is not supported by mdgpu"),
+    ("delete_atoms overlap 0.5 all all",
+     "delete_atoms: delete_atoms overlap with neigh_modify exclude is not supported by mdgpu"),
+])
+def test_list_consumers_not_modelled_with_exclusions_refused(tmp_cwd, line, message):
+    """LAMMPS leaves excluded pairs out of these commands' lists too; mdgpu refuses them."""
+    text = MIX.format(before="", after="neigh_modify exclude type 2 3\n" + line)
+    assert script_error(write(tmp_cwd, text)).endswith(message)

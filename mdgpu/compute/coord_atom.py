@@ -77,6 +77,11 @@ class ComputeCoordAtom(Compute):
             xj, tj = x[jsel], st.types[jsel]
             onehot = np.stack([(tj >= lo) & (tj <= hi) for lo, hi in self.ranges], axis=1).astype(np.float64)
             cutsq = self.cutoff * self.cutoff
+            # LAMMPS counts through its neighbour list, which leaves excluded type pairs out
+            keep = np.ones((st.ntypes + 1, st.ntypes + 1), dtype=bool)
+            for a, b in sim.neighbor.exclude:
+                keep[a, b] = keep[b, a] = False
+            ti = st.types
             shifts = (tilted_shifts(st.box, self.cutoff) if st.box.triclinic
                       else image_shifts(st.box.lengths, self.cutoff, st.box.image_periodic))
             for s in shifts:
@@ -88,5 +93,7 @@ class ComputeCoordAtom(Compute):
                     close = (d * d).sum(axis=2) < cutsq
                     if self_image:
                         close &= rows[:, None] != jsel[None, :]
+                    if not keep.all():
+                        close &= keep[ti[rows][:, None], tj[None, :]]
                     out[rows] += close.astype(np.float64) @ onehot
         return out[:, 0].copy() if self.size_peratom_cols == 0 else out

@@ -197,6 +197,8 @@ class ComputeRDF(Compute):
         return cls(compute_id, group, bit, nbin, pairs, cutoff, ntypes)
 
     def init(self, sim):
+        if sim.neighbor.exclude:  # LAMMPS's rdf counts through a list that leaves them out
+            raise NotSupportedError("compute rdf with neigh_modify exclude is not supported by mdgpu")
         if sim.state.box.triclinic:
             raise NotSupportedError("compute rdf in a triclinic box is not supported by mdgpu")
         tables = getattr(sim, "tables", None)

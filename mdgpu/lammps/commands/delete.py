@@ -136,6 +136,8 @@ class DeleteCommands:
         self.out.print("System init for delete_atoms ...")
         if self.sim.pair is None:
             raise MdgpuError("delete_atoms overlap requires a pair style be defined")
+        if self.sim.neighbor.exclude:  # LAMMPS's overlap list leaves the excluded pairs out too
+            raise NotSupportedError("delete_atoms overlap with neigh_modify exclude is not supported by mdgpu")
         counts = np.bincount(st.types, minlength=st.ntypes + 1)
         tables = self.sim.pair.tables(counts)
         skin = self.sim.neighbor.skin
