@@ -21,7 +21,7 @@ from ..errors import MdgpuError
 from ..random_mars import RanMars
 from ..styles import fix_style
 from ..wall_stochastic_math import ERRORS, STATE_SIZE
-from ._wall_faces import FACES
+from ._wall_faces import FACES, wall_coords
 from .wall_reflect import FixWallReflect
 
 STYLES = {"diffusive": 4, "maxwell": 5, "ccl": 7}  # values after the face's coordinate
@@ -92,7 +92,6 @@ class FixWallReflectStochastic(FixWallReflect):
 
     def at_definition(self, sim, spacing):
         """LAMMPS's checks when the fix is defined; EDGE is the box face now."""
-        from ._wall_faces import wall_coords
         box = sim.state.box
         if box.triclinic:
             raise MdgpuError("Fix wall/reflect/stochastic cannot be used with triclinic simulation box")
