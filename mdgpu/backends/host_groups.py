@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .. import groupmath
-from . import box_change
+from . import box_change, host_langevin
 from ..random_mars import _fill_host
 from .. import wall_stochastic_math
 from ..wallmath import wall_terms
@@ -116,7 +116,7 @@ class HostGroupOps:
         d = state.unwrapped()[sel] - xcm
         state.v[sel] = state.v[sel] - np.cross(omega, d)
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero):
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None):
         table = slots.data
         ids = state.ids
         k = table[ids] if len(ids) else np.zeros(0, dtype=np.int32)
@@ -130,10 +130,32 @@ class HostGroupOps:
         gamma1 = gfactor1.data[types]
         gamma2 = gfactor2.data[types] * tsqrt
         fran = gamma2[:, None] * (rnd.reshape(-1, 3)[k[order]] - 0.5)
-        fdrag = gamma1[:, None] * state.v[order]
+        if bias is None:
+            fdrag = gamma1[:, None] * state.v[order]
+        else:  # LAMMPS's remove_bias, drag and masked kick, restore_bias (v rewritten as LAMMPS)
+            b = bias[order]
+            u = state.v[order] - b
+            fdrag = gamma1[:, None] * u
+            fran[u == 0.0] = 0.0
+            state.v[order] = u + b
         state.f[order] += fdrag + fran
         if zero and len(order):
             state.f[order] -= fran.sum(axis=0) / len(order)
+
+    # --- langevin2: fix langevin tally and gjf (host_langevin.py) --------------------------
+    def group_langevin_gjf_setup(self, state, bit, lv, dtf, gjfa, gjfsib, after):
+        host_langevin.gjf_setup(state, bit, lv, dtf, gjfa, gjfsib, after)
+
+    def group_langevin_gjf_start(self, state, bit, lv, gjfa):
+        host_langevin.gjf_start(state, bit, lv, gjfa)
+
+    def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                           keep_flangevin):
+        host_langevin.langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                                   keep_flangevin)
+
+    def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode):
+        host_langevin.langevin_end(state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode)
 
     # --- fixes14: viscous, gravity, spring, spring/self, recenter, walls ----------------------
     def group_drag(self, state, bit, gamma):
