@@ -112,11 +112,10 @@ class FixMSST(Fix):
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):
-        if len(args) < 2:
+        if len(args) < 1 or args[0] not in ("x", "y", "z"):
             raise MdgpuError(ILLEGAL)
-        if args[0] not in ("x", "y", "z"):
-            raise MdgpuError(ILLEGAL)
-        o = {"direction": "xyz".index(args[0]), "velocity": parse.number(args[1]), "q": 10.0, "mu": 0.0,
+        # LAMMPS reads the shock speed even when it is missing (its numeric refusal)
+        o = {"direction": "xyz".index(args[0]), "velocity": parse.number(args[1] if len(args) > 1 else None), "q": 10.0, "mu": 0.0,
              "p0": 0.0, "v0": 1.0, "e0": 0.0, "p0_set": False, "v0_set": False, "e0_set": False,
              "tscale": 0.01, "beta": 0.0}
         if o["velocity"] < 0.0:
