@@ -118,8 +118,14 @@ def test_msst_nonperiodic_box_refused_as_lammps(tmp_path):
     assert script_error(write(tmp_path, text)).endswith("Fix msst requires a periodic box")
 
 
-def test_msst_dftb_not_supported(tmp_path):
-    text = BASE.format(zb="p") + "fix s all msst z 10.0 dftb yes\n"
+@pytest.mark.parametrize("line", ["fix s all msst z 10.0 dftb yes",
+                                  "compute t all temp\nfix s all msst z 10.0\nfix_modify s temp t",
+                                  "compute t all temp\ncompute p all pressure t\nfix s all msst z 10.0\n"
+                                  "fix_modify s press p"], ids=["dftb", "temp", "press"])
+def test_msst_not_supported_one_line(tmp_path, line):
+    """What LAMMPS accepts and mdgpu does not model: DFTB+ coupling, other computes."""
+    text = BASE.format(zb="p") + line + "\n"
+    lammps_run(text).close()  # LAMMPS takes these lines
     msg = script_error(write(tmp_path, text))
     assert "\n" not in msg and msg.endswith("is not supported by mdgpu")
 

@@ -149,6 +149,9 @@ class FixMSST(Fix):
     def modify_temp(self, sim, cid):
         raise NotSupportedError("fix_modify temp of fix msst is not supported by mdgpu")
 
+    def modify_press(self, sim, cid):
+        raise NotSupportedError("fix_modify press of fix msst is not supported by mdgpu")
+
     def demand_at(self, sim, step):
         # the pressure every half step, pe for e0 and dhugoniot
         return Demand(energy=True, virial=True)

@@ -66,6 +66,10 @@ class FixCommands:
                 if k + 1 >= len(args):
                     raise MdgpuError("Illegal fix_modify command")
                 fix.modify_temp(self.sim, args[k + 1])
+            elif key == "press" and hasattr(fix, "modify_press"):
+                if k + 1 >= len(args):
+                    raise MdgpuError("Illegal fix_modify command")
+                fix.modify_press(self.sim, args[k + 1])
             elif key == "energy" and getattr(fix, "energy_global_flag", False):
                 if k + 1 >= len(args):
                     raise MdgpuError("Illegal fix_modify command")
