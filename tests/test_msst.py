@@ -142,3 +142,30 @@ def test_msst_reference_backend_rows_equal_lammps(tmp_path):
     ref = _thermo_rows(open(lmp_log).read())
     assert len(ref) == 6
     assert _thermo_rows(ours.read_text()) == ref
+
+
+LJ_UNITS = """
+units lj
+lattice fcc 1.0
+region box block 0 4 0 4 0 4
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+velocity all create 0.5 4928459
+pair_style lj/cut 2.5
+pair_modify tail yes
+pair_coeff 1 1 1.0 1.0 2.5
+timestep 0.003
+fix s all msst x 6.0 q 5 mu 0.5 tscale 0.05
+thermo_style custom step temp pe etotal vol press pxx lx f_s f_s[1] f_s[2] f_s[3] f_s[4] ecouple econserve
+thermo 10
+run 60
+"""
+
+
+def test_msst_lj_units_norm_and_tail_equal_lammps(tmp_path):
+    """lj units: thermo normalises the extensive f_ID and ecouple by N (f_ID[1..4] are
+    intensive); the tail correction enters the fix's pressure and pe."""
+    ref, ours = _rows_both(tmp_path, LJ_UNITS)
+    assert len(ref) == 8
+    assert ours == ref
