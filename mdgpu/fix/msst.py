@@ -1,9 +1,10 @@
 """``fix ID GROUP msst x|y|z shockvel [q Q] [mu MU] [p0 P0] [v0 V0] [e0 E0] [tscale T] [dftb yes|no]
 [beta B]``: LAMMPS's Multi-Scale Shock Technique (Reed, Fried, Joannopoulos, PRL 90, 235503
 (2003)). The box length along the shock direction d is an extended-system coordinate: the
-volume rate omega obeys Q/M domega/dt = P_dd - p0 - P_rayleigh - mu omega / V ... integrated
-half a step at fixed V, atoms and velocities (A, B below, exponential integrator with its Taylor
-branch at small B dt/2); atom velocities obey dv/dt = f/m + D v with
+volume rate omega obeys domega/dt = A - B omega, A = M (P_dd - p0 - P_R) / (Q nktv2p mvv2e),
+B = M mu / (Q V), P_R = M u_s^2 (V0 - V) / V0^2 nktv2p mvv2e (M the total mass, u_s the shock
+speed; A changes sign where V > V0 and A > 0), solved exactly over half a step at fixed V, atoms
+and velocities (Taylor branch at small B dt/2); atom velocities obey dv/dt = f/m + D v with
 D = mu omega^2 / (m V sum v.v) (- 2 omega / V along d), each half step solved exactly
 (v <- e^{D dt/2} (C + D v - C e^{-D dt/2}) / D, Taylor branch at small D dt/2). The box
 is dilated about its centre along d twice per step (V -> V + omega dt/2, positions through
@@ -15,7 +16,7 @@ dilation; final_integrate = velocity half step (the sum v.v of the first half), 
 sum v.v, omega half step, Lagrangian position. Pressure: the fix's own ``all temp`` /
 ``all pressure`` computes (KE tensor of all atoms, pair virial with tail). Set-up (every run):
 v0, p0 = P_dd and e0 = pe + ke on the first run unless given; with tscale > 0 a fraction tscale
-of the kinetic energy moves into the volume motion (omega = -sqrt(tscale M KE / Q / mvv2e),
+of the kinetic energy moves into the volume motion (omega = -sqrt(tscale M sum m v^2 / Q),
 group velocities scaled by sqrt(1 - tscale)).
 
 Outputs: f_ID = the extended-system energy (ecouple: LAMMPS's ecouple_flag, so fix_modify
@@ -24,7 +25,8 @@ drayleigh (pressure units), Lagrangian speed (velocity), Lagrangian position (di
 
 Host backends only (reference, cpu): the per-atom exponential velocity update has no device
 primitive, so the cuda backend refuses the fix. float64 throughout. The dftb keyword needs
-DFTB+ through fix external, which mdgpu does not have.
+DFTB+ through fix external, which mdgpu does not have (beta only acts with it: parsed and
+checked, unused). Not modelled: LAMMPS's restart of omega / p0 / v0 / e0 through a restart file.
 """
 from __future__ import annotations
 
@@ -91,6 +93,9 @@ def _velocity_half(v, f, mass, types, sel, ftm2v, mu, omega, vsum, vol, sd, dtha
 class FixMSST(Fix):
     time_integrate = True
     box_change = True
+    # TotEng + ecouple is not constant in LAMMPS either: in tests/test_msst.py's z-viscous run it
+    # rises by about tscale KE over the first 10 steps (-1.453 -> -1.247 eV), then drifts ~1e-2
+    conserves_energy = False
     scalar_flag = True
     vector_flag = True
     size_vector = 4
