@@ -83,3 +83,21 @@ def test_sheet_viscosity_rows_equal_lammps(tmp_path):
     ref, ours = _rows_both(tmp_path, SHEET.format(fixes="fix 4 all viscosity 20 x y 10", extra="f_4"))
     assert len(ref) == 12
     assert ours == ref
+
+
+HEAT_CASES = {
+    "heat-regions": ("fix 2 all heat 1 5.0 region hot\nfix 3 all heat 1 -5.0 region cold", "f_2 f_3"),
+    "heat-every": ("fix 2 all heat 5 5.0 region hot\nfix 3 all heat 5 -5.0 region cold", "f_2 f_3"),
+    "heat-group": ("fix 2 all heat 2 20.0", "f_2"),
+    "ehex": ("fix 2 all ehex 1 5.0 region hot\nfix 3 all ehex 1 -5.0 region cold", "f_2 f_3"),
+    "ehex-hex": ("fix 2 all ehex 2 5.0 region hot hex\nfix 3 all ehex 2 -5.0 region cold hex", "f_2 f_3"),
+    "ehex-group": ("fix 2 all ehex 1 -10.0", "f_2"),
+}
+
+
+@pytest.mark.parametrize("fixes, extra", list(HEAT_CASES.values()), ids=list(HEAT_CASES))
+def test_heat_rows_equal_lammps(tmp_path, fixes, extra):
+    ref, ours = _rows_both(tmp_path, LIQUID.format(fixes=fixes, extra=extra))
+    assert len(ref) == 7
+    assert ours == ref
+    assert float(ref[-1].split()[-1]) != 1.0  # the velocities were scaled
