@@ -101,3 +101,97 @@ def test_heat_rows_equal_lammps(tmp_path, fixes, extra):
     assert len(ref) == 7
     assert ours == ref
     assert float(ref[-1].split()[-1]) != 1.0  # the velocities were scaled
+
+
+def test_ehex_correction_moves_positions_as_lammps(tmp_path):
+    """eHEX's third-order position correction: positions equal LAMMPS's with and without
+    ``hex``, and the two modes differ (the correction is applied)."""
+    from conftest import lammps_by_id
+    pos = {}
+    for mode in ("", " hex"):
+        text = LIQUID.format(fixes=f"fix 2 all ehex 1 50.0 region hot{mode}", extra="f_2").replace("run 100", "run 30")
+        ref = lammps_by_id(lammps_run(text), "x")
+        sim = mdgpu_run(tmp_path, text)
+        np.testing.assert_allclose(sim.positions, ref, rtol=0, atol=1e-9)
+        pos[mode] = sim.positions
+    assert np.abs(pos[""] - pos[" hex"]).max() > 1e-8
+
+
+REFUSALS = [
+    ("fix 2 all thermal/conductivity 10 z", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 0 z 20", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 10 w 20", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 10 z 21", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 10 z 2", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 10 z 20 swap 0", "Fix thermal/conductivity swap value must be positive"),
+    ("fix 2 all thermal/conductivity 10 z 20 swap", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 10 z 20 foo 1", "Illegal fix thermal/conductivity command"),
+    ("fix 2 all thermal/conductivity 1.5 z 20",
+     "Expected integer parameter instead of '1.5' in input script or data file"),
+    ("fix 2 all viscosity 10 x z", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 0 x z 20", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 w z 20", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 x w 20", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 x z 21", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 x z 2", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 x z 20 swap 0", "Fix viscosity swap value must be positive"),
+    ("fix 2 all viscosity 10 x z 20 vtarget 0", "Fix viscosity vtarget value must be positive"),
+    ("fix 2 all viscosity 10 x z 20 vtarget -1", "Fix viscosity vtarget value must be positive"),
+    ("fix 2 all viscosity 10 x z 20 vtarget", "Illegal fix viscosity command"),
+    ("fix 2 all viscosity 10 x z 20 bar 2", "Illegal fix viscosity command"),
+    ("fix 2 all heat 0 1.0", "Illegal fix heat command"),
+    ("fix 2 all heat 1 1.0 region nope", "Region nope for fix heat does not exist"),
+    ("fix 2 all heat 1 1.0 region", "Illegal fix heat command"),
+    ("fix 2 all heat 1 1.0 foo", "Illegal fix heat command"),
+    ("fix 2 all heat 1 abc", "Expected floating point parameter instead of 'abc' in input script or data file"),
+    ("fix 2 all heat 1 v_q", "fix heat with a variable eflux (v_q) is not supported by mdgpu"),
+    ("fix 2 all ehex 0 1.0", "Illegal fix ehex command"),
+    ("fix 2 all ehex 1 1.0 region nope", "Region nope for fix ehex does not exist"),
+    ("fix 2 all ehex 1 1.0 region", "Illegal fix ehex command: wrong number of parameters "),
+    ("fix 2 all ehex 1 1.0 foo", "Illegal fix ehex keyword "),
+    ("fix 2 all ehex 1 1.0 com", "You can only use the keyword 'com' together with the keyword 'constrain' "),
+    ("fix 2 all ehex 1 v_q", "Expected floating point parameter instead of 'v_q' in input script or data file"),
+]
+
+
+def _lammps_error(text):
+    try:
+        lammps_run(text).close()
+    except Exception as err:  # the lammps module raises with LAMMPS's ERROR line
+        return str(err).splitlines()[0]
+    return None
+
+
+@pytest.mark.parametrize("line, message", REFUSALS, ids=[line for line, _ in REFUSALS])
+def test_refusals_are_one_line(tmp_cwd, line, message):
+    text = LIQUID.format(fixes=line, extra="").replace("run 100", "")
+    path = write(tmp_cwd, text)
+    lineno = text.splitlines().index(line) + 1
+    assert script_error(path) == f"{path}:{lineno}: fix: {message}"
+    if "mdgpu" not in message:  # LAMMPS's own words
+        assert _lammps_error(text).startswith(f"ERROR: {message}")
+
+
+RUN_REFUSALS = [
+    ("fix 2 all heat 1 1.0 region empty", "Fix heat group has no atoms"),
+    ("fix 2 all ehex 1 1.0 region empty", "Fix ehex error mass of region is close to zero"),
+    ("fix 2 all heat 1 -1000000.0", "Fix heat kinetic energy went negative"),
+    ("fix 2 all ehex 1 1.0 constrain", "Fix ehex was configured with keyword constrain, but shake/rattle "
+                                       "was not defined"),
+]
+
+
+@pytest.mark.parametrize("line, message", RUN_REFUSALS, ids=[m for _, m in RUN_REFUSALS])
+def test_run_refusals(tmp_cwd, line, message):
+    text = LIQUID.format(fixes="region empty block INF INF INF INF 100 101 units box\n" + line,
+                         extra="").replace("run 100", "run 2")
+    assert _lammps_error(text).startswith(f"ERROR: {message}")
+    assert script_error(write(tmp_cwd, text)).endswith(f"run: {message}")
+
+
+def test_ehex_negative_energy_message_has_the_factor(tmp_cwd):
+    text = LIQUID.format(fixes="fix 2 all ehex 1 -1000000.0", extra="").replace("run 100", "run 2")
+    expected = _lammps_error(text)
+    assert expected.startswith("ERROR: Fix ehex kinetic energy went negative: ")
+    ours = script_error(write(tmp_cwd, text))
+    assert ours.split("run: ")[1] == expected.split("ERROR: ")[1].split(" (src/")[0]

@@ -124,7 +124,7 @@ class FixEHEX(Fix):
         sfvr = sfv - (vcm[0] * sfr[0] + vcm[1] * sfr[1] + vcm[2] * sfr[2])
         ftm2v, dt = sim.units.ftm2v, sim.dt
         flux = self.heat_input * ftm2v * self.nevery
-        escale = 1.0 + (flux * dt) / kr
+        escale = float(1.0 + (flux * dt) / kr)
         if escale < 0.0:
             raise MdgpuError(f"Fix ehex kinetic energy went negative: {escale!r}")
         scale = self.scale = math.sqrt(escale)
