@@ -198,9 +198,11 @@ def test_ehex_negative_energy_message_has_the_factor(tmp_cwd):
 
 
 def test_reference_backend_equals_cpu(tmp_path):
-    """The reference backend (numpy primitives, heat's scale program interpreted) against cpu."""
+    """The reference backend (numpy primitives, heat's scale program interpreted) against cpu.
+    Not fix heat with a region: it tests positions as stored, as LAMMPS does, and the reference
+    backend never wraps them in a periodic box (it builds no lists), so membership differs."""
     text = LIQUID.format(fixes="fix 2 all thermal/conductivity 10 z 12 swap 2\nfix 3 all viscosity 10 x z 12\n"
-                               "fix 4 all heat 1 -3.0\nfix 5 all heat 2 3.0 region hot\n"
+                               "fix 4 all heat 1 -3.0\nfix 5 all heat 2 3.0\n"
                                "fix 6 all ehex 1 2.0 region cold",
                          extra="f_2 f_3 f_4 f_5 f_6").replace("run 100", "run 40")
     runs = [mdgpu_run(tmp_path, text, backend=b) for b in ("reference", "cpu")]
