@@ -208,3 +208,18 @@ def test_reference_backend_equals_cpu(tmp_path):
     runs = [mdgpu_run(tmp_path, text, backend=b) for b in ("reference", "cpu")]
     for key in ("Temp", "TotEng", "Press", "f_2", "f_3", "f_4", "f_5", "f_6"):
         np.testing.assert_allclose(runs[0].thermo[key], runs[1].thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
+
+
+def test_ave_chunk_array_in_a_variable_equals_lammps(tmp_path):
+    """The temperature difference of LAMMPS's KAPPA examples: f_ID[i][3] of fix ave/chunk in an
+    equal-style variable, printed every Nfreq steps, with the swaps driving it."""
+    fixes = """fix 2 all thermal/conductivity 10 z 12
+compute ke all ke/atom
+variable temp atom c_ke/1.5
+compute layers all chunk/atom bin/1d z lower 0.0833333333333 units reduced
+fix 4 all ave/chunk 10 2 20 layers v_temp
+variable tdiff equal f_4[7][3]-f_4[1][3]"""
+    ref, ours = _rows_both(tmp_path, LIQUID.format(fixes=fixes, extra="f_2 v_tdiff"))
+    assert len(ref) == 7
+    assert ours == ref
+    assert float(ref[-1].split()[-1]) != 0.0

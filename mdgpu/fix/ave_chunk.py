@@ -35,6 +35,7 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
     def __init__(self, fix_id, group, bit, nevery, nrepeat, nfreq, chunk_id, values, opts):
         super().__init__(fix_id, group, bit)
         self.nevery, self.nrepeat, self.nfreq = nevery, nrepeat, nfreq
+        self.global_freq = nfreq  # f_ID[i][j] is readable on multiples of Nfreq (LAMMPS's)
         self.chunk_id = chunk_id
         self.values = values          # [(word, kind, arg)]
         self.norm = opts["norm"]      # "all" | "sample" | "none"
@@ -363,6 +364,21 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
         fp.flush()
         if self.overwrite:
             fp.truncate()
+
+    # LAMMPS's global array (size_array_rows_variable: rows past nchunk read 0)
+    array_flag = True
+    size_array_rows = 2**31 - 1
+
+    @property
+    def size_array_cols(self):
+        chunk = self.chunk
+        return (chunk.compress + chunk.ncoord if chunk is not None else 0) + 1 + len(self.values)
+
+    def compute_array(self, i, j):
+        """Row i, column j (0-based) of :meth:`array`; 0 before the first block or past nchunk."""
+        if self.values_total is None or i >= self.nchunk:
+            return 0.0
+        return float(self.array()[i, j])
 
     def array(self, sim=None):
         """LAMMPS's global array of the fix: per chunk [OrigID] [coords] count values."""
