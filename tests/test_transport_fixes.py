@@ -204,7 +204,8 @@ def test_reference_backend_equals_cpu(tmp_path):
     text = LIQUID.format(fixes="fix 2 all thermal/conductivity 10 z 12 swap 2\nfix 3 all viscosity 10 x z 12\n"
                                "fix 4 all heat 1 -3.0\nfix 5 all heat 2 3.0\n"
                                "fix 6 all ehex 1 2.0 region cold",
-                         extra="f_2 f_3 f_4 f_5 f_6").replace("run 100", "run 40")
+                         extra="f_2 f_3 f_4 f_5 f_6").replace("run 100", "run 30")
+    text = text.replace("block 0 3 0 3 0 12", "block 0 2 0 2 0 12")  # 192 atoms: the reference is O(N^2)
     runs = [mdgpu_run(tmp_path, text, backend=b) for b in ("reference", "cpu")]
     for key in ("Temp", "TotEng", "Press", "f_2", "f_3", "f_4", "f_5", "f_6"):
         np.testing.assert_allclose(runs[0].thermo[key], runs[1].thermo[key], rtol=1e-10, atol=1e-12, err_msg=key)
