@@ -258,12 +258,51 @@ class Backend:
         """v -= omega x (x_unwrapped - xcm), omega = sc[slot:slot+3], xcm = sc[slot+3:slot+6]."""
         raise NotImplementedError
 
-    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero) -> None:
+    def group_langevin(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, bias=None) -> None:
         """LAMMPS's fix langevin force: f += gfactor1[type] v + gfactor2[type] tsqrt (u - 0.5)
         per component, u drawn from the RanMars state ``rng`` (Values, RanMars.vector layout)
         3 per atom in stream order: ``slots`` (Values, int32) maps atom id -> stream slot
-        (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force."""
+        (-1: not drawn), ``nslots`` slots in all. ``zero``: subtract the mean random force.
+        ``bias``: a per-atom velocity bias (host N x 3, or the device buffer of
+        bias_streaming / bias_components / bias_uniform): the drag acts on u = v - bias, a
+        component with u == 0 gets no random force, and v is rewritten as u + bias."""
         raise NotImplementedError
+
+    # fix langevin tally / gjf (LAMMPS's FixLangevin with tallyflag, gjfflag): per-id tables
+    # ``tables`` = (lv, franprev, flangevin), Values float64 3 id + d; ``esc`` the tally scalars
+    # (energy, last step's sum, the energy a query at the run's first step resets to, the
+    # set-up's sum).
+    def group_langevin_gjf_setup(self, state, bit, lv, dtf, gjfa, gjfsib, after) -> None:
+        """gjf set-up around the first post_force: before, v = (v - dtf/m f) / (gjfa
+        gjfsib^2); ``after``: v += dtf/m f, lv[id] = v (dtf = ftm2v dt / 2)."""
+        raise NotImplementedError
+
+    def group_langevin_gjf_start(self, state, bit, lv, gjfa) -> None:
+        """gjf's initial_integrate (before fix nve's): f /= gjfa, v = lv[id]."""
+        raise NotImplementedError
+
+    def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
+                           keep_flangevin) -> None:
+        """group_langevin's force with gjf = (gjfa, gjfsib) (RanMars gaussians, the GJF force
+        and lv, franprev updates) or gjf None (uniforms, plain force); ``keep_flangevin``:
+        the thermostat force into tables[2] (mean removed with ``zero``)."""
+        raise NotImplementedError
+
+    def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode) -> None:
+        """``tally``: esc[1] = sum flangevin . v (lv with gjf), esc[0] += esc[1] dt (mode
+        "reset": esc[2] + esc[1] dt; "setup": esc[3] = the sum, esc[2] = +-esc[3] dt / 2
+        only); gjf (mode "step"/"reset"): v = lv (vhalf) or the vfull estimate, lv = the
+        old v. dtf = ftm2v dt / 2."""
+        raise NotImplementedError
+
+    # --- minimisation ------------------------------------------------------------------------
+    def min_vectors(self, sim):
+        """The per-atom vectors of one minimisation of ``sim`` and their algebra (copies,
+        linear combinations, reductions to host scalars, the rebuild check), kept where this
+        backend keeps the state: host numpy arrays here (host_min_vectors.py), device
+        arrays on cuda."""
+        from .host_min_vectors import HostMinVectors
+        return HostMinVectors(sim)
 
     # --- statistics ---------------------------------------------------------------------
     def neighbor_count(self) -> int:

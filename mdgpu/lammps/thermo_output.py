@@ -33,12 +33,12 @@ DEVICE_KEYWORDS = frozenset(("step", "elapsed", "elaplong", "dt", "time", "cpu",
                              "temp", "ke", "pe", "press", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz", "etotal",
                              "evdwl", "epair", "ecouple", "econserve", "etail", "enthalpy", "vol", "density",
                              "lx", "ly", "lz", "xy", "xz", "yz", "xlo", "xhi", "ylo", "yhi", "zlo", "zhi",
-                             *CELL_KEYWORDS, *ZERO_KEYWORDS))
+                             "xlat", "ylat", "zlat", *CELL_KEYWORDS, *ZERO_KEYWORDS))
 # c_ID, c_ID[I], c_ID[I][J] (f_ likewise): LAMMPS's thermo references to computes and fixes
 REFERENCE = re.compile(r"^([cf])_([A-Za-z0-9_]+)(?:\[(\d+)\])?(?:\[(\d+)\])?$")
 # Fix styles whose LAMMPS version has global output mdgpu's does not model (f_ID refused as
 # not supported rather than with LAMMPS's "does not compute" message).
-FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "langevin": "scalar", "wall/reflect": "",
+FIX_OUTPUT_NOT_MODELLED = {"nvt": "vector", "addforce": "scalar", "wall/reflect": "",
                            "momentum": ""}
 
 
@@ -263,11 +263,16 @@ class LammpsThermo(Reporter):
             sim.output.print(text)
 
     def min_start(self, sim, mz):
+        from .commands.computes import thermo_computes
         from .min_output import min_start  # the minimisation's set-up lines (lammps/min_output.py)
+        self.layout = None  # as at a run's start: the current thermo_style decides the set-up's demand
+        thermo_computes(sim)  # made before the set-up's init: rows reduce on the backend, as in a run
+        sim._computes_live = True
         min_start(sim, mz)
 
     def min_end(self, sim, mz):
         from .min_output import min_end
+        sim._computes_live = False
         self.footer(sim)
         min_end(sim, mz)
 
@@ -370,6 +375,9 @@ class ThermoContext:
             return float(getattr(st.box, k))
         if k in CELL_KEYWORDS:
             return cell_parameters(st.box)[CELL_KEYWORDS.index(k)]
+        if k in ("xlat", "ylat", "zlat"):  # the current lattice's spacings (LAMMPS's default: 1)
+            lattice = getattr(sim, "lattice", None)
+            return float(lattice.spacing["xyz".index(k[0])]) if lattice is not None else 1.0
         if k in ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi"):
             d = "xyz".index(k[0])
             return float(st.box.lo[d] if k[1:] == "lo" else st.box.hi[d])

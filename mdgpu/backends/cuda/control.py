@@ -17,6 +17,10 @@ ALWAYS = 7          # constant 1: the gate of ungated calls
 FORCE_BUILD = 8     # host request: rebuild at the next decision (after growing the list)
 NONFINITE = 9       # sticky 1: some force evaluation met a non-finite position or force
 LOST = 10           # atoms beyond a fixed (f) face, counted on request (box_extent)
+REGRID = 11         # sticky 1: a build found the box too small for the grid's image codes (box_change)
+GRID_CHANGES = 12   # builds whose device grid differed from the one before, a counter (regrid)
+CLAMPED = 13        # sticky 1: a build wanted more cells than the arrays hold (regrid)
+# NCTL - 1 stays 0: the backend's NEVER gate
 NCTL = 16
 
 
