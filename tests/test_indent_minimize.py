@@ -43,9 +43,11 @@ minimize      1.0e-6 1.0e-6 1000 1000
 """
 
 # (min style, indenter height (lattice units, or the variable v_yc in box units), energy yes|no)
+# No sd case: sd's first relaxation of this slab amplifies last-bit differences of the energy
+# sums (LAMMPS against itself with neigh_modify binsize 0.7: 1 ulp at step 1, 1e-10 at step
+# 45, 3e-7 at step 65), so its stopping step is a property of the summation order.
 CASES = [
     ("cg", "9.0", "yes"),
-    ("sd", "9.0", "yes"),
     ("cg", "v_yc", "yes"),
     ("fire", "9.0", "yes"),
     ("cg", "9.0", "no"),

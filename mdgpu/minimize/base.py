@@ -293,8 +293,15 @@ class Minimizer:
         return self._energy(result)
 
     def _energy(self, result):
-        st = self.sim.state
-        e = result.energy + self.sim.tables.etail / st.box.volume
+        sim = self.sim
+        st = sim.state
+        e = result.energy + sim.tables.etail / st.box.volume
+        # LAMMPS minimises its pe compute, which holds the energies fix_modify energy yes
+        # lets in (fix indent, walls, springs): read after the fixes' post_force of this
+        # evaluation, so the line search and etol see the same energy as thermo's pe
+        for fix in sim.fixes:
+            if getattr(fix, "thermo_energy", False):
+                e += float(fix.compute_scalar(sim))
         if self.nextra:
             k = 0
             for fix in self.extra_fixes:
