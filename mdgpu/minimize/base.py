@@ -246,7 +246,8 @@ class Minimizer:
 
     # --- energy and forces ----------------------------------------------------------------
     def energy_force(self, resetflag):
-        """Potential energy at the current positions (per atom when thermo normalises) and the
+        """Potential energy at the current positions (pe: with the fixes' energies that fix_modify
+        energy yes lets in; per atom when thermo normalises) and the
         forces in ``state.f``; ``resetflag``: shift the line-search origin x0 with atoms that
         a rebuild wrapped through a periodic face."""
         sim, st, vec = self.sim, self.sim.state, self.vec
