@@ -56,7 +56,7 @@ FORCE_PATHS = ("list", "cells")
 # host syncs is sized here: the cell arrays hold the cells of the box grown by CAP_GROW per
 # periodic side (a growing box past it keeps coarser cells, correct, until the host enlarges
 # the arrays at the next sync: 1.5 covers an equilibration from a lattice start many times
-# over, and at LJ liquid densities the cell arrays stay a few percent of the list's memory),
+# over, and at liquid densities the cell arrays stay a few percent of the list's memory),
 # and the image codes hold the stencil of the box shrunk to SHIFT_SHRINK of its lengths (1
 # shift a side unless a length then falls below the cutoff; the host widens the codes at a
 # sync that finds them short for a shrink to sqrt(SHIFT_SHRINK): ``_grid_short``).
