@@ -14,7 +14,7 @@ import re
 import numpy as np
 
 from ..compute.base import NOTHING, Demand
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 
 VALUE_RE = re.compile(r"^([cfv])_([A-Za-z0-9_]+)(?:\[([^\]]*)\])?$")
 KIND_NAME = {"c": "Compute", "f": "Fix", "v": "Variable"}
@@ -43,7 +43,8 @@ class Value:
         if idx is None:
             self.index = 0
         elif "*" in idx:
-            raise NotSupportedError(f"wildcard {word} in fix {style} is not supported by mdgpu")
+            # expand_words leaves a wildcard it could not expand: LAMMPS then refuses the word
+            raise MdgpuError(f"Invalid fix {style} argument: {word}")
         else:
             try:
                 self.index = int(idx)
@@ -172,6 +173,94 @@ class Value:
             fix = find_fix(sim, self.id)
             return int(fix.size_array_rows if self.index else fix.size_vector)
         return len(sim.variables.vector(self.id))
+
+
+WILD_RE = re.compile(r"^([cfv])_([A-Za-z0-9_]+)\[(\d*)\*(\d*)\]$")
+MAXSMALLINT = 0x7FFFFFFF
+
+
+def index_bounds(spec, nmax):
+    """LAMMPS's utils::bounds for ``n``, ``*``, ``n*``, ``*m``, ``n*m`` over 1..nmax (1-based,
+    inclusive), with its messages."""
+    if spec.strip("*-0123456789"):
+        raise MdgpuError(f"Invalid range string: {spec}")
+    lo, star, hi = spec.partition("*")
+    if not star:
+        nlo = nhi = int(lo)
+    else:
+        nlo = int(lo) if lo else 1
+        nhi = int(hi) if hi else nmax
+    if nlo <= 0 or nhi <= 0:
+        raise MdgpuError(f"Invalid range string: {spec}")
+    if nhi > nmax:
+        raise MdgpuError(f"Numeric index {nhi} is out of bounds (1-{nmax})")
+    if nlo > nhi:
+        raise MdgpuError(f"Numeric index {nlo} is out of bounds (1-{nhi})")
+    return nlo, nhi
+
+
+def _wild_columns(sim, kind, rid, mode):
+    """How many entries ``[*]`` spans (LAMMPS's expand_args): mode 0 = a global vector's
+    length, mode 1 = a global array's columns; else per-atom columns; None = not expanded."""
+    if kind == "c":
+        obj = sim.computes.get(rid)
+    else:
+        obj = find_fix(sim, rid)
+    if obj is None:
+        return None
+    if mode == 0 and getattr(obj, "vector_flag", False):
+        return int(obj.size_vector)
+    if mode == 1 and getattr(obj, "array_flag", False):
+        return int(obj.size_array_cols)
+    if getattr(obj, "peratom_flag", False) and getattr(obj, "size_peratom_cols", 0):
+        return int(obj.size_peratom_cols)
+    return None
+
+
+def expand_words(args, start, stop, sim, mode):
+    """LAMMPS's utils::expand_args over ``args[start:stop]``: each ``c_ID[n*m]`` / ``f_ID[n*m]``
+    becomes one word per entry (mode 0: of a global vector; 1: of a global array's or a
+    per-atom array's columns), ``v_name[n*m]`` of a vector-style variable one per element (mode
+    0, upper bound required). Words it cannot expand stay as they are (the caller refuses them)."""
+    out = list(args[:start])
+    for w in args[start:stop]:
+        m = WILD_RE.match(w)
+        if m is None:
+            out.append(w)
+            continue
+        kind, rid, spec = m.group(1), m.group(2), f"{m.group(3)}*{m.group(4)}"
+        if kind == "v":
+            vs = sim.variables
+            if mode != 0 or vs is None or not vs.exists(rid) or vs.style(rid) != "vector":
+                out.append(w)
+                continue
+            _, nmax = index_bounds(spec, MAXSMALLINT)
+            if nmax >= MAXSMALLINT:
+                raise MdgpuError(f"Upper bound required to expand vector style variable {rid}")
+        else:
+            nmax = _wild_columns(sim, kind, rid, mode)
+            if nmax is None:
+                out.append(w)
+                continue
+        lo, hi = index_bounds(spec, nmax)
+        out += [f"{kind}_{rid}[{i}]" for i in range(lo, hi + 1)]
+    return out + list(args[stop:])
+
+
+def prescan_mode(args, start):
+    """expand_args's mode for the averaging fixes with a ``mode`` keyword: 1 for vector."""
+    for a, b in zip(args[start:], args[start + 1:]):
+        if a == "mode" and b == "vector":
+            return 1
+    return 0
+
+
+def value_span(args, start, also=()):
+    """End of the run of c_/f_/v_ words (and words in ``also``) from ``start``."""
+    k = start
+    while k < len(args) and (is_value(args[k]) or args[k] in also):
+        k += 1
+    return k
 
 
 def parse_values(args, start, style):

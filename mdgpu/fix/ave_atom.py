@@ -13,10 +13,10 @@ from __future__ import annotations
 from ..compute._peratom import lookup_by_id
 from ..compute._peratom_refs import (atom_variable, check_column, id_table, peratom_source,
                                      peratom_values, refs_demand)
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import SamplingWindow, check_window, window_numbers
-from ._values import VALUE_RE
+from ._values import VALUE_RE, expand_words
 from .base import Fix
 
 ATTRIBUTES = {"x": ("x", 0), "y": ("x", 1), "z": ("x", 2), "vx": ("v", 0), "vy": ("v", 1),
@@ -37,6 +37,12 @@ class FixAveAtom(SamplingWindow, Fix):
         self.table = None   # sums / averages by atom id (ids x values)
 
     @classmethod
+    def expand_args(cls, args, sim):
+        """c_ID[*] / f_ID[n*m] / v_name[*m] value words expanded as LAMMPS's constructor does."""
+        start = 3
+        return expand_words(args, start, len(args), sim, 1)
+
+    @classmethod
     def from_args(cls, fix_id, group, bit, args):
         nevery, nrepeat, nfreq = window_numbers("ave/atom", args)
         words = []
@@ -45,8 +51,8 @@ class FixAveAtom(SamplingWindow, Fix):
                 m = VALUE_RE.match(w)
                 if not m:
                     raise MdgpuError(f"Invalid fix ave/atom argument: {w}")
-                if "*" in (m.group(3) or ""):
-                    raise NotSupportedError(f"wildcard {w} in fix ave/atom is not supported by mdgpu")
+                if "*" in (m.group(3) or ""):  # a wildcard expand_args could not expand
+                    raise MdgpuError(f"Invalid fix ave/atom argument: {w}")
             words.append(w)
         check_window("ave/atom", nevery, nrepeat, nfreq)
         return cls(fix_id, group, bit, nevery, nrepeat, nfreq, words)

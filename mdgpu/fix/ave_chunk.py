@@ -24,6 +24,7 @@ from ..errors import MdgpuError, NotSupportedError
 from ..parse import integer, number
 from ..styles import fix_style
 from ._sampling import OutputFile, SamplingWindow, c_format, shortest
+from ._values import expand_words
 from .base import Fix
 
 ATTRS = {"vx": ("v", 0), "vy": ("v", 1), "vz": ("v", 2), "fx": ("f", 0), "fy": ("f", 1), "fz": ("f", 2)}
@@ -56,6 +57,11 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
         self.count_total = self.values_total = None
 
     @classmethod
+    def expand_args(cls, args, sim):
+        """c_ID[*] / c_ID[n*m] value words expanded over per-atom columns (LAMMPS's mode 1)."""
+        return expand_words(args, 4, len(args), sim, 1)
+
+    @classmethod
     def from_args(cls, fix_id, group, bit, args):
         if len(args) < 4:
             raise MdgpuError("Illegal fix ave/chunk command: missing argument(s)")
@@ -82,7 +88,9 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
                     if not name.endswith("]"):
                         raise MdgpuError(f"Illegal fix ave/chunk value {w}")
                     name, idx = name[:-1].split("[", 1)
-                    index = idx if idx == "*" else integer(idx, "compute column")
+                    if "*" in idx:  # a wildcard expand_args could not expand
+                        raise MdgpuError(f"Unknown fix ave/chunk data value: {w}")
+                    index = integer(idx, "compute column")
                 values.append((w, "compute", (name, index)))
             elif w.startswith("v_") and "[" not in w:
                 values.append((w, "variable", w[2:]))
@@ -149,11 +157,6 @@ class FixAveChunk(SamplingWindow, OutputFile, Fix):
             if kind == "compute":
                 name, index = arg
                 _, cols, prefix = peratom_source(sim, "c", name, "fix ave/chunk")
-                if index == "*":
-                    if cols == 0:
-                        raise MdgpuError(f"{prefix} does not calculate a per-atom array")
-                    expanded += [(f"c_{name}[{i}]", kind, (name, i)) for i in range(1, cols + 1)]
-                    continue
                 check_column(prefix, index, cols)
             elif kind == "variable":
                 atom_variable(sim, arg, "fix ave/chunk")

@@ -14,7 +14,7 @@ from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import (OutputFile, c_format, check_window, lammps_float, lammps_int, values_demand,
                         window_numbers)
-from ._values import parse_values, sync_for
+from ._values import expand_words, parse_values, sync_for, value_span
 from .base import Fix
 
 TYPES = ("auto", "upper", "lower", "auto/upper", "auto/lower", "full")
@@ -57,6 +57,12 @@ class FixAveCorrelate(OutputFile, Fix):
         self.save_corr = np.zeros((nrepeat, len(self.pairs)))
         self.last, self.nsample = -1, 0
         self.fp = None
+
+    @classmethod
+    def expand_args(cls, args, sim):
+        """c_ID[*] / f_ID[n*m] / v_name[*m] value words expanded as LAMMPS's constructor does."""
+        start = 3
+        return expand_words(args, start, value_span(args, start), sim, 0)
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import MdgpuError, NotSupportedError
+from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_float,
                         lammps_int, shortest, values_demand, window_numbers)
-from ._values import VALUE_RE, sync_for, Value
+from ._values import VALUE_RE, expand_words, prescan_mode, sync_for, Value, value_span
 from .ave_atom import ATTRIBUTES
 from .base import Fix
 
@@ -59,14 +59,20 @@ class FixAveHisto(SamplingWindow, OutputFile, Fix):
         self.irepeat = 0
 
     @classmethod
+    def expand_args(cls, args, sim):
+        """c_ID[*] / f_ID[n*m] / v_name[*m] value words expanded as LAMMPS's constructor does."""
+        start = 6
+        return expand_words(args, start, value_span(args, start, ATTRIBUTES), sim, prescan_mode(args, start))
+
+    @classmethod
     def from_args(cls, fix_id, group, bit, args):
         nevery, nrepeat, nfreq = window_numbers("ave/histo", args, 7)
         lo, hi = lammps_float(args[3]), lammps_float(args[4])
         nbins = lammps_int(args[5])
         words, k = [], 6
         while k < len(args) and (args[k] in ATTRIBUTES or VALUE_RE.match(args[k])):
-            if "*" in args[k]:
-                raise NotSupportedError(f"wildcard {args[k]} in fix ave/histo is not supported by mdgpu")
+            if "*" in args[k]:  # a wildcard expand_args could not expand
+                raise MdgpuError(f"Invalid fix ave/histo argument: {args[k]}")
             words.append(args[k])
             k += 1
         if not words:

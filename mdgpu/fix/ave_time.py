@@ -18,7 +18,7 @@ from ..errors import MdgpuError
 from ..styles import fix_style
 from ._sampling import (OutputFile, SamplingWindow, ave_mode, c_format, check_window, lammps_int,
                         values_demand, window_numbers)
-from ._values import parse_values, sync_for
+from ._values import expand_words, parse_values, prescan_mode, sync_for, value_span
 from .base import Fix
 
 KEYWORDS = ("colname", "file", "append", "ave", "start", "off", "mode", "overwrite", "format",
@@ -52,6 +52,12 @@ class FixAveTime(SamplingWindow, OutputFile, Fix):
         self.extscalar = self.extvector = self.extarray = False
         self.extlist = None
         self.size_vector_variable = False
+
+    @classmethod
+    def expand_args(cls, args, sim):
+        """c_ID[*] / f_ID[n*m] / v_name[*m] value words expanded as LAMMPS's constructor does."""
+        start = 3
+        return expand_words(args, start, value_span(args, start), sim, prescan_mode(args, start))
 
     @classmethod
     def from_args(cls, fix_id, group, bit, args):

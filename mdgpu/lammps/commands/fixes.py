@@ -22,7 +22,10 @@ class FixCommands:
             raise MdgpuError(f"unknown fix style {style}")
         bit = self._group(group)
         self.sim.regions = self.regions  # fix wall/region finds its region here
-        fix = cls.from_args(fid, group, bit, args[3:])
+        fargs = list(args[3:])
+        if hasattr(cls, "expand_args"):  # c_ID[*] wildcards, as LAMMPS's constructors expand them
+            fargs = cls.expand_args(fargs, self.sim)
+        fix = cls.from_args(fid, group, bit, fargs)
         # fix print / ave/* file F: never a file the script read (checked before it opens)
         out = getattr(fix, "file", None) or getattr(fix, "path", None)
         if isinstance(out, str) and is_input(out, self.protect):
