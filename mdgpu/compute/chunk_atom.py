@@ -145,6 +145,8 @@ class ComputeChunkAtom(Compute):
             # a delta <= 0 or a dimension binned twice
             if any(d <= 0.0 for d in self.delta) or len(set(self.dims)) != len(self.dims):
                 raise MdgpuError(f"Illegal compute chunk/atom {style} command")
+        if self.which == "bin" and sim.state.box.triclinic and self.scale != "reduced":
+            raise MdgpuError("Compute chunk/atom for triclinic boxes requires units reduced")
         if self.scale != "lattice":
             self.scaled = True
         return self
@@ -187,8 +189,10 @@ class ComputeChunkAtom(Compute):
         self.scaled = True
 
     def init(self, sim):
-        if self.which == "bin" and sim.state.box.triclinic:
-            raise NotSupportedError("compute chunk/atom bins in a triclinic box are not supported by mdgpu")
+        if self.which == "bin" and sim.state.box.triclinic and self.scale != "reduced":
+            # the box turned triclinic after the definition (LAMMPS checks only there)
+            raise NotSupportedError("compute chunk/atom bins in box or lattice units of a triclinic "
+                                    "box are not supported by mdgpu")
         if not self.scaled:
             raise MdgpuError(f"compute chunk/atom {self.id}: units lattice needs the lattice "
                              "spacings (at_definition was not called)")
@@ -221,8 +225,9 @@ class ComputeChunkAtom(Compute):
         hi = np.asarray(box.hi, dtype=np.float64)
         x = st.x
         if self.scale == "reduced":
-            prd = hi - lo
-            x = (x - lo) / prd
+            # triclinic: LAMMPS's x2lamda (bins are planes of the tilted cell); orthogonal:
+            # the same map written as a division, as before
+            x = box.x2lamda(x) if box.triclinic else (x - lo) / (hi - lo)
             lo, hi = np.zeros(3), np.ones(3)
         binlo, binhi = lo.copy(), hi.copy()
         for d in range(3):
