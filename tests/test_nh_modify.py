@@ -108,3 +108,21 @@ run 0
 """
     mdgpu.Simulation.from_lammps(str(write(tmp_path, text)), backend="cpu", log=str(tmp_path / "log.mdgpu")).close()
     assert "WARNING: Temperature for fix modify is not for group all" in open(tmp_path / "log.mdgpu").read()
+
+
+# fix npt on x and y, fix deform on z of an orthogonal box: the barostat's pressure and
+# omega_dot read the volume with the deformed z (LAMMPS's domain), and the barostat's
+# remap keeps deform's z (on cuda the host box lags the device's between syncs)
+@pytest.mark.parametrize("deform", ["z erate 0.05", "z final 0.0 7.0"])
+def test_npt_xy_with_deform_z_matches_lammps(tmp_path, deform):
+    text = BLOCK.format(comp="temp") + f"""
+fix 1 all npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0 y 1.0 1.0 1.0
+fix 2 all deform 1 {deform} remap x
+thermo_style custom step temp pe press lx ly lz
+thermo 1
+run 50
+"""
+    ref, ours, sim = _rows(tmp_path, text)
+    assert len(ref) == len(ours) == 51
+    assert ours == ref
+    assert ref[-1].split()[-3:] != ref[0].split()[-3:]
