@@ -866,9 +866,11 @@ class FixNH(Fix):
     # --- another fix's box change (fix deform on the dimensions the barostat leaves) ----------
     def takes_box(self, sim):
         """Whether a box change of another fix goes through this barostat's box (take_box):
-        on a tilted box the barostat's remap starts from its own copy of the box, which must
-        hold the other fix's change as LAMMPS's remap reads domain's h."""
-        return bool(getattr(self, "tri", False))
+        once set up, always. The barostat's pressure and omega_dot read the volume of its own
+        copy of the box, and on a tilted box its remap starts from it, which must hold the
+        other fix's change as LAMMPS's read domain's box; on cuda the device box is the
+        barostat's between syncs and the host's lengths lag it."""
+        return getattr(self, "tri", None) is not None
 
     def take_box(self, sim, bit, lo, hi, tilt, which):
         """Fix deform's end_of_step with this barostat: the dimensions ``which`` (x y z yz xz

@@ -768,8 +768,12 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
     def box_remap(self, state, bit, sc, slot):
         """FixNH::remap on a triclinic box, on the device: the box becomes lo, hi, (yz, xz,
         xy) = sc[slot:slot+9]; atoms of group ``bit`` keep their lamda coordinates; the image
-        shifts follow h; the device re-grids at the next build (regrid.py)."""
+        shifts follow h; the device re-grids at the next build (regrid.py). On an orthogonal
+        box (fix deform with fix npt/nph) the tilts are ignored."""
         g = self.grid
+        if not self.triclinic:
+            self._box_take(bit, sc, slot)
+            return
         if self._shifted:  # the new bounds into the device frame, and back after
             self._shift_sc(sc, slot, -1.0)
             self._shift_sc(sc, slot + 3, -1.0)
@@ -779,6 +783,21 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
             self._launch(self.k.remap_atoms_tri_dev, blocks(self.n), self.x, self.mask, int(bit), self.n,
                          self.tri_old, self.lo, self.h)
         self._launch(self.k.update_shifts_tri, blocks(g.ncodes), self.shifts, self.h, int(g.smax), int(g.base),
+                     int(g.ncodes))
+        if self._shifted:
+            self._shift_sc(sc, slot, 1.0)
+            self._shift_sc(sc, slot + 3, 1.0)
+
+    def _box_take(self, bit, sc, slot):
+        g = self.grid
+        if self._shifted:
+            self._shift_sc(sc, slot, -1.0)
+            self._shift_sc(sc, slot + 3, -1.0)
+        self._launch(self.k.box_take, 1, self.lo, self.hi, self.L, self.size, self.box_old, sc.data, int(slot))
+        if bit:
+            self._launch(self.k.dilate_atoms, blocks(self.n), self.x, self.mask, int(bit), self.n, self.box_old,
+                         self.lo, self.L)
+        self._launch(self.k.update_shifts, blocks(g.ncodes), self.shifts, self.L, int(g.smax), int(g.base),
                      int(g.ncodes))
         if self._shifted:
             self._shift_sc(sc, slot, 1.0)

@@ -114,6 +114,23 @@ def box_assign(ctl, lo, hi, L, size, old, lo0, lo1, lo2, hi0, hi1, hi2, cut):
         size[d] = (hi_d - lo_d) / old[6 + d]
 
 
+def box_take(lo, hi, L, size, old, sc, slot):
+    """Backend.box_remap on an orthogonal box: the box becomes lo, hi = sc[slot:slot+6] (a
+    barostat's box holding another fix's change; the host's lengths lag it); ``old`` as
+    box_new leaves it, for dilate_atoms' lamda round trip."""
+    if cuda.grid(1) != 0:
+        return
+    for d in range(3):
+        old[d] = float(lo[d])
+        old[3 + d] = 1.0 / (float(hi[d]) - float(lo[d]))
+        lo_d = sc[slot + d]
+        hi_d = sc[slot + 3 + d]
+        lo[d] = lo_d
+        hi[d] = hi_d
+        L[d] = hi_d - lo_d
+        size[d] = (hi_d - lo_d) / old[6 + d]
+
+
 # --- triclinic boxes (fix deform with tilts; see Backend.box_set) -----------------------------
 # h, hinv (6,) storage dtype: LAMMPS's h (lx ly lz yz xz xy) and h_inv; ``hold`` (24,) storage
 # dtype: the box's 8 corners at the last build (LAMMPS's corners, x fastest). Arithmetic in
