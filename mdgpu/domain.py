@@ -49,6 +49,23 @@ def check_tilt(box: Box):
     return None
 
 
+BOX_PARAMS = ("x", "y", "z", "yz", "xz", "xy")
+
+
+def check_box_changes(fixes) -> None:
+    """LAMMPS's Domain::init refusal of two fixes changing one box parameter: each fix's
+    ``box_params()`` gives the six it changes (x y z yz xz xy, LAMMPS's BOX_CHANGE_X ...)."""
+    counts = [0] * 6
+    for fix in fixes:
+        params = getattr(fix, "box_params", None)
+        if params is not None:
+            for k, flag in enumerate(params()):
+                counts[k] += bool(flag)
+    for k, name in enumerate(BOX_PARAMS):
+        if counts[k] > 1:
+            raise MdgpuError(f"Must not have multiple fixes change box parameter {name}")
+
+
 def wrapped_bounds(box: Box, xmin: np.ndarray, xmax: np.ndarray):
     """New (lo, hi) of a shrink-wrapped box from the atoms' extent per dimension (LAMMPS's
     reset_box): s faces at extent -/+ pad, m faces no closer than their initial position;

@@ -480,6 +480,7 @@ class Simulation:
         self.pair.exclude = self.neighbor.exclude
         self.tables = self.pair.tables(counts)
         st.box.changing = any(getattr(f, "box_change", False) for f in self.fixes)
+        domain.check_box_changes(self.fixes)
         memory.check_run(self)  # refuse a run that cannot fit before the backend allocates
         if resume is None:  # LAMMPS's setup_pre_exchange: before the set-up build (fix balance)
             for fix in self.fixes:

@@ -126,3 +126,24 @@ run 50
     assert len(ref) == len(ours) == 51
     assert ours == ref
     assert ref[-1].split()[-3:] != ref[0].split()[-3:]
+
+
+# LAMMPS's Domain::init: two fixes changing one box parameter (x y z yz xz xy, checked in
+# that order) are refused at a run's set-up, with LAMMPS's own text
+@pytest.mark.parametrize("box,fixes", [
+    ("block 0 4 0 4 0 4", "fix 1 all npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0\nfix 2 all deform 1 x erate 0.01"),
+    ("block 0 4 0 4 0 4", "fix 1 all nph aniso 1.0 1.0 1.0\nfix 2 all deform 1 z erate 0.01\nfix 3 all nve"),
+    ("block 0 4 0 4 0 4", "fix 1 all nve\nfix 2 all press/berendsen y 1.0 1.0 1.0\nfix 3 all deform 1 y erate 0.01"),
+    ("block 0 4 0 4 0 4", "fix 1 all nph iso 1.0 1.0 1.0\nfix 2 all press/berendsen iso 1.0 1.0 1.0"),
+    ("block 0 4 0 4 0 4", "fix 1 all nve\nfix 2 all box/relax z 0.0\nfix 3 all deform 1 z erate 0.01"),
+    ("prism 0 4 0 4 0 4 0.4 0 0", "fix 1 all nph x 1.0 1.0 1.0 xy 0.0 0.0 1.0\nfix 2 all deform 1 xy erate 0.01"),
+])
+def test_two_fixes_on_one_box_parameter_refused_as_lammps(tmp_path, box, fixes):
+    text = PRISM.replace("region box prism 0 4 0 4 0 4 0.4 0 0", f"region box {box}") + fixes + "\nrun 0\n"
+    with pytest.raises(Exception) as lmp_err:
+        lammps_run(text).close()
+    from conftest import script_error
+    where, ours = script_error(write(tmp_path, text)).split(" run: ")
+    assert where.endswith(f"in.test:{text.count(chr(10))}:")  # the run command's line
+    assert ours.startswith("Must not have multiple fixes change box parameter ")
+    assert ours in str(lmp_err.value)

@@ -48,6 +48,11 @@ class FixBoxRelax(Fix):
         return cls(fix_id, group, bit, list(args))
 
     # --- the fix command ------------------------------------------------------------------
+    def box_params(self):
+        """The box parameters (x y z yz xz xy) the fix changes (LAMMPS's box_change); set at
+        the fix command."""
+        return tuple(bool(f) for f in getattr(self, "p_flag", ()))
+
     def at_definition(self, sim, spacing=None):
         """LAMMPS's constructor: keywords in order, then its checks (they need the box)."""
         box = sim.state.box

@@ -167,6 +167,10 @@ class FixDeform(Fix):
             sets[i].tilt_initial = float(_tilt(box, i))
         self._defined = True
 
+    def box_params(self):
+        """The box parameters (x y z yz xz xy) the fix changes (LAMMPS's dimflag)."""
+        return tuple(s.style != NONE for s in self.set)
+
     # --- run set-up: LAMMPS's FixDeform::init ----------------------------------------------------
     def setup(self, sim):
         self.prepare(sim)

@@ -628,6 +628,10 @@ class FixNH(Fix):
         self._defined = True
 
     # --- fix_modify temp / press: LAMMPS's FixNH::modify_param -------------------------------
+    def box_params(self):
+        """The box parameters (x y z yz xz xy) the barostat changes (LAMMPS's box_change)."""
+        return tuple(bool(f) for f in self.o["p_flag"][:6])
+
     def modify_temp(self, sim, cid):
         """fix_modify ID temp CID: the thermostat's temperature and the kinetic part of the
         barostat's pressure (LAMMPS resets its pressure compute's temperature to CID)."""

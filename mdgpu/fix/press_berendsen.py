@@ -139,6 +139,10 @@ class FixPressBerendsen(Fix):
                 raise MdgpuError(ILLEGAL)
         return cls(fix_id, group, bit, o)
 
+    def box_params(self):
+        """The box parameters (x y z yz xz xy) the barostat changes (LAMMPS's box_change)."""
+        return tuple(bool(f) for f in self.o["p_flag"][:3]) + (False, False, False)
+
     def at_definition(self, sim, spacing=None):
         """LAMMPS's checks at the fix command (dimension, couple consistency, periodicity)."""
         o = self.o

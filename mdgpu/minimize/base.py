@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from .. import domain
 from ..backends import box_change
 from ..backends.host_min_vectors import ATOM_SQMAX, DOT, SQMAX
 from ..compute.base import Demand
@@ -120,6 +121,7 @@ class Minimizer:
         sim._loop_t0 = None
         sim.begin_step, sim.end_step = sim.step, self.laststep
         self.norm = self._thermo_norm()
+        domain.check_box_changes(sim.fixes)  # LAMMPS's Domain::init, as at a run's set-up
         self.extra_fixes = [f for f in sim.fixes if hasattr(f, "min_dof")]
         for fix in self.extra_fixes:
             fix.min_init(sim)
