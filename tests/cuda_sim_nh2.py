@@ -28,10 +28,40 @@ thermo_style custom step temp pe etotal press pxx lx ly lz ecouple
 thermo 5
 """
 
+PRISM = BLOCK.replace("region box block 0 2 0 2 0 2", "region box prism 0 2 0 2 0 2 0.3 0 0") + """
+thermo_style custom step temp pe etotal press pxx lx ly lz xy ecouple
+"""
+
 CASES = {
     "npt_xy_deform_z": BLOCK + """
 fix 1 all npt temp 1.5 1.5 0.5 x 1.0 1.0 0.2 y 1.0 1.0 0.2
 fix 2 all deform 1 z erate 0.5
+run 10
+""",
+    # compute temp/deform's streaming velocity under a barostat that changes ly between the
+    # host syncs: a thermostat (and the barostat) reduce it on the device
+    "nph_iso_deform_xy_tempdeform": PRISM + """
+compute td all temp/deform
+fix 1 all nph iso 1.0 1.0 0.5
+fix 2 all deform 1 xy erate 0.5 remap v
+fix 3 all temp/berendsen 1.5 1.5 0.1
+fix_modify 3 temp td
+thermo_modify temp td
+run 10
+""",
+    "npt_iso_deform_xy_tempdeform": PRISM + """
+compute td all temp/deform
+fix 1 all npt temp 1.5 1.5 0.5 iso 1.0 1.0 0.5
+fix 2 all deform 1 xy erate 0.5 remap v
+fix_modify 1 temp td
+thermo_modify temp td
+run 10
+""",
+    "npt_xy_deform_z_thermo_tempdeform": BLOCK + """
+compute td all temp/deform
+fix 1 all npt temp 1.5 1.5 0.5 x 1.0 1.0 0.2 y 1.0 1.0 0.2
+fix 2 all deform 1 z erate 0.5 remap v
+thermo_modify temp td
 run 10
 """,
 }

@@ -221,6 +221,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         self.regrids = 0  # host re-grids (capacity or image codes short at a sync)
         self.grid_changes = 0  # builds that changed the grid on the device (ctl[GRID_CHANGES] at the last sync)
         self._box = box  # fix deform's remap v group and rates are read from it at each build
+        self._device_box = False  # no barostat has moved the device box past the host's yet
         self.grid, self.cap = g, cap = self._new_grid(box)
         if self.triclinic:  # cells in fractional coordinates, each as wide as the cutoff's reach
             self.h = cuda.to_device(box.h.astype(S))
@@ -657,6 +658,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
 
     def box_dilate(self, state, bit, sc, slot, dims):
         g = self.grid
+        self._device_box = True  # the host box lags the device's until the next sync
         if self._shifted:  # the fixed point into the device frame; the new lo, hi out of it
             self._shift_sc(sc, slot + 3, -1.0)
         self._launch(self.k.box_new, 1, self.ctl, self.lo, self.hi, self.L, self.size, self.box_old, sc.data,
@@ -771,6 +773,7 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
         shifts follow h; the device re-grids at the next build (regrid.py). On an orthogonal
         box (fix deform with fix npt/nph) the tilts are ignored."""
         g = self.grid
+        self._device_box = True  # the host box lags the device's until the next sync
         if not self.triclinic:
             self._box_take(bit, sc, slot)
             return
@@ -853,13 +856,24 @@ class CUDABackend(DevCompDeviceOps, Fix14DeviceOps, IndentDeviceOps, RegionWallD
 
     # --- the streaming velocity of fix deform (compute temp/deform, fix nvt/sllod) ------------
     def _stream_args(self, box):
-        """lo (device frame), h_inv, h_rate, h_ratelo of the host box (fix deform keeps it
-        current on the host) as float64 launch arguments (streaming.py)."""
+        """The streaming velocity's box (streaming.py): the device array of lo (device frame)
+        and h_inv, filled from the host box (fix deform keeps it current there) or, once a
+        barostat moved the box on the device (box_dilate, box_remap), from the device box,
+        which the host's lags between syncs; then h_rate, h_ratelo (fix deform's host values)
+        as float64 launch arguments."""
         hr = getattr(box, "h_rate", None)
         hl = getattr(box, "h_ratelo", None)
         hr = np.zeros(6) if hr is None else hr
         hl = np.zeros(3) if hl is None else hl
-        return tuple(float(v) for v in (*self._rel(box.lo), *box.h_inv, *hr, *hl))
+        if getattr(self, "_stream_geo", None) is None:
+            self._stream_geo = cuda.device_array(9, dtype=np.float64)
+        g = self._stream_geo
+        if getattr(self, "_device_box", False):
+            self._launch(self.k.stream_geo_box, 1, g, self.lo, self.L, self.hinv if self.triclinic else self.L,
+                         int(bool(self.triclinic)))
+        else:
+            self._launch(self.k.stream_geo_args, 1, g, *(float(v) for v in (*self._rel(box.lo), *box.h_inv)))
+        return (g, *(float(v) for v in (*hr, *hl)))
 
     def deform_thermal_into(self, state, bit, sc, slot, tensor=False):
         """sc[slot] = sum m |v - b|^2 over group ``bit`` (b the streaming velocity), or with

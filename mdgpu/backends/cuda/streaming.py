@@ -5,9 +5,11 @@ buffer (temp/deform, temp/partial, temp/com) that fix langevin removes from v be
 drag and random force (LAMMPS's FixLangevin with a biased temperature compute).
 
 The bias of an atom is b = h_rate lamda + h_ratelo with lamda = h_inv (x - lo), in the host
-formula's order (compute/temp_deform.py streaming_velocity). The box and the rates are fix
-deform's host float64 values, passed as launch arguments (``geo``: lo (device frame) 3,
-h_inv 6, h_rate 6, h_ratelo 3), so nothing is copied per step.
+formula's order (compute/temp_deform.py streaming_velocity). The rates are fix deform's
+host float64 values, passed as launch arguments (h_rate 6, h_ratelo 3); lo (device frame) and
+h_inv are a (9,) float64 device array ``g`` that a one-thread kernel fills before each use,
+from the host box's values (launch arguments) or, under a barostat on the device, from the
+device box (the host box lags it between syncs), so nothing is copied per step.
 Layout: x, v, f (3, N) storage dtype; mask (N,) int32; ids (N,) int64; ``bias`` (3, N)
 float64 (every atom, not only a group's: LAMMPS's remove_bias(i) acts on any atom); ``partial`` (GROUP_ROWS, REDUCE_BLOCKS)
 float64; ``sc`` a fix's float64 scalars. Sums in float64 (block-stride slices, a shared tree:
@@ -28,16 +30,16 @@ def make_streaming_kernels(prec):
     S = prec.store
 
     @cuda.jit(device=True, inline=True)
-    def bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2):
-        d0 = float64(x[0, i]) - a0
-        d1 = float64(x[1, i]) - a1
-        d2 = float64(x[2, i]) - a2
-        l0 = j0 * d0 + j5 * d1 + j4 * d2
-        l1 = j1 * d1 + j3 * d2
-        l2 = j2 * d2
+    def bias(x, i, g, r0, r1, r2, r3, r4, r5, q0, q1, q2):
+        d0 = float64(x[0, i]) - g[0]
+        d1 = float64(x[1, i]) - g[1]
+        d2 = float64(x[2, i]) - g[2]
+        l0 = g[3] * d0 + g[8] * d1 + g[7] * d2
+        l1 = g[4] * d1 + g[6] * d2
+        l2 = g[5] * d2
         return (r0 * l0 + r5 * l1 + r4 * l2 + q0, r1 * l1 + r3 * l2 + q1, r2 * l2 + q2)
 
-    def deform_thermal_partial(what, x, v, types, mass, mask, bit, n, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+    def deform_thermal_partial(what, x, v, types, mass, mask, bit, n, g,
                                r0, r1, r2, r3, r4, r5, q0, q1, q2, partial):
         """Block sums of the thermal velocity u = v - b of group ``bit``: sum m |u|^2 (what 0,
         one row) or the tensor sum m u_a u_b, xx yy zz xy xz yz (what 1, six rows)."""
@@ -49,7 +51,7 @@ def make_streaming_kernels(prec):
         for i in range(cuda.blockIdx.x * BLOCK + t, n, cuda.gridDim.x * BLOCK):
             if (mask[i] & bit) == 0:
                 continue
-            b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+            b0, b1, b2 = bias(x, i, g, r0, r1, r2, r3, r4, r5, q0, q1, q2)
             m = float64(mass[types[i]])
             u0 = float64(v[0, i]) - b0
             u1 = float64(v[1, i]) - b1
@@ -77,7 +79,7 @@ def make_streaming_kernels(prec):
             for r in range(rows):
                 partial[r, cuda.blockIdx.x] = sh[r, 0]
 
-    def sllod_scale(x, v, mask, bit, n, sc, slot, dthalf, psllod, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+    def sllod_scale(x, v, mask, bit, n, sc, slot, dthalf, psllod, g,
                     r0, r1, r2, r3, r4, r5, q0, q1, q2, k0, k1, k2, k3, k4, k5):
         """FixNVTSllod::nh_v_temp: w = v - b; w = w factor - dthalf (h_rate h_inv) u with
         u = v (psllod) or w; v = w + b. k: the shape product h_rate h_inv (h order)."""
@@ -85,7 +87,7 @@ def make_streaming_kernels(prec):
         if i >= n or (mask[i] & bit) == 0:
             return
         factor = sc[slot]
-        b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+        b0, b1, b2 = bias(x, i, g, r0, r1, r2, r3, r4, r5, q0, q1, q2)
         v0 = float64(v[0, i])
         v1 = float64(v[1, i])
         v2 = float64(v[2, i])
@@ -106,7 +108,7 @@ def make_streaming_kernels(prec):
         v[1, i] = S(w1 + b1)
         v[2, i] = S(w2 + b2)
 
-    def deform_scale(x, v, mask, cbit, bit, n, sc, slot, a0, a1, a2, j0, j1, j2, j3, j4, j5,
+    def deform_scale(x, v, mask, cbit, bit, n, sc, slot, g,
                      r0, r1, r2, r3, r4, r5, q0, q1, q2):
         """A thermostat's scale through compute temp/deform (group ``cbit``): v -= b over the
         compute's group, v *= sc[slot] over the fix's (``bit``), v += b over the compute's
@@ -127,7 +129,7 @@ def make_streaming_kernels(prec):
         w2 = float64(v[2, i])
         b0 = b1 = b2 = 0.0
         if inc:
-            b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+            b0, b1, b2 = bias(x, i, g, r0, r1, r2, r3, r4, r5, q0, q1, q2)
             w0 -= b0
             w1 -= b1
             w2 -= b2
@@ -143,15 +145,44 @@ def make_streaming_kernels(prec):
         v[1, i] = S(w1)
         v[2, i] = S(w2)
 
-    def bias_streaming(x, n, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2, out):
+    def bias_streaming(x, n, g, r0, r1, r2, r3, r4, r5, q0, q1, q2, out):
         """out = the streaming velocity of every atom (compute temp/deform's remove_bias)."""
         i = cuda.grid(1)
         if i >= n:
             return
-        b0, b1, b2 = bias(x, i, a0, a1, a2, j0, j1, j2, j3, j4, j5, r0, r1, r2, r3, r4, r5, q0, q1, q2)
+        b0, b1, b2 = bias(x, i, g, r0, r1, r2, r3, r4, r5, q0, q1, q2)
         out[0, i] = b0
         out[1, i] = b1
         out[2, i] = b2
+
+    def stream_geo_args(g, a0, a1, a2, j0, j1, j2, j3, j4, j5):
+        """g = lo (device frame), h_inv of the host box (current there: no device barostat)."""
+        if cuda.grid(1) != 0:
+            return
+        g[0] = a0
+        g[1] = a1
+        g[2] = a2
+        g[3] = j0
+        g[4] = j1
+        g[5] = j2
+        g[6] = j3
+        g[7] = j4
+        g[8] = j5
+
+    def stream_geo_box(g, lo, L, hinv, tri):
+        """g = lo, h_inv of the device box (a barostat's: the host box lags it between
+        syncs); orthogonal: h_inv = 1 / L as Box.h_inv."""
+        if cuda.grid(1) != 0:
+            return
+        for d in range(3):
+            g[d] = float64(lo[d])
+        if tri != 0:
+            for k in range(6):
+                g[3 + k] = float64(hinv[k])
+        else:
+            for d in range(3):
+                g[3 + d] = 1.0 / float64(L[d])
+                g[6 + d] = 0.0
 
     def bias_components(v, n, k0, k1, k2, out):
         """out = the components of v with k_d != 0, zero for the others (temp/partial's
@@ -198,6 +229,7 @@ def make_streaming_kernels(prec):
 
     _CACHE[prec.mode] = {"deform_thermal_partial": deform_thermal_partial, "sllod_scale": sllod_scale,
                          "deform_scale": deform_scale, "bias_streaming": bias_streaming,
+                         "stream_geo_args": stream_geo_args, "stream_geo_box": stream_geo_box,
                          "bias_components": bias_components, "bias_uniform": bias_uniform,
                          "langevin_bias_forces": langevin_bias_forces}
     return _CACHE[prec.mode]
@@ -208,11 +240,13 @@ def signatures(S1, S2, I1, i64):
     f64 = types.float64
     F1, F2 = types.Array(f64, 1, "C"), types.Array(f64, 2, "C")
     L1 = types.Array(types.int64, 1, "C")
-    geo = (f64,) * 18
+    geo = (F1, *(f64,) * 9)  # lo + h_inv on the device (stream_geo_*), h_rate, h_ratelo
     return {"deform_thermal_partial": [(i64, S2, S2, I1, S1, I1, i64, i64, *geo, F2)],
             "sllod_scale": [(S2, S2, I1, i64, i64, F1, i64, f64, i64, *geo, *(f64,) * 6)],
             "deform_scale": [(S2, S2, I1, i64, i64, i64, F1, i64, *geo)],
             "bias_streaming": [(S2, i64, *geo, F2)],
+            "stream_geo_args": [(F1, *(f64,) * 9)],
+            "stream_geo_box": [(F1, S1, S1, S1, i64)],
             "bias_components": [(S2, i64, i64, i64, i64, F2)],
             "bias_uniform": [(i64, F1, i64, F2)],
             "langevin_bias_forces": [(S2, S2, I1, L1, i64, I1, F1, F1, F1, f64, F2, F2)]}
