@@ -1,6 +1,7 @@
 """cuda backend under the CUDA simulator against the cpu backend (collected by
-test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1) for fix npt on x and y with fix deform on z
-of an orthogonal box: thermo every 5 steps, so between the host syncs the device box is the
+test_cuda_simulator.py with NUMBA_ENABLE_CUDASIM=1) for fix npt (and press/berendsen) on x and y with fix
+deform on z of an orthogonal box, and compute temp/deform as a thermostat's temperature under
+a barostat on a tilted box: thermo every 5 steps, so between the host syncs the device box is the
 barostat's, and deform's change must reach the device without the lagging host lengths.
 32 atoms, 10 steps a case; tolerances as cuda_sim_nhmodify.py."""
 import os
@@ -35,6 +36,12 @@ thermo_style custom step temp pe etotal press pxx lx ly lz xy ecouple
 CASES = {
     "npt_xy_deform_z": BLOCK + """
 fix 1 all npt temp 1.5 1.5 0.5 x 1.0 1.0 0.2 y 1.0 1.0 0.2
+fix 2 all deform 1 z erate 0.5
+run 10
+""",
+    "press_berendsen_xy_deform_z": BLOCK + """
+fix 0 all nve
+fix 1 all press/berendsen x 1.0 1.0 0.2 y 1.0 1.0 0.2
 fix 2 all deform 1 z erate 0.5
 run 10
 """,

@@ -110,13 +110,17 @@ run 0
     assert "WARNING: Temperature for fix modify is not for group all" in open(tmp_path / "log.mdgpu").read()
 
 
-# fix npt on x and y, fix deform on z of an orthogonal box: the barostat's pressure and
-# omega_dot read the volume with the deformed z (LAMMPS's domain), and the barostat's
+# fix npt (or press/berendsen) on x and y, fix deform on z of an orthogonal box: the
+# barostat's pressure and omega_dot (dilation) read the volume with the deformed z (LAMMPS's domain), and the barostat's
 # remap keeps deform's z (on cuda the host box lags the device's between syncs)
-@pytest.mark.parametrize("deform", ["z erate 0.05", "z final 0.0 7.0"])
-def test_npt_xy_with_deform_z_matches_lammps(tmp_path, deform):
+@pytest.mark.parametrize("baro,deform", [
+    ("npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0 y 1.0 1.0 1.0", "z erate 0.05"),
+    ("npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0 y 1.0 1.0 1.0", "z final 0.0 7.0"),
+    ("press/berendsen x 1.0 1.0 1.0 y 1.0 1.0 1.0\nfix 3 all nve", "z erate 0.05"),
+])
+def test_barostat_xy_with_deform_z_matches_lammps(tmp_path, baro, deform):
     text = BLOCK.format(comp="temp") + f"""
-fix 1 all npt temp 1.2 1.2 0.5 x 1.0 1.0 1.0 y 1.0 1.0 1.0
+fix 1 all {baro}
 fix 2 all deform 1 {deform} remap x
 thermo_style custom step temp pe press lx ly lz
 thermo 1

@@ -88,7 +88,7 @@ ILLEGAL = "Illegal fix press/berendsen command"
 @fix_style("press/berendsen")
 class FixPressBerendsen(Fix):
     box_change = True
-    programs = (pb_dilation,)
+    programs = (pb_dilation,)  # and pb_set_slot (below)
 
     def __init__(self, fix_id, group, bit, opts):
         super().__init__(fix_id, group, bit)
@@ -209,6 +209,34 @@ class FixPressBerendsen(Fix):
         self.dilate_bit = 1 if o["allremap"] else self.bit
         self.dims = tuple(bool(f) for f in o["p_flag"])
 
+    # --- another fix's box change (fix deform on the dimensions the barostat leaves) ----------
+    def takes_box(self, sim):
+        """Whether fix deform's change goes through this barostat's box (take_box): once set
+        up; its dilation reads the volume of its own copy, and on cuda the device box is the
+        barostat's between syncs (the host's lengths lag it)."""
+        return getattr(self, "dims", None) is not None
+
+    def take_box(self, sim, bit, lo, hi, tilt, which):
+        """Fix deform's end_of_step: the dimensions ``which`` (x y z first) take ``lo``/``hi``
+        in the barostat's box, the others keep its values, and the box becomes it with the
+        atoms of group ``bit`` remapped (on cuda on the device: Backend.box_remap)."""
+        be, st, sc = sim.backend, sim.state, self.sc
+        pairs = []
+        for i in range(3):
+            if which[i]:
+                pairs += [(BOXLO + i, float(lo[i])), (BOXHI + i, float(hi[i]))]
+        if sc.on_host:
+            for slot, value in pairs:
+                sc.data[slot] = value
+            be.box_set(st, bit, sc.data[BOXLO:BOXLO + 3].copy(), sc.data[BOXHI:BOXHI + 3].copy(), tilt)
+            return
+        for slot, value in pairs:  # one-thread launches: the box stays on the device
+            be.scalar_program(pb_set_slot, sc, float(slot), value)
+        be.box_remap(st, bit, sc, BOXLO)
+        for i in range(3):  # the host box takes the deform's values (it owns them)
+            if which[i]:
+                st.box.lo[i], st.box.hi[i] = float(lo[i]), float(hi[i])
+
     def end_of_step(self, sim):
         be, st, sc = sim.backend, sim.state, self.sc
         if self.pstyle == ISO:
@@ -221,3 +249,11 @@ class FixPressBerendsen(Fix):
             delta /= sim.end_step - sim.begin_step
         be.scalar_program(pb_dilation, sc, delta)
         be.box_dilate(st, self.dilate_bit, sc, BOXF, self.dims)
+
+
+def pb_set_slot(s, slot, value):
+    """s[slot] = value (take_box: fix deform's box value into the barostat's box)."""
+    s[int(slot)] = value
+
+
+FixPressBerendsen.programs = (pb_dilation, pb_set_slot)
