@@ -628,6 +628,10 @@ class FixNH(Fix):
         self._defined = True
 
     # --- fix_modify temp / press: LAMMPS's FixNH::modify_param -------------------------------
+    def box_params(self):
+        """The box parameters (x y z yz xz xy) the barostat changes (LAMMPS's box_change)."""
+        return tuple(bool(f) for f in self.o["p_flag"][:6])
+
     def modify_temp(self, sim, cid):
         """fix_modify ID temp CID: the thermostat's temperature and the kinetic part of the
         barostat's pressure (LAMMPS resets its pressure compute's temperature to CID)."""
@@ -866,9 +870,11 @@ class FixNH(Fix):
     # --- another fix's box change (fix deform on the dimensions the barostat leaves) ----------
     def takes_box(self, sim):
         """Whether a box change of another fix goes through this barostat's box (take_box):
-        on a tilted box the barostat's remap starts from its own copy of the box, which must
-        hold the other fix's change as LAMMPS's remap reads domain's h."""
-        return bool(getattr(self, "tri", False))
+        once set up, always. The barostat's pressure and omega_dot read the volume of its own
+        copy of the box, and on a tilted box its remap starts from it, which must hold the
+        other fix's change as LAMMPS's read domain's box; on cuda the device box is the
+        barostat's between syncs and the host's lengths lag it."""
+        return getattr(self, "tri", None) is not None
 
     def take_box(self, sim, bit, lo, hi, tilt, which):
         """Fix deform's end_of_step with this barostat: the dimensions ``which`` (x y z yz xz
