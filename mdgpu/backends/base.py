@@ -282,10 +282,11 @@ class Backend:
         raise NotImplementedError
 
     def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
-                           keep_flangevin) -> None:
+                           keep_flangevin, bias=None) -> None:
         """group_langevin's force with gjf = (gjfa, gjfsib) (RanMars gaussians, the GJF force
         and lv, franprev updates) or gjf None (uniforms, plain force); ``keep_flangevin``:
-        the thermostat force into tables[2] (mean removed with ``zero``)."""
+        the thermostat force into tables[2] (mean removed with ``zero``). ``bias`` (gjf None
+        only): as group_langevin's, the kept force being the biased drag plus masked kick."""
         raise NotImplementedError
 
     def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode) -> None:

@@ -150,9 +150,9 @@ class HostGroupOps:
         host_langevin.gjf_start(state, bit, lv, gjfa)
 
     def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
-                           keep_flangevin):
+                           keep_flangevin, bias=None):
         host_langevin.langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
-                                   keep_flangevin)
+                                   keep_flangevin, bias=bias)
 
     def group_langevin_end(self, state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode):
         host_langevin.langevin_end(state, bit, tables, esc, tally, gjf, vfull, dt, dtf, t_period, mode)

@@ -50,9 +50,13 @@ def gjf_start(state, bit, lv, gjfa):
     state.v[sel] = _per_id(lv)[state.ids[sel]]
 
 
-def langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables, keep_flangevin):
+def langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables, keep_flangevin,
+                 bias=None):
     """fix langevin's post_force with tally and/or gjf: the forces of plain langevin (or of
-    the GJF scheme, gjf = (gjfa, gjfsib)), flangevin kept when ``keep_flangevin``."""
+    the GJF scheme, gjf = (gjfa, gjfsib)), flangevin kept when ``keep_flangevin``. ``bias``
+    (host N x 3, plain scheme only): the drag acts on u = v - bias, a component with u == 0
+    gets no random force, v is rewritten as u + bias, and flangevin is that drag plus that
+    kick (LAMMPS's BIAS with TALLY; its tally later dots flangevin with the whole v)."""
     order, k = _stream(state, slots)
     rnd = np.empty(3 * nslots)
     if gjf is None:
@@ -66,9 +70,17 @@ def langevin_ext(state, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf
     u = rnd.reshape(-1, 3)[k]
     v = state.v[order]
     ids = state.ids[order]
-    fdrag = gamma1 * v
+    if bias is None:
+        fdrag = gamma1 * v
+    else:
+        b = bias[order]
+        v = v - b
+        fdrag = gamma1 * v
+        state.v[order] = v + b
     if gjf is None:
         fran = gamma2 * (u - 0.5)
+        if bias is not None:
+            fran[v == 0.0] = 0.0
         state.f[order] += fdrag + fran
         fl = fdrag + fran
     else:

@@ -19,7 +19,9 @@ random force (how temp/partial and temp/region mask components), and v is rewrit
 ``scale`` divides a type's damping time by RATIO (gfactor1 / ratio, gfactor2 / sqrt(ratio)).
 ``tally yes``: the thermostat force of the step (flangevin) is kept and its work sum
 flangevin . v dt accumulated at end_of_step, so f_ID, ecouple and econserve are LAMMPS's
-(whose compute_scalar also restarts the sum when it is read at a run's first step).
+(whose compute_scalar also restarts the sum when it is read at a run's first step). With a
+bias compute the kept force is the biased drag plus the masked kick, and the work sum still
+dots it with the whole v (LAMMPS's end_of_step removes no bias without gjf).
 ``gjf vhalf|vfull``: the Gronbech-Jensen-Farago scheme as LAMMPS runs it with fix nve after
 it: gaussian kicks averaged over two steps, forces scaled by gjfa, the on-site velocity lv
 kept per atom and swapped in at end_of_step (vhalf reports lv, vfull its full-step
@@ -127,10 +129,10 @@ class FixLangevin(Fix):
     def post_force(self, sim):
         self._refresh_slots(sim)
         tsqrt = math.sqrt(ramp_target(sim, self.t_start, self.t_stop))
-        if self.gjf or self.tally:  # (a bias compute is refused with these at set-up)
-            self._post_force_keywords(sim, tsqrt)
-            return
         bias = None if self.bias is None else self.bias.langevin_bias(sim)
+        if self.gjf or self.tally:  # (gjf with a bias compute is refused at set-up)
+            self._post_force_keywords(sim, tsqrt, bias)
+            return
         sim.backend.group_langevin(sim.state, self.bit, self.rng, self.slots, len(self._stream_ids),
                                    self.gfactor1, self.gfactor2, tsqrt, self.zero, bias=bias)
 
@@ -184,9 +186,9 @@ class FixLangevin(Fix):
         from . import _temp_compute as tc
         be, st = sim.backend, sim.state
         comp = tc.temperature(self, sim)
-        if comp is not None and comp.tempbias:  # LAMMPS removes the bias inside these too: not modelled
-            raise NotSupportedError("fix langevin tally or gjf with a temperature compute that has a velocity "
-                                    "bias is not supported by mdgpu")
+        if self.gjf and comp is not None and comp.tempbias:  # LAMMPS's GJF bias path: not modelled
+            raise NotSupportedError("fix langevin gjf with a temperature compute that has a velocity bias is not "
+                                    "supported by mdgpu")
         gjf = None
         if self.gjf:
             if self.t_period * 2 == sim.dt:
@@ -214,10 +216,11 @@ class FixLangevin(Fix):
             self._end(sim, "setup")
         self._at_begin, self._reset = sim.step == sim.begin_step, False
 
-    def _post_force_keywords(self, sim, tsqrt):
+    def _post_force_keywords(self, sim, tsqrt, bias):
+        kw = {} if bias is None else {"bias": bias}
         sim.backend.group_langevin_ext(sim.state, self.bit, self.rng, self.slots, len(self._stream_ids),
                                        self.gfactor1, self.gfactor2, tsqrt, self.zero, self._gjf, self._tables,
-                                       self.tally or self.vfull)
+                                       self.tally or self.vfull, **kw)
 
     def _gjf_initial_integrate(self, sim):
         sim.backend.group_langevin_gjf_start(sim.state, self.bit, self._tables[0], self._gjf[0])

@@ -11,6 +11,7 @@ once to the storage dtype; sums accumulate in float64 in a fixed order.
 import numpy as np
 from numba import cuda, float64
 
+from ...errors import NotSupportedError
 from ...random_mars import gaussian_fill, mars_gaussian, mars_uniform
 from ..host_langevin import ENERGY, ONESTEP, ONESTEP0, PENDING
 from .device_calls import with_device_calls
@@ -207,8 +208,11 @@ class LangevinDeviceOps:
                      self.n, lv.data, float(gjfa))
 
     def group_langevin_ext(self, state, bit, rng, slots, nslots, gfactor1, gfactor2, tsqrt, zero, gjf, tables,
-                           keep_flangevin):
+                           keep_flangevin, bias=None):
         """2 launches (draw, forces), 3 more with zero yes (rows_partial, group_final, shift)."""
+        if bias is not None:  # no biased variant of langevin_ext_forces yet
+            raise NotSupportedError("fix langevin tally with a temperature compute that has a velocity bias is "
+                                    "not supported by mdgpu on the cuda backend")
         if self._rnd is None or self._rnd.shape[0] < 3 * max(nslots, 1):
             self._rnd = cuda.device_array(3 * max(nslots, 1), dtype=np.float64)
         self._lgv_rows = rows_for(self.n, getattr(self, "_lgv_rows", None))
