@@ -162,3 +162,43 @@ def test_refusals_are_lammps_one_liners(tmp_path, region, bnd, tail, msg):
     with pytest.raises(mdgpu.MdgpuError) as err:
         mdgpu.Simulation.from_lammps(write(tmp_path, text), backend="cpu")
     assert str(err.value).endswith(msg)
+
+
+SETUP_WRAP = """
+units           lj
+dimension       2
+lattice         sq2 0.6
+region          box prism 0 8 0 8 -0.1 0.1 0.0 0.0 0.0
+create_box      1 box
+create_atoms    1 box
+pair_style      lj/cut 2.5
+pair_coeff      * * 1 1
+mass            * 1.0
+velocity        all create 1.0 97287
+fix             1 all nve
+fix             3 all enforce2d
+thermo          50
+run             200
+unfix           1
+velocity        all scale 1.0
+fix             1 all nvt/sllod temp 1.0 1.0 0.1
+fix             2 all deform 1 xy erate 0.3 remap v
+compute         usual all temp
+compute         tilt all temp/deform
+thermo_style    custom step temp c_usual pe etotal press pxy
+thermo_modify   temp tilt
+thermo          5
+run             20
+"""
+
+
+def test_setup_wrap_remaps_velocities_of_the_new_deform(tmp_path):
+    """Atoms beyond a y face at the end of a run without fix deform are wrapped by the next
+    run's set-up, after fix deform remap v has set the streaming rate (LAMMPS's init before
+    pbc()): they take -h_rate with them, so c_usual at the first row is not 1 (examples/
+    VISCOSITY in.nemd.2d's second run)."""
+    ref, ours, lmp, sim = _both(tmp_path, SETUP_WRAP)
+    lmp.close()
+    first = [r for r in ref if r.split()[0] == "200"][-1]
+    assert float(first.split()[2]) != 1.0  # some atom did cross: the case tests something
+    assert ours == ref

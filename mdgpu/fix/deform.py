@@ -175,6 +175,12 @@ class FixDeform(Fix):
     def setup(self, sim):
         self.prepare(sim)
 
+    def setup_pre_exchange(self, sim):
+        """LAMMPS sets h_rate in FixDeform::init, before the set-up's pbc(): an atom that the
+        set-up build wraps through a face (one that crossed it in an earlier run without
+        fix deform) takes the streaming rate with it under remap v, as in LAMMPS."""
+        self.prepare(sim)
+
     def prepare(self, sim):
         """Start/stop values and the constant rates for this run (once per run set-up; fix
         nvt/sllod calls it first so its set-up sees the rates)."""
