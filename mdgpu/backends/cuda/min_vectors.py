@@ -70,11 +70,28 @@ def _term(x, v, f, vecs, kind, a, b, i):
 _load_dev = cuda.jit(device=True, inline=True)(_load)
 
 
+def _tree(sh, t, nops, k0, k1, k2):
+    """block_tree.rows_tree_sum of the first ``nops`` rows of sh, a row reducing by its kind
+    (K_DOT: sum, else maximum); thread 0 reads the results without another barrier."""
+    h = BLOCK // 2
+    while h > 0:
+        cuda.syncthreads()
+        if t < h:
+            for r in range(nops):
+                kind = k0 if r == 0 else (k1 if r == 1 else k2)
+                if kind == K_DOT:
+                    sh[r, t] += sh[r, t + h]
+                else:
+                    sh[r, t] = max(sh[r, t], sh[r, t + h])
+        h //= 2
+
+
 def make_min_kernels(prec):
     if prec.mode in _CACHE:
         return _CACHE[prec.mode]
     S = prec.store
     term = cuda.jit(device=True, inline=True)(_term)
+    tree = cuda.jit(device=True, inline=True)(_tree)
 
     def min_combine(x, v, f, vecs, types, mass, n, dst, a, sa, b, sb, per_mass):
         """dst = a * sa + b_i * sb, b_i = b / m_i when ``per_mass`` else b; the sa term is
@@ -115,17 +132,7 @@ def make_min_kernels(prec):
                 q = term(x, v, f, vecs, kind, a, b, i)
                 acc = acc + q if kind == K_DOT else max(acc, q)
             sh[r, t] = acc
-        h = BLOCK // 2
-        while h > 0:
-            cuda.syncthreads()
-            if t < h:
-                for r in range(nops):
-                    kind = k0 if r == 0 else (k1 if r == 1 else k2)
-                    if kind == K_DOT:
-                        sh[r, t] += sh[r, t + h]
-                    else:
-                        sh[r, t] = max(sh[r, t], sh[r, t + h])
-            h //= 2
+        tree(sh, t, nops, k0, k1, k2)
         if t == 0:
             for r in range(nops):
                 partial[r, cuda.blockIdx.x] = sh[r, 0]
@@ -140,17 +147,7 @@ def make_min_kernels(prec):
             for k in range(t, nb, BLOCK):
                 acc = acc + partial[r, k] if kind == K_DOT else max(acc, partial[r, k])
             sh[r, t] = acc
-        h = BLOCK // 2
-        while h > 0:
-            cuda.syncthreads()
-            if t < h:
-                for r in range(nops):
-                    kind = k0 if r == 0 else (k1 if r == 1 else k2)
-                    if kind == K_DOT:
-                        sh[r, t] += sh[r, t + h]
-                    else:
-                        sh[r, t] = max(sh[r, t], sh[r, t + h])
-            h //= 2
+        tree(sh, t, nops, k0, k1, k2)
         if t == 0:
             for r in range(nops):
                 out[r] = sh[r, 0]
