@@ -12,11 +12,11 @@ per atom; arithmetic in the storage precision, in State._wrapped_triclinic's ord
 period per periodic dimension, then as many as needed, MAX with 0, back to x) so double
 precision rounds as the cpu backend does. Velocities are untouched (remap, not pbc).
 """
-import math
 
 from numba import cuda
 
 from ...flipmath import flip_tilts
+from .cell_index import lamda_pbc
 
 _FLIP = {}
 _flip_tilts = cuda.jit(device=True, inline=True)(flip_tilts)
@@ -63,7 +63,7 @@ def make_flip_kernels(prec):
     if prec.mode in _FLIP:
         return _FLIP[prec.mode]
     S = prec.store
-    ZERO, ONE = S(0.0), S(1.0)
+    pbc = lamda_pbc(S)
 
     @cuda.jit(device=True, inline=True)
     def flip_one(x, image, i, m, nf, p, lo, h, hinv, px, py, pz):
@@ -86,21 +86,7 @@ def make_flip_kernels(prec):
                 continue
             c = lam[d]
             img = image[d, i]
-            if c < ZERO:
-                c += ONE
-                img -= 1
-            if c >= ONE:
-                c -= ONE
-                img += 1
-            if c < ZERO or c >= ONE:  # more than one period away: LAMMPS's remap loops
-                s = math.floor(c)
-                c -= S(s)
-                img += int(s)
-                if c >= ONE:
-                    c -= ONE
-                    img += 1
-            if c < ZERO:
-                c = ZERO
+            c, img = pbc(c, img)
             image[d, i] = img
             lam[d] = c
         x[0, i] = h[0] * lam[0] + h[5] * lam[1] + h[4] * lam[2] + lo[0]

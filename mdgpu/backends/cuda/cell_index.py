@@ -84,14 +84,49 @@ def make_wrap_and_index(prec):
 
 
 
+_PBC = {}
+
+
+def lamda_pbc(S):
+    """LAMMPS's pbc of one fractional coordinate c with image img in storage dtype S, as a
+    device function (c, img) -> (c, img): one period each way, whole periods for an atom
+    farther away, then MAX with 0 (the host State.wrap order); shared by the wrap and the
+    box flip's remap."""
+    if S in _PBC:
+        return _PBC[S]
+    ONE = S(1.0)
+    ZERO = S(0.0)
+
+    @cuda.jit(device=True, inline=True)
+    def pbc(c, img):
+        if c < ZERO:
+            c += ONE
+            img -= 1
+        if c >= ONE:
+            c -= ONE
+            img += 1
+        if c < ZERO or c >= ONE:  # more than one period away: LAMMPS's remap loops
+            s = math.floor(c)
+            c -= S(s)
+            img += int(s)
+            if c >= ONE:
+                c -= ONE
+                img += 1
+        if c < ZERO:
+            c = ZERO
+        return c, img
+
+    _PBC[S] = pbc
+    return pbc
+
+
 def make_wrap_and_index_tri(prec):
     """Triclinic box: every atom to lamda = h_inv (x - lo), LAMMPS's pbc per periodic
     dimension (one period, then whole periods for a far atom, then MAX with 0), cell =
     floor(lamda nc) clamped, and x = h lamda + lo written back for every atom, in the host
     State.wrap order of operations. h, hinv: LAMMPS's 6-vectors (storage dtype)."""
     S = prec.store
-    ONE = S(1.0)
-    ZERO = S(0.0)
+    pbc = lamda_pbc(S)
 
     def wrap_and_index_tri(ctl, gate, x, image, n, lo, h, hinv, geom, cell_of, v, mask, vbit, r0, r1, r2, r3,
                            r4, r5):
@@ -117,21 +152,7 @@ def make_wrap_and_index_tri(prec):
             c = lam[d]
             if periodic != 0:
                 img = image[d, i]
-                if c < ZERO:
-                    c += ONE
-                    img -= 1
-                if c >= ONE:
-                    c -= ONE
-                    img += 1
-                if c < ZERO or c >= ONE:
-                    s = math.floor(c)
-                    c -= S(s)
-                    img += int(s)
-                    if c >= ONE:
-                        c -= ONE
-                        img += 1
-                if c < ZERO:
-                    c = ZERO
+                c, img = pbc(c, img)
                 image[d, i] = img
                 lam[d] = c
             k = min(max(int(math.floor(c * S(nc))), 0), nc - 1)
