@@ -40,6 +40,7 @@ from ..backends.base import Values
 from ..errors import MdgpuError, NotSupportedError
 from ..random_mars import STATE_SIZE, RanMars
 from ..styles import fix_style
+from ._stream_slots import refresh_slots
 from .base import Fix, ramp_target
 
 
@@ -115,16 +116,8 @@ class FixLangevin(Fix):
         self.post_force(sim)
 
     def _refresh_slots(self, sim):
-        """The id -> slot table, rebuilt (and uploaded) only when the stream order changed."""
-        st = sim.state
-        order = sim.stream_order()
-        ids = st.ids[order[st.in_group(self.bit)[order]]]
-        if self._stream_ids is not None and np.array_equal(ids, self._stream_ids):
-            return
-        table = np.full(int(st.ids.max()) + 1 if st.natoms else 1, -1, dtype=np.int32)
-        table[ids] = np.arange(len(ids), dtype=np.int32)
-        self.slots = sim.backend.scalars(table, dtype=np.int32)
-        self._stream_ids = ids
+        """The id -> slot table (mdgpu.fix._stream_slots)."""
+        refresh_slots(self, sim)
 
     def post_force(self, sim):
         self._refresh_slots(sim)

@@ -21,6 +21,7 @@ from ..errors import MdgpuError
 from ..random_mars import RanMars
 from ..styles import fix_style
 from ..wall_stochastic_math import ERRORS, STATE_SIZE
+from ._stream_slots import refresh_slots
 from ._wall_faces import FACES, wall_coords
 from .wall_reflect import FixWallReflect
 
@@ -112,17 +113,8 @@ class FixWallReflectStochastic(FixWallReflect):
         self._stream_ids = None
 
     def _refresh_slots(self, sim):
-        """The atom id -> stream slot table (group atoms in LAMMPS's storage order), rebuilt
-        (and uploaded) only when that order changed."""
-        st = sim.state
-        order = sim.stream_order()
-        ids = st.ids[order[st.in_group(self.bit)[order]]]
-        if self._stream_ids is not None and np.array_equal(ids, self._stream_ids):
-            return
-        table = np.full(int(st.ids.max()) + 1 if st.natoms else 1, -1, dtype=np.int32)
-        table[ids] = np.arange(len(ids), dtype=np.int32)
-        self.slots = sim.backend.scalars(table, dtype=np.int32)
-        self._stream_ids = ids
+        """The id -> slot table (mdgpu.fix._stream_slots)."""
+        refresh_slots(self, sim)
 
     def post_integrate(self, sim):
         self._refresh_slots(sim)
